@@ -1,0 +1,252 @@
+//! `silentrun`: the command-line front end. A thin layer over the library:
+//! it parses arguments, loads scenarios, calls the library and writes files.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use silentrun::experiment::{CompareReport, compare};
+use silentrun::io::{obstacles_csv, sensors_csv, trajectories_csv, write_atomic};
+use silentrun::planner::Strategy;
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, ScenarioSpec, resolve_named};
+use silentrun::sim::{TrajectoryLog, World, simulate};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "silentrun", version, about = "Minimum-exposure paths for vehicle fleets crossing mobile sensor networks")]
+#[command(after_help = "Examples:\n  silentrun compare                 # Table I on the built-in default scenario\n  silentrun run --out out/run       # one simulation, CSV and JSON outputs\n  silentrun scenario --out my.toml  # write the default scenario to edit")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one scenario with one strategy and write trajectories and metrics.
+    #[command(after_help = "Example:\n  silentrun run my.toml --strategy minimum-energy --seed 7 --out out/me\n\n\
+        Writes DIR/trajectories.csv, sensors.csv, obstacles.csv, metrics.json and scenario.resolved.toml.")]
+    Run {
+        /// Scenario file (TOML); the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Strategy: potential-field, minimum-energy or obstacle-avoidance (default: the scenario's).
+        #[arg(long)]
+        strategy: Option<Strategy>,
+        /// Seed of every random draw (default: the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output folder (created if missing; files in it are replaced atomically).
+        #[arg(long, default_value = "out/run")]
+        out: PathBuf,
+    },
+    /// The Table I experiment: R random scenarios × every strategy, mean ± std.
+    #[command(after_help = "Example:\n  silentrun compare --runs 20 --seed 1 --jobs 2 --out out/compare\n\n\
+        Results do not depend on --jobs. Writes DIR/compare.json, compare.md and scenario.toml.")]
+    Compare {
+        /// Scenario file (TOML); the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Number of random scenarios R (the paper: 5).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Seed of every random draw (default: the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+    },
+    /// Write the built-in default scenario as commented TOML, to edit.
+    #[command(after_help = "Example:\n  silentrun scenario --out my.toml && silentrun run my.toml")]
+    Scenario {
+        /// Target file (standard output when omitted). An existing file is kept unless --force.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Time the default `compare` and report vehicle-steps per second.
+    #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5")]
+    Bench {
+        /// Runs per compare.
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// How many times to time it.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+}
+
+fn load(scenario: Option<&Path>) -> Result<(ScenarioSpec, String)> {
+    match scenario {
+        Some(p) => Ok((ScenarioSpec::load(p)?, p.display().to_string())),
+        None => Ok((ScenarioSpec::paper_default(), DEFAULT_SCENARIO_NAME.to_string())),
+    }
+}
+
+fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = jobs {
+        anyhow::ensure!(j >= 1, "--jobs must be at least 1");
+        b = b.num_threads(j);
+    }
+    b.build().context("cannot start the worker threads")
+}
+
+fn create_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))
+}
+
+fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64>, out: &Path) -> Result<()> {
+    let (mut spec, file) = load(scenario)?;
+    if let Some(s) = seed {
+        spec.seed = s;
+    }
+    if let Some(s) = strategy {
+        spec.planner.strategy = s;
+    }
+    let explicit = resolve_named(&spec, 0, &file)?;
+    let world = World::build(&explicit)?;
+    let mut log = TrajectoryLog::default();
+    let outcome = simulate(&world, spec.planner.strategy, 0, &mut log);
+    create_dir(out)?;
+    write_atomic(&out.join("trajectories.csv"), trajectories_csv(&log.rows).as_bytes())?;
+    write_atomic(&out.join("sensors.csv"), sensors_csv(&world).as_bytes())?;
+    write_atomic(&out.join("obstacles.csv"), obstacles_csv(&world).as_bytes())?;
+    let metrics = serde_json::json!({
+        "scenario": file,
+        "seed": spec.seed,
+        "run": 0,
+        "strategy": outcome.strategy,
+        "time_step_s": world.dt,
+        "detection_threshold": world.threshold,
+        "exposure_cap": if world.exposure_cap.is_finite() { Some(world.exposure_cap) } else { None },
+        "fleet": outcome.fleet,
+        "vehicles": outcome.vehicles,
+    });
+    write_atomic(&out.join("metrics.json"), (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes())?;
+    write_atomic(&out.join("scenario.resolved.toml"), explicit.spec().to_toml().as_bytes())?;
+
+    let f = &outcome.fleet;
+    println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
+    println!("  vehicles {}  arrived {}  detected {}", outcome.vehicles.len(), f.arrivals, f.detections);
+    println!("  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)", f.exposure_mean_e_m, f.power_paper_km2_per_s, f.power_total_m2_per_s);
+    println!(
+        "  collisions {}  obstacle entries {}  exits from S {}  escapes {}",
+        f.collisions, f.obstacle_entries, f.boundary_exits, f.local_minimum_escapes
+    );
+    for v in &outcome.vehicles {
+        let how = match &v.outcome {
+            silentrun::metrics::Outcome::Arrived => format!("arrived at {:.2} h", v.arrival_time_s.unwrap_or(0.0) / 3600.0),
+            silentrun::metrics::Outcome::TimeLimit { reason } => format!("did not arrive: {reason}"),
+            silentrun::metrics::Outcome::NoGoal => "no goal".to_string(),
+        };
+        println!(
+            "  vehicle {}: exposure {:.0} E·m, path {:.1} km, {}{}",
+            v.vehicle,
+            v.exposure_e_m,
+            v.path_length_m / 1000.0,
+            how,
+            if v.detected { format!(", detected at {:.2} h", v.detection_time_s.unwrap_or(0.0) / 3600.0) } else { String::new() }
+        );
+    }
+    println!("  outputs in {}", out.display());
+    Ok(())
+}
+
+fn run_compare(spec: &ScenarioSpec, file: &str, runs: usize, jobs: Option<usize>, show_progress: bool) -> Result<CompareReport> {
+    anyhow::ensure!(runs >= 1, "--runs must be at least 1");
+    let bar = if show_progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new((runs * Strategy::ALL.len()) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} compare [{bar:30}] {pos}/{len} simulations, {eta} left")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let report = pool(jobs)?.install(|| compare(spec, file, runs, &tick))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(report)
+}
+
+fn cmd_compare(scenario: Option<&Path>, runs: usize, seed: Option<u64>, jobs: Option<usize>, out: &Path) -> Result<()> {
+    let (mut spec, file) = load(scenario)?;
+    if let Some(s) = seed {
+        spec.seed = s;
+    }
+    let report = run_compare(&spec, &file, runs, jobs, true)?;
+    create_dir(out)?;
+    write_atomic(&out.join("compare.json"), (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+    let md = report.to_markdown();
+    write_atomic(&out.join("compare.md"), md.as_bytes())?;
+    write_atomic(&out.join("scenario.toml"), spec.to_toml().as_bytes())?;
+    println!("{md}");
+    println!("outputs in {}", out.display());
+    Ok(())
+}
+
+fn cmd_scenario(out: Option<&Path>, force: bool) -> Result<()> {
+    match out {
+        None => print!("{DEFAULT_SCENARIO_TOML}"),
+        Some(p) => {
+            anyhow::ensure!(force || !p.exists(), "{} exists; pass --force to replace it", p.display());
+            write_atomic(p, DEFAULT_SCENARIO_TOML.as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn cmd_bench(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
+    let spec = ScenarioSpec::paper_default();
+    let mut times = Vec::new();
+    let mut steps = 0;
+    for _ in 0..repeat.max(1) {
+        let start = Instant::now();
+        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, jobs, false)?;
+        times.push(start.elapsed().as_secs_f64());
+        steps = report.vehicle_steps;
+    }
+    times.sort_by(f64::total_cmp);
+    let best = times[0];
+    let median = times[times.len() / 2];
+    let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!("silentrun bench: default compare --runs {runs}, {threads} threads, {} repeats", times.len());
+    println!("  vehicle-steps per compare: {steps}");
+    println!("  wall time: best {best:.3} s, median {median:.3} s");
+    println!("  throughput: {:.2e} vehicle-steps/s (best), {:.2e} (median)", steps as f64 / best, steps as f64 / median);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run { scenario, strategy, seed, out } => cmd_run(scenario.as_deref(), *strategy, *seed, out),
+        Command::Compare { scenario, runs, seed, jobs, out } => cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out),
+        Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
+        Command::Bench { runs, repeat, jobs } => cmd_bench(*runs, *repeat, *jobs),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,56 @@
+//! # silentrun
+//!
+//! Minimum-exposure path planning for fleets of autonomous vehicles crossing a
+//! region watched by a mobile wireless sensor network, after Ferrari & Foderaro,
+//! "A Potential Field Approach to Finding Minimum-Exposure Paths in Wireless
+//! Sensor Networks" (ICRA 2010).
+//!
+//! The crate is a pipeline of stages with plain data in between:
+//!
+//! 1. [`scenario`]: a TOML [`scenario::ScenarioSpec`] is parsed, validated and
+//!    its random blocks drawn ([`scenario::resolve`]) into an explicit spec;
+//! 2. [`sim::World`] turns the explicit spec into runtime objects in SI units
+//!    (sensors, obstacles, current field, vehicles);
+//! 3. [`sim::simulate`] steps the fleet: each vehicle's [`planner::Planner`]
+//!    composes [`potential`] terms into a heading command, the
+//!    [`vehicle::VehicleModel`] moves it, [`metrics`] accumulate;
+//! 4. [`experiment::compare`] repeats this over random scenarios and
+//!    strategies (the paper's Table I).
+//!
+//! Units: SI (metres, seconds, m/s) everywhere inside. The paper's sensor and
+//! potential constants (K, η, ρ0, ε) are stated with distances in kilometres;
+//! the terms that use them convert explicitly (see [`units`]).
+//!
+//! The library prints nothing; progress is reported through callbacks.
+//!
+//! ```
+//! use silentrun::scenario::{ScenarioSpec, resolve};
+//! use silentrun::sim::{World, simulate, NoRecording};
+//! use silentrun::planner::Strategy;
+//!
+//! let mut spec = ScenarioSpec::paper_default();
+//! // Half an hour of the default scenario, with goals 2-3 km away.
+//! spec.time.end_s = 1800.0;
+//! spec.vehicles.random.as_mut().unwrap().goal_distance_km = [2.0, 3.0];
+//! let explicit = resolve(&spec, 0).unwrap();
+//! let world = World::build(&explicit).unwrap();
+//! let out = simulate(&world, Strategy::PotentialField, 0, &mut NoRecording);
+//! assert_eq!(out.vehicles.len(), 5);
+//! ```
+
+pub mod currents;
+pub mod error;
+pub mod experiment;
+pub mod geometry;
+pub mod io;
+pub mod metrics;
+pub mod planner;
+pub mod potential;
+pub mod rng;
+pub mod scenario;
+pub mod sensors;
+pub mod sim;
+pub mod units;
+pub mod vehicle;
+
+pub use error::{Error, Result};

@@ -1,0 +1,182 @@
+//! Local minima (paper Sec. III): a greedy descent can stall where forces
+//! balance, or oscillate across a ridge. The monitor watches progress over a
+//! window and heading reversals; an escape adds a bounded random walk to the
+//! force for a while.
+
+use crate::geometry::Vec2;
+use crate::scenario::LocalMinimaSpec;
+use crate::units::wrap_angle;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use std::collections::VecDeque;
+
+/// What the monitor concluded at a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MonitorVerdict {
+    /// Moving on.
+    Fine,
+    /// Too little progress over the window.
+    Stalled,
+    /// The commanded heading keeps reversing.
+    Oscillating,
+}
+
+/// An escape in progress: a random-walk direction and the time left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EscapeState {
+    /// Direction of the walk, radians from east.
+    pub direction: f64,
+    /// Seconds left.
+    pub remaining_s: f64,
+}
+
+/// Watches one vehicle for stalls and oscillation and runs its escapes.
+#[derive(Debug, Clone)]
+pub struct LocalMinimumMonitor {
+    spec: LocalMinimaSpec,
+    speed: f64,
+    checkpoint: Option<(f64, f64, Vec2)>, // (t, goal distance, position)
+    flips: VecDeque<f64>,
+    last_command: Option<f64>,
+    /// The escape under way, if any.
+    pub escape: Option<EscapeState>,
+    /// Escapes started so far.
+    pub escapes: usize,
+    /// Whether the vehicle gave up escaping (max escapes used).
+    pub gave_up: bool,
+    /// Stalls and oscillations flagged (including those after giving up).
+    pub flagged: usize,
+}
+
+impl LocalMinimumMonitor {
+    /// A monitor for a vehicle moving at `speed` m/s.
+    pub fn new(spec: LocalMinimaSpec, speed: f64) -> Self {
+        Self { spec, speed, checkpoint: None, flips: VecDeque::new(), last_command: None, escape: None, escapes: 0, gave_up: false, flagged: 0 }
+    }
+
+    /// Feeds one planner step: time, position, distance to goal (None
+    /// without a goal) and the heading the force commands.
+    pub fn observe(&mut self, t: f64, q: Vec2, goal_distance: Option<f64>, command: f64) -> MonitorVerdict {
+        if let Some(prev) = self.last_command {
+            if wrap_angle(command - prev).abs() > std::f64::consts::FRAC_PI_2 {
+                self.flips.push_back(t);
+            }
+        }
+        self.last_command = Some(command);
+        while self.flips.front().is_some_and(|&tf| tf < t - self.spec.window_s) {
+            self.flips.pop_front();
+        }
+        if self.escape.is_some() {
+            return MonitorVerdict::Fine;
+        }
+        if self.flips.len() >= self.spec.max_heading_flips {
+            self.flips.clear();
+            self.checkpoint = Some((t, goal_distance.unwrap_or(0.0), q));
+            return MonitorVerdict::Oscillating;
+        }
+        let gd = goal_distance.unwrap_or(0.0);
+        match self.checkpoint {
+            None => {
+                self.checkpoint = Some((t, gd, q));
+                MonitorVerdict::Fine
+            }
+            Some((t0, gd0, q0)) if t - t0 >= self.spec.window_s => {
+                let progress = match goal_distance {
+                    Some(_) => gd0 - gd,
+                    None => (q - q0).norm(),
+                };
+                self.checkpoint = Some((t, gd, q));
+                if progress < self.spec.min_progress_fraction * self.speed * (t - t0) {
+                    MonitorVerdict::Stalled
+                } else {
+                    MonitorVerdict::Fine
+                }
+            }
+            Some(_) => MonitorVerdict::Fine,
+        }
+    }
+
+    /// Reacts to a verdict: starts an escape if one is left. Returns whether it started one.
+    pub fn react(&mut self, verdict: MonitorVerdict, rng: &mut ChaCha8Rng) -> bool {
+        if verdict == MonitorVerdict::Fine || self.escape.is_some() {
+            return false;
+        }
+        self.flagged += 1;
+        if self.escapes >= self.spec.max_escapes {
+            self.gave_up = true;
+            return false;
+        }
+        self.escapes += 1;
+        self.escape = Some(EscapeState { direction: rng.random_range(0.0..std::f64::consts::TAU), remaining_s: self.spec.escape_duration_s });
+        true
+    }
+
+    /// The random-walk pull for this step (zero when not escaping), and
+    /// advances the walk by `dt`.
+    pub fn escape_force(&mut self, dt: f64, rng: &mut ChaCha8Rng) -> Vec2 {
+        let Some(e) = self.escape.as_mut() else { return Vec2::zeros() };
+        let f = Vec2::new(e.direction.cos(), e.direction.sin()) * self.spec.escape_gain;
+        let z: f64 = rng.sample(StandardNormal);
+        e.direction = wrap_angle(e.direction + z * self.spec.walk_sigma_deg.to_radians() * dt.sqrt());
+        e.remaining_s -= dt;
+        if e.remaining_s <= 0.0 {
+            self.escape = None;
+        }
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn spec() -> LocalMinimaSpec {
+        LocalMinimaSpec::default()
+    }
+
+    #[test]
+    fn a_vehicle_circling_in_place_is_stalled() {
+        let mut m = LocalMinimumMonitor::new(spec(), 2.0);
+        let mut verdicts = Vec::new();
+        for k in 0..4000 {
+            let t = k as f64;
+            let a = t * 0.01;
+            let q = Vec2::new(100.0 * a.cos(), 100.0 * a.sin());
+            verdicts.push(m.observe(t, q, Some(10_000.0), a + 1.57));
+        }
+        assert!(verdicts.contains(&MonitorVerdict::Stalled));
+    }
+
+    #[test]
+    fn steady_progress_is_fine_and_flip_flop_is_oscillation() {
+        let mut m = LocalMinimumMonitor::new(spec(), 2.0);
+        for k in 0..4000 {
+            let t = k as f64;
+            assert_eq!(m.observe(t, Vec2::new(2.0 * t, 0.0), Some(20_000.0 - 2.0 * t), 0.0), MonitorVerdict::Fine);
+        }
+        let mut m = LocalMinimumMonitor::new(spec(), 2.0);
+        let v: Vec<_> = (0..100).map(|k| m.observe(k as f64, Vec2::zeros(), Some(1e4), if k % 2 == 0 { 0.0 } else { 3.1 })).collect();
+        assert!(v.contains(&MonitorVerdict::Oscillating));
+    }
+
+    #[test]
+    fn escapes_are_bounded() {
+        let mut s = spec();
+        s.max_escapes = 2;
+        s.escape_duration_s = 3.0;
+        let mut m = LocalMinimumMonitor::new(s, 2.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        assert!(m.react(MonitorVerdict::Stalled, &mut rng));
+        for _ in 0..3 {
+            assert!(m.escape_force(1.0, &mut rng).norm() > 0.0);
+        }
+        assert!(m.escape.is_none());
+        assert!(m.react(MonitorVerdict::Oscillating, &mut rng));
+        m.escape = None;
+        assert!(!m.react(MonitorVerdict::Stalled, &mut rng));
+        assert!(m.gave_up);
+        assert_eq!(m.escapes, 2);
+    }
+}

@@ -1,0 +1,34 @@
+//! Force terms that are not gradients of a potential.
+
+use super::{ForceTerm, Situation};
+use crate::geometry::Vec2;
+
+/// The paper's current term w_E'·ϕ enters the force as +w_E'·υ (υ = −∇ϕ). Real
+/// currents are rotational and need have no ϕ, so silentrun uses υ directly.
+#[derive(Debug, Clone, Copy)]
+pub struct CurrentFollowing {
+    /// Weight w_E' (potential units per km per m/s).
+    pub weight: f64,
+}
+
+impl ForceTerm for CurrentFollowing {
+    fn force(&self, _q: Vec2, s: &Situation<'_>) -> Vec2 {
+        self.weight * s.current
+    }
+}
+
+/// A constant pull along a fixed course, for vehicles that have no goal (the
+/// paper's vehicles "traverse S"; baselines need a direction to keep).
+#[derive(Debug, Clone, Copy)]
+pub struct CourseKeeping {
+    /// Unit vector of the course.
+    pub direction: Vec2,
+    /// Strength, potential units per km.
+    pub gain: f64,
+}
+
+impl ForceTerm for CourseKeeping {
+    fn force(&self, _q: Vec2, _s: &Situation<'_>) -> Vec2 {
+        self.gain * self.direction
+    }
+}

@@ -1,0 +1,193 @@
+//! Repulsion (eq. 8–9, 11–13): from each sensed obstacle (summed, eq. 13),
+//! from the nearest other vehicle (eq. 11–12), and from the sides of S.
+
+use super::{ForceTerm, PotentialTerm, Situation, repulsion_profile};
+use crate::geometry::{Region, Vec2};
+use crate::units::{M_PER_KM, m_to_km};
+
+/// η and ρ0 of a repulsive potential (eq. 8), in the paper's km units.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RepulsionParams {
+    /// Scale η > 0.
+    pub eta: f64,
+    /// Distance of influence ρ0 > 0, km.
+    pub rho0_km: f64,
+}
+
+/// Σ over sensed obstacles of eq. 8 with ρ the distance to the polygon.
+#[derive(Debug, Clone, Copy)]
+pub struct ObstacleRepulsion(pub RepulsionParams);
+
+impl PotentialTerm for ObstacleRepulsion {
+    fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
+        s.known_obstacles.iter().map(|o| repulsion_profile(m_to_km(o.distance(q)), &self.0).0).sum()
+    }
+    fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        let rho0_m = self.0.rho0_km * M_PER_KM;
+        let mut g = Vec2::zeros();
+        for o in s.known_obstacles {
+            if o.distance_lower_bound(q) > rho0_m {
+                continue;
+            }
+            let c = o.closest_boundary_point(q);
+            let away = q - c;
+            let dist = away.norm();
+            if o.contains(q) {
+                // Inside (should never happen): push hard towards the nearest exit.
+                let out = if dist > 0.0 { -away / dist } else { Vec2::new(1.0, 0.0) };
+                g += out * (-1e12);
+                continue;
+            }
+            let (_, du) = repulsion_profile(m_to_km(dist), &self.0);
+            if du != 0.0 && dist > 0.0 {
+                g += away / dist * du; // per km of ρ, times ∇ρ (unit vector)
+            }
+        }
+        g
+    }
+}
+
+impl ForceTerm for ObstacleRepulsion {
+    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        -self.gradient(q, s)
+    }
+    fn is_repulsion(&self) -> bool {
+        true
+    }
+}
+
+/// Eq. 11–12: repulsion from the nearest other vehicle.
+#[derive(Debug, Clone, Copy)]
+pub struct VehicleRepulsion(pub RepulsionParams);
+
+impl VehicleRepulsion {
+    fn nearest(q: Vec2, others: &[Vec2]) -> Option<(Vec2, f64)> {
+        others.iter().map(|p| (q - p, (q - p).norm())).min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+}
+
+impl PotentialTerm for VehicleRepulsion {
+    fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
+        Self::nearest(q, s.others).map_or(0.0, |(_, d)| repulsion_profile(m_to_km(d), &self.0).0)
+    }
+    fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        match Self::nearest(q, s.others) {
+            Some((away, d)) if d > 0.0 => away / d * repulsion_profile(m_to_km(d), &self.0).1,
+            _ => Vec2::zeros(),
+        }
+    }
+}
+
+impl ForceTerm for VehicleRepulsion {
+    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        -self.gradient(q, s)
+    }
+    fn is_repulsion(&self) -> bool {
+        true
+    }
+}
+
+/// Eq. 8 applied to each of the four sides of S (summed as in eq. 13, so a
+/// corner pushes along its diagonal).
+#[derive(Debug, Clone, Copy)]
+pub struct BoundaryRepulsion {
+    /// The region S.
+    pub region: Region,
+    /// η and ρ0.
+    pub params: RepulsionParams,
+}
+
+impl PotentialTerm for BoundaryRepulsion {
+    fn value(&self, q: Vec2, _s: &Situation<'_>) -> f64 {
+        self.region.side_distances(q).iter().map(|d| repulsion_profile(m_to_km(*d), &self.params).0).sum()
+    }
+    fn gradient(&self, q: Vec2, _s: &Situation<'_>) -> Vec2 {
+        let mut g = Vec2::zeros();
+        for (d, n) in self.region.side_distances(q).iter().zip(Region::INWARD_NORMALS) {
+            let (_, du) = repulsion_profile(m_to_km(*d), &self.params);
+            // ∇d = inward normal; outside S (d < 0) the clamp in the profile
+            // gives the largest push back in.
+            g += Vec2::new(n[0], n[1]) * du;
+        }
+        g
+    }
+}
+
+impl ForceTerm for BoundaryRepulsion {
+    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        -self.gradient(q, s)
+    }
+    fn is_repulsion(&self) -> bool {
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{ConvexPolygon, vec2};
+    use crate::potential::gradient_check::check;
+    use crate::potential::{ExposureTerm, GoalAttraction};
+    use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
+    use std::sync::Arc;
+
+    fn network() -> SensorNetwork {
+        let mk = |x: f64, y: f64, alpha: f64| Sensor {
+            model: Arc::new(PowerLawSensor { k: 10.0, alpha, noise_sigma: 0.0 }),
+            trajectory: SensorTrajectory::Fixed(vec2(x, y)),
+        };
+        SensorNetwork { sensors: vec![mk(10_000.0, 12_000.0, 2.0), mk(17_000.0, 9_000.0, 1.5)] }
+    }
+
+    #[test]
+    fn every_potential_term_has_a_correct_gradient() {
+        let net = network();
+        let snap = net.snapshot(0.0);
+        let obstacles = vec![
+            ConvexPolygon::square(vec2(14_000.0, 14_000.0), 3000.0).unwrap(),
+            ConvexPolygon::new(vec![vec2(8_000.0, 5_000.0), vec2(11_000.0, 6_000.0), vec2(9_000.0, 8_000.0)]).unwrap(),
+        ];
+        let others = [vec2(12_500.0, 10_500.0), vec2(30_000.0, 30_000.0)];
+        let s = Situation {
+            t: 0.0,
+            sensors: &snap,
+            known_obstacles: &obstacles,
+            others: &others,
+            goal: Some(vec2(40_000.0, 30_000.0)),
+            current: Vec2::zeros(),
+        };
+        let p = RepulsionParams { eta: 200.0, rho0_km: 5.0 };
+        let region = Region { width: 50_000.0, height: 40_000.0 };
+        let terms: Vec<Box<dyn PotentialTerm>> = vec![
+            Box::new(ExposureTerm { weight: 2.0 }),
+            Box::new(GoalAttraction { gain: 0.01 }),
+            Box::new(ObstacleRepulsion(p)),
+            Box::new(VehicleRepulsion(p)),
+            Box::new(BoundaryRepulsion { region, params: p }),
+        ];
+        let points = [
+            vec2(12_000.0, 11_000.0),
+            vec2(13_000.0, 11_900.0),
+            vec2(10_500.0, 7_500.0),
+            vec2(3_000.0, 2_000.0),
+            vec2(47_000.0, 37_500.0),
+            vec2(16_500.0, 9_700.0),
+        ];
+        for t in &terms {
+            for q in points {
+                check(t.as_ref(), q, &s);
+            }
+        }
+    }
+
+    #[test]
+    fn repulsion_vanishes_beyond_rho0_and_grows_near() {
+        let p = RepulsionParams { eta: 200.0, rho0_km: 5.0 };
+        assert_eq!(repulsion_profile(5.01, &p), (0.0, 0.0));
+        let (u1, d1) = repulsion_profile(1.0, &p);
+        let (u2, d2) = repulsion_profile(0.5, &p);
+        assert!(u2 > u1 && d2 < d1 && d1 < 0.0);
+        assert!((u1 - 0.5 * 200.0 * 0.8f64.powi(2)).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,199 @@
+//! Drawing a scenario's random blocks into explicit lists (the "resolved"
+//! scenario written beside every output, which reruns identically).
+
+use super::validate::obstacle_polygons;
+use super::*;
+use crate::error::{Error, Result};
+use crate::geometry::{ConvexPolygon, Vec2};
+use crate::rng::{Purpose, stream};
+use crate::units::{km_to_m, m_to_km};
+use rand::Rng;
+use std::f64::consts::TAU;
+
+/// Tries per drawn item before giving up with an error.
+const MAX_ATTEMPTS: usize = 100_000;
+
+/// Least distance between two drawn starts, or two drawn goals, km.
+const MIN_VEHICLE_SPACING_KM: f64 = 1.0;
+
+/// Least gap between two drawn obstacles, km.
+const MIN_OBSTACLE_GAP_KM: f64 = 1.0;
+
+/// A validated scenario without random blocks: every sensor, obstacle and
+/// vehicle is listed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExplicitScenario(ScenarioSpec);
+
+impl ExplicitScenario {
+    /// The explicit spec.
+    pub fn spec(&self) -> &ScenarioSpec {
+        &self.0
+    }
+}
+
+fn km(p: [f64; 2]) -> Vec2 {
+    Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
+}
+
+fn to_km(p: Vec2) -> [f64; 2] {
+    [m_to_km(p.x), m_to_km(p.y)]
+}
+
+fn round_m(v: f64) -> f64 {
+    // Drawn positions are rounded to the metre (km with 3 decimals) so the
+    // resolved TOML is short and reruns exactly what was simulated.
+    (v * 1000.0).round() / 1000.0
+}
+
+/// Draws the random blocks of `spec` for run `run` (stream of `spec.seed`).
+/// Draws that break a rule (a start or goal within the clearance of an
+/// obstacle, a sensor path leaving S, …) are redrawn from the same stream.
+pub fn resolve(spec: &ScenarioSpec, run: u64) -> Result<ExplicitScenario> {
+    resolve_named(spec, run, DEFAULT_SCENARIO_NAME)
+}
+
+/// As [`resolve`], naming `file` in errors.
+pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<ExplicitScenario> {
+    validate(spec).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
+    let mut out = spec.clone();
+    let mut rng = stream(spec.seed, run, Purpose::Scenario, 0);
+    let (w, h) = (spec.region.width_km, spec.region.height_km);
+    let duration = spec.time.end_s - spec.time.start_s;
+    let fail = |field: &str, why: &str, fix: &str| Error::Draw {
+        file: file.to_string(),
+        field: field.to_string(),
+        attempts: MAX_ATTEMPTS,
+        why: why.to_string(),
+        fix: fix.to_string(),
+    };
+
+    if let Some(r) = out.sensors.random.take() {
+        for _ in 0..r.count {
+            let mut drawn = None;
+            for _ in 0..MAX_ATTEMPTS {
+                let start = [rng.random_range(0.0..=w), rng.random_range(0.0..=h)];
+                let dir: f64 = rng.random_range(0.0..TAU);
+                let speed = if r.speed_mps[1] > r.speed_mps[0] {
+                    rng.random_range(r.speed_mps[0]..=r.speed_mps[1])
+                } else {
+                    r.speed_mps[0]
+                };
+                let vel = [round_m(speed * dir.cos()), round_m(speed * dir.sin())];
+                let start = [round_m(start[0]), round_m(start[1])];
+                let end = [start[0] + vel[0] * duration / 1000.0, start[1] + vel[1] * duration / 1000.0];
+                if (0.0..=w).contains(&end[0]) && (0.0..=h).contains(&end[1]) {
+                    drawn = Some(SensorSpec {
+                        k: r.k,
+                        alpha: r.alpha,
+                        noise_sigma: r.noise_sigma,
+                        path: SensorPathSpec::Linear { from_km: start, velocity_mps: vel, t_ref_s: spec.time.start_s },
+                    });
+                    break;
+                }
+            }
+            out.sensors.list.push(drawn.ok_or_else(|| {
+                fail("sensors.random", "every straight path left S before tf", "lower sensors.random.speed_mps")
+            })?);
+        }
+    }
+
+    let explicit_obstacles = obstacle_polygons(&out.obstacles.list).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
+
+    if let Some(r) = out.vehicles.random.take() {
+        let clearance = out.obstacles.random.as_ref().map_or(0.0, |o| o.clearance_km);
+        let reach_km = out.vehicles.speed_mps * duration / 1000.0;
+        let (lo, hi) = (r.goal_distance_km[0], r.goal_distance_km[1].min(reach_km));
+        let m = r.margin_km;
+        let free = |p: [f64; 2]| explicit_obstacles.iter().all(|o| m_to_km(o.distance(km(p))) >= clearance.max(1e-3));
+        for _ in 0..r.count {
+            let mut drawn = None;
+            for _ in 0..MAX_ATTEMPTS {
+                let start = [round_m(rng.random_range(m..=w - m)), round_m(rng.random_range(m..=h - m))];
+                let d = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+                let b: f64 = rng.random_range(0.0..TAU);
+                let goal = [round_m(start[0] + d * b.cos()), round_m(start[1] + d * b.sin())];
+                let inside = |p: [f64; 2]| p[0] >= m && p[0] <= w - m && p[1] >= m && p[1] <= h - m;
+                let spaced = out.vehicles.list.iter().all(|v| {
+                    (km(v.start_km) - km(start)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM)
+                        && v.goal_km.is_none_or(|g| (km(g) - km(goal)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM))
+                });
+                if inside(goal) && spaced && free(start) && free(goal) {
+                    drawn = Some(VehicleSpec { start_km: start, goal_km: Some(goal), course_deg: None, speed_mps: None, max_turn_rate_deg_s: None });
+                    break;
+                }
+            }
+            out.vehicles.list.push(drawn.ok_or_else(|| {
+                fail(
+                    "vehicles.random",
+                    "no start and goal fit the margin, spacing and obstacle clearance",
+                    "lower vehicles.random.goal_distance_km or margin_km, or the obstacle clearance",
+                )
+            })?);
+        }
+    }
+
+    if let Some(r) = out.obstacles.random.take() {
+        let mut placed: Vec<ConvexPolygon> = explicit_obstacles.clone();
+        let half = 0.5 * r.size_km;
+        for _ in 0..r.count {
+            let mut drawn = None;
+            for _ in 0..MAX_ATTEMPTS {
+                let c = [round_m(rng.random_range(half..=w - half)), round_m(rng.random_range(half..=h - half))];
+                let sq = ConvexPolygon::square(km(c), km_to_m(r.size_km)).expect("a positive square is convex");
+                let clear_of_vehicles = out.vehicles.list.iter().all(|v| {
+                    m_to_km(sq.distance(km(v.start_km))) >= r.clearance_km
+                        && v.goal_km.is_none_or(|g| m_to_km(sq.distance(km(g))) >= r.clearance_km)
+                });
+                let apart = placed.iter().all(|o| {
+                    o.vertices().iter().all(|v| m_to_km(sq.distance(*v)) >= MIN_OBSTACLE_GAP_KM)
+                        && sq.vertices().iter().all(|v| m_to_km(o.distance(*v)) >= MIN_OBSTACLE_GAP_KM)
+                });
+                if clear_of_vehicles && apart {
+                    drawn = Some(sq);
+                    break;
+                }
+            }
+            let sq = drawn.ok_or_else(|| {
+                fail(
+                    "obstacles.random",
+                    "no square fits away from the starts, goals and other obstacles",
+                    "lower obstacles.random.count, size_km or clearance_km",
+                )
+            })?;
+            out.obstacles.list.push(ObstacleSpec { vertices_km: sq.vertices().iter().map(|v| to_km(*v)).collect() });
+            placed.push(sq);
+        }
+    }
+
+    validate(&out).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
+    Ok(ExplicitScenario(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_draw_is_explicit_deterministic_and_valid() {
+        let spec = ScenarioSpec::paper_default();
+        let a = resolve(&spec, 3).unwrap();
+        let b = resolve(&spec, 3).unwrap();
+        let c = resolve(&spec, 4).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let s = a.spec();
+        assert!(s.sensors.random.is_none() && s.vehicles.random.is_none() && s.obstacles.random.is_none());
+        assert_eq!(s.sensors.list.len(), 12);
+        assert_eq!(s.obstacles.list.len(), 3);
+        assert_eq!(s.vehicles.list.len(), 5);
+        for v in &s.vehicles.list {
+            let g = v.goal_km.unwrap();
+            let d = ((g[0] - v.start_km[0]).powi(2) + (g[1] - v.start_km[1]).powi(2)).sqrt();
+            assert!((35.99..=40.01).contains(&d), "goal distance {d}");
+        }
+        // The resolved TOML reruns the same scenario.
+        let again = ScenarioSpec::from_toml_str(&s.to_toml(), "resolved").unwrap();
+        assert_eq!(&again, s);
+        assert_eq!(resolve(&again, 3).unwrap().spec(), s);
+    }
+}

@@ -1,0 +1,86 @@
+//! Sensor trajectories s_i(t): fixed, straight at constant velocity, or
+//! piecewise-linear through timed waypoints.
+
+use crate::geometry::Vec2;
+
+/// A sensor's known path over time, metres and seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensorTrajectory {
+    /// Stays at one point.
+    Fixed(Vec2),
+    /// Straight line at constant velocity: `origin + velocity · (t − t_ref)`.
+    Linear {
+        /// Position at `t_ref`, metres.
+        origin: Vec2,
+        /// Velocity, m/s.
+        velocity: Vec2,
+        /// Reference time, seconds.
+        t_ref: f64,
+    },
+    /// Piecewise-linear through `(t, position)` points sorted by time; holds
+    /// the first / last point before / after the listed times.
+    Waypoints(Vec<(f64, Vec2)>),
+}
+
+impl SensorTrajectory {
+    /// Position at time `t`.
+    pub fn position(&self, t: f64) -> Vec2 {
+        match self {
+            SensorTrajectory::Fixed(p) => *p,
+            SensorTrajectory::Linear { origin, velocity, t_ref } => origin + velocity * (t - t_ref),
+            SensorTrajectory::Waypoints(points) => {
+                let i = points.partition_point(|(tw, _)| *tw <= t);
+                if i == 0 {
+                    return points[0].1;
+                }
+                if i == points.len() {
+                    return points[points.len() - 1].1;
+                }
+                let (t0, p0) = points[i - 1];
+                let (t1, p1) = points[i];
+                let f = (t - t0) / (t1 - t0);
+                p0 + (p1 - p0) * f
+            }
+        }
+    }
+
+    /// Waypoints that reproduce the trajectory exactly by linear
+    /// interpolation over `[t0, tf]` (what sensors.csv records).
+    pub fn waypoints_over(&self, t0: f64, tf: f64) -> Vec<(f64, Vec2)> {
+        match self {
+            SensorTrajectory::Fixed(p) => vec![(t0, *p), (tf, *p)],
+            SensorTrajectory::Linear { .. } => vec![(t0, self.position(t0)), (tf, self.position(tf))],
+            SensorTrajectory::Waypoints(points) => {
+                let mut out = vec![(t0, self.position(t0))];
+                out.extend(points.iter().copied().filter(|(t, _)| *t > t0 && *t < tf));
+                out.push((tf, self.position(tf)));
+                out
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoints_interpolate_and_hold() {
+        let tr = SensorTrajectory::Waypoints(vec![(10.0, Vec2::new(0.0, 0.0)), (20.0, Vec2::new(10.0, 0.0))]);
+        assert_eq!(tr.position(0.0), Vec2::new(0.0, 0.0));
+        assert_eq!(tr.position(15.0), Vec2::new(5.0, 0.0));
+        assert_eq!(tr.position(99.0), Vec2::new(10.0, 0.0));
+        let w = tr.waypoints_over(0.0, 30.0);
+        assert_eq!(w.len(), 4);
+        for t in [0.0, 5.0, 12.0, 20.0, 25.0, 30.0] {
+            let re = SensorTrajectory::Waypoints(w.clone());
+            assert!((re.position(t) - tr.position(t)).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn linear_moves_at_constant_velocity() {
+        let tr = SensorTrajectory::Linear { origin: Vec2::new(1.0, 2.0), velocity: Vec2::new(0.5, 0.0), t_ref: 0.0 };
+        assert_eq!(tr.position(10.0), Vec2::new(6.0, 2.0));
+    }
+}

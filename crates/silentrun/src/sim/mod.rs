@@ -1,0 +1,10 @@
+//! The simulator: composes world, planners, vehicle models and metrics, and
+//! steps the fleet synchronously at the planner step ts.
+
+mod record;
+mod run;
+mod world;
+
+pub use record::{NoRecording, Recorder, TrajectoryLog, TrajectoryRow};
+pub use run::{RunOutcome, simulate, simulate_with};
+pub use world::{VehicleSetup, World};

@@ -14,8 +14,14 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "silentrun", version, about = "Minimum-exposure paths for vehicle fleets crossing mobile sensor networks")]
-#[command(after_help = "Examples:\n  silentrun compare                 # Table I on the built-in default scenario\n  silentrun run --out out/run       # one simulation, CSV and JSON outputs\n  silentrun scenario --out my.toml  # write the default scenario to edit")]
+#[command(
+    name = "silentrun",
+    version,
+    about = "Minimum-exposure paths for vehicle fleets crossing mobile sensor networks"
+)]
+#[command(
+    after_help = "Examples:\n  silentrun compare                 # Table I on the built-in default scenario\n  silentrun run --out out/run       # one simulation, CSV and JSON outputs\n  silentrun scenario --out my.toml  # write the default scenario to edit"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -136,14 +142,19 @@ fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64
     let f = &outcome.fleet;
     println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
     println!("  vehicles {}  arrived {}  detected {}", outcome.vehicles.len(), f.arrivals, f.detections);
-    println!("  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)", f.exposure_mean_e_m, f.power_paper_km2_per_s, f.power_total_m2_per_s);
+    println!(
+        "  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)",
+        f.exposure_mean_e_m, f.power_paper_km2_per_s, f.power_total_m2_per_s
+    );
     println!(
         "  collisions {}  obstacle entries {}  exits from S {}  escapes {}",
         f.collisions, f.obstacle_entries, f.boundary_exits, f.local_minimum_escapes
     );
     for v in &outcome.vehicles {
         let how = match &v.outcome {
-            silentrun::metrics::Outcome::Arrived => format!("arrived at {:.2} h", v.arrival_time_s.unwrap_or(0.0) / 3600.0),
+            silentrun::metrics::Outcome::Arrived => {
+                format!("arrived at {:.2} h", v.arrival_time_s.unwrap_or(0.0) / 3600.0)
+            }
             silentrun::metrics::Outcome::TimeLimit { reason } => format!("did not arrive: {reason}"),
             silentrun::metrics::Outcome::NoGoal => "no goal".to_string(),
         };
@@ -153,14 +164,24 @@ fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64
             v.exposure_e_m,
             v.path_length_m / 1000.0,
             how,
-            if v.detected { format!(", detected at {:.2} h", v.detection_time_s.unwrap_or(0.0) / 3600.0) } else { String::new() }
+            if v.detected {
+                format!(", detected at {:.2} h", v.detection_time_s.unwrap_or(0.0) / 3600.0)
+            } else {
+                String::new()
+            }
         );
     }
     println!("  outputs in {}", out.display());
     Ok(())
 }
 
-fn run_compare(spec: &ScenarioSpec, file: &str, runs: usize, jobs: Option<usize>, show_progress: bool) -> Result<CompareReport> {
+fn run_compare(
+    spec: &ScenarioSpec,
+    file: &str,
+    runs: usize,
+    jobs: Option<usize>,
+    show_progress: bool,
+) -> Result<CompareReport> {
     anyhow::ensure!(runs >= 1, "--runs must be at least 1");
     let bar = if show_progress && std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new((runs * Strategy::ALL.len()) as u64);
@@ -230,7 +251,11 @@ fn cmd_bench(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
     println!("silentrun bench: default compare --runs {runs}, {threads} threads, {} repeats", times.len());
     println!("  vehicle-steps per compare: {steps}");
     println!("  wall time: best {best:.3} s, median {median:.3} s");
-    println!("  throughput: {:.2e} vehicle-steps/s (best), {:.2e} (median)", steps as f64 / best, steps as f64 / median);
+    println!(
+        "  throughput: {:.2e} vehicle-steps/s (best), {:.2e} (median)",
+        steps as f64 / best,
+        steps as f64 / median
+    );
     Ok(())
 }
 
@@ -238,7 +263,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run { scenario, strategy, seed, out } => cmd_run(scenario.as_deref(), *strategy, *seed, out),
-        Command::Compare { scenario, runs, seed, jobs, out } => cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out),
+        Command::Compare { scenario, runs, seed, jobs, out } => {
+            cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out)
+        }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Bench { runs, repeat, jobs } => cmd_bench(*runs, *repeat, *jobs),
     };

@@ -34,7 +34,8 @@ impl Stat {
     pub fn of(values: &[f64]) -> Self {
         let n = values.len() as f64;
         let mean = values.iter().sum::<f64>() / n;
-        let var = if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        let var =
+            if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
         Self {
             mean,
             std: var.sqrt(),
@@ -103,9 +104,8 @@ pub struct CompareReport {
 /// each run, from run `r`'s own stream) on the current rayon pool.
 /// `progress` is called once per finished (run, strategy) pair.
 pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<CompareReport> {
-    let worlds: Vec<World> = (0..runs as u64)
-        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build(&e)))
-        .collect::<Result<_>>()?;
+    let worlds: Vec<World> =
+        (0..runs as u64).map(|r| resolve_named(spec, r, file).and_then(|e| World::build(&e))).collect::<Result<_>>()?;
     let jobs: Vec<(usize, Strategy)> = (0..runs).flat_map(|r| Strategy::ALL.into_iter().map(move |s| (r, s))).collect();
     let outcomes: Vec<RunOutcome> = jobs
         .par_iter()
@@ -120,7 +120,8 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
         .enumerate()
         .map(|(r, c)| CompareRun { run: r as u64, outcomes: c.to_vec() })
         .collect();
-    let vehicle_steps = worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * Strategy::ALL.len() as u64;
+    let vehicle_steps =
+        worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * Strategy::ALL.len() as u64;
     let summary = Strategy::ALL
         .iter()
         .enumerate()
@@ -168,7 +169,10 @@ impl CompareReport {
             format!("{:.0} ± {:.0} [{:.1e}]", x.exposure_mean_e_m.mean, x.exposure_mean_e_m.std, x.paper_table_i[0])
         });
         s += &row("power required, fleet (km²/s)", &|x| {
-            format!("{:.3} ± {:.3} [{:.2}]", x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, x.paper_table_i[1])
+            format!(
+                "{:.3} ± {:.3} [{:.2}]",
+                x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, x.paper_table_i[1]
+            )
         });
         s += &row("sensor detections per run", &|x| {
             format!("{:.2} ± {:.2} [{:.1}]", x.detections.mean, x.detections.std, x.paper_table_i[2])
@@ -179,7 +183,9 @@ impl CompareReport {
         s += &row("exits from S (all runs)", &|x| x.boundary_exits_total.to_string());
         s += &row("local-minimum escapes (all runs)", &|x| x.local_minimum_escapes_total.to_string());
         s += &row("least separation (m)", &|x| x.min_separation_m.map_or("-".into(), |v| format!("{v:.0}")));
-        s += &row("least obstacle clearance (m)", &|x| x.min_obstacle_clearance_m.map_or("-".into(), |v| format!("{v:.0}")));
+        s += &row("least obstacle clearance (m)", &|x| {
+            x.min_obstacle_clearance_m.map_or("-".into(), |v| format!("{v:.0}"))
+        });
         s
     }
 }

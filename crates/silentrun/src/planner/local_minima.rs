@@ -1,7 +1,7 @@
 //! Local minima (paper Sec. III): a greedy descent can stall where forces
 //! balance, or oscillate across a ridge. The monitor watches progress over a
-//! window and heading reversals; an escape adds a bounded random walk to the
-//! force for a while.
+//! window and heading reversals; an escape replaces the attraction by a
+//! bounded random walk for a while (repulsion stays on, so it stays safe).
 
 use crate::geometry::Vec2;
 use crate::scenario::LocalMinimaSpec;
@@ -52,7 +52,17 @@ pub struct LocalMinimumMonitor {
 impl LocalMinimumMonitor {
     /// A monitor for a vehicle moving at `speed` m/s.
     pub fn new(spec: LocalMinimaSpec, speed: f64) -> Self {
-        Self { spec, speed, checkpoint: None, flips: VecDeque::new(), last_command: None, escape: None, escapes: 0, gave_up: false, flagged: 0 }
+        Self {
+            spec,
+            speed,
+            checkpoint: None,
+            flips: VecDeque::new(),
+            last_command: None,
+            escape: None,
+            escapes: 0,
+            gave_up: false,
+            flagged: 0,
+        }
     }
 
     /// Feeds one planner step: time, position, distance to goal (None
@@ -68,6 +78,9 @@ impl LocalMinimumMonitor {
             self.flips.pop_front();
         }
         if self.escape.is_some() {
+            // Progress is judged afresh once the escape is over.
+            self.checkpoint = None;
+            self.flips.clear();
             return MonitorVerdict::Fine;
         }
         if self.flips.len() >= self.spec.max_heading_flips {
@@ -97,8 +110,11 @@ impl LocalMinimumMonitor {
         }
     }
 
-    /// Reacts to a verdict: starts an escape if one is left. Returns whether it started one.
-    pub fn react(&mut self, verdict: MonitorVerdict, rng: &mut ChaCha8Rng) -> bool {
+    /// Reacts to a verdict: starts an escape if one is left. Returns whether
+    /// it started one. The walk sets off across `towards` (the direction of
+    /// the goal or course, radians), to a random side: a trap in front of
+    /// the vehicle is left sideways; without `towards` it sets off anywhere.
+    pub fn react(&mut self, verdict: MonitorVerdict, towards: Option<f64>, rng: &mut ChaCha8Rng) -> bool {
         if verdict == MonitorVerdict::Fine || self.escape.is_some() {
             return false;
         }
@@ -108,7 +124,20 @@ impl LocalMinimumMonitor {
             return false;
         }
         self.escapes += 1;
-        self.escape = Some(EscapeState { direction: rng.random_range(0.0..std::f64::consts::TAU), remaining_s: self.spec.escape_duration_s });
+        // Each escape lasts twice as long as the one before: a wider basin
+        // needs a longer walk, and doubling reaches any width in few tries.
+        let direction = match towards {
+            Some(a) => {
+                let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+                let z: f64 = rng.sample(StandardNormal);
+                a + side * std::f64::consts::FRAC_PI_2 + z * 20f64.to_radians()
+            }
+            None => rng.random_range(0.0..std::f64::consts::TAU),
+        };
+        self.escape = Some(EscapeState {
+            direction: wrap_angle(direction),
+            remaining_s: self.spec.escape_duration_s * 2f64.powi(self.escapes as i32 - 1),
+        });
         true
     }
 
@@ -157,7 +186,9 @@ mod tests {
             assert_eq!(m.observe(t, Vec2::new(2.0 * t, 0.0), Some(20_000.0 - 2.0 * t), 0.0), MonitorVerdict::Fine);
         }
         let mut m = LocalMinimumMonitor::new(spec(), 2.0);
-        let v: Vec<_> = (0..100).map(|k| m.observe(k as f64, Vec2::zeros(), Some(1e4), if k % 2 == 0 { 0.0 } else { 3.1 })).collect();
+        let v: Vec<_> = (0..100)
+            .map(|k| m.observe(k as f64, Vec2::zeros(), Some(1e4), if k % 2 == 0 { 0.0 } else { 3.1 }))
+            .collect();
         assert!(v.contains(&MonitorVerdict::Oscillating));
     }
 
@@ -168,14 +199,15 @@ mod tests {
         s.escape_duration_s = 3.0;
         let mut m = LocalMinimumMonitor::new(s, 2.0);
         let mut rng = ChaCha8Rng::seed_from_u64(0);
-        assert!(m.react(MonitorVerdict::Stalled, &mut rng));
+        assert!(m.react(MonitorVerdict::Stalled, Some(0.0), &mut rng));
         for _ in 0..3 {
             assert!(m.escape_force(1.0, &mut rng).norm() > 0.0);
         }
         assert!(m.escape.is_none());
-        assert!(m.react(MonitorVerdict::Oscillating, &mut rng));
+        assert!(m.react(MonitorVerdict::Oscillating, None, &mut rng));
+        assert_eq!(m.escape.unwrap().remaining_s, 6.0, "the second escape lasts twice as long");
         m.escape = None;
-        assert!(!m.react(MonitorVerdict::Stalled, &mut rng));
+        assert!(!m.react(MonitorVerdict::Stalled, Some(0.0), &mut rng));
         assert!(m.gave_up);
         assert_eq!(m.escapes, 2);
     }

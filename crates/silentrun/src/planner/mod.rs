@@ -74,7 +74,7 @@ impl Planner {
             Box::new(BoundaryRepulsion { region, params: p.boundary_repulsion }),
         ];
         if has_goal {
-            terms.push(Box::new(Negated(GoalAttraction { gain: p.goal_gain })));
+            terms.push(Box::new(Attraction(GoalAttraction { gain: p.goal_gain })));
         } else {
             terms.push(Box::new(CourseKeeping { direction: course, gain: p.course_gain }));
         }
@@ -89,9 +89,10 @@ impl Planner {
         Self { terms }
     }
 
-    /// The steering force F at `q` (potential units per km).
-    pub fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        self.terms.iter().map(|t| t.force(q, s)).sum()
+    /// The steering force F at `q` (potential units per km); while
+    /// `escaping`, without the attraction terms.
+    pub fn force(&self, q: Vec2, s: &Situation<'_>, escaping: bool) -> Vec2 {
+        self.terms.iter().filter(|t| !(escaping && t.is_attraction())).map(|t| t.force(q, s)).sum()
     }
 }
 
@@ -102,5 +103,18 @@ struct Negated<T>(T);
 impl<T: crate::potential::PotentialTerm> ForceTerm for Negated<T> {
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         -self.0.gradient(q, s)
+    }
+}
+
+/// An attractive potential term's force −∇U (off during escapes).
+#[derive(Debug)]
+struct Attraction<T>(T);
+
+impl<T: crate::potential::PotentialTerm> ForceTerm for Attraction<T> {
+    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        -self.0.gradient(q, s)
+    }
+    fn is_attraction(&self) -> bool {
+        true
     }
 }

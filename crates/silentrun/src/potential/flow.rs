@@ -31,4 +31,7 @@ impl ForceTerm for CourseKeeping {
     fn force(&self, _q: Vec2, _s: &Situation<'_>) -> Vec2 {
         self.gain * self.direction
     }
+    fn is_attraction(&self) -> bool {
+        true
+    }
 }

@@ -51,9 +51,10 @@ pub trait PotentialTerm: Send + Sync + std::fmt::Debug {
 pub trait ForceTerm: Send + Sync + std::fmt::Debug {
     /// Force, potential units per km (same scale as [`PotentialTerm::gradient`]).
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2;
-    /// Whether this term keeps the vehicle safe (repulsion): such terms stay
-    /// on while a vehicle escapes a local minimum.
-    fn is_repulsion(&self) -> bool {
+    /// Whether this term pulls towards a goal or along a course: such terms
+    /// are switched off while a vehicle escapes a local minimum, the rest
+    /// (repulsion, exposure, current) stay on and keep it safe.
+    fn is_attraction(&self) -> bool {
         false
     }
 }

@@ -52,9 +52,6 @@ impl ForceTerm for ObstacleRepulsion {
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         -self.gradient(q, s)
     }
-    fn is_repulsion(&self) -> bool {
-        true
-    }
 }
 
 /// Eq. 11–12: repulsion from the nearest other vehicle.
@@ -82,9 +79,6 @@ impl PotentialTerm for VehicleRepulsion {
 impl ForceTerm for VehicleRepulsion {
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         -self.gradient(q, s)
-    }
-    fn is_repulsion(&self) -> bool {
-        true
     }
 }
 
@@ -117,9 +111,6 @@ impl PotentialTerm for BoundaryRepulsion {
 impl ForceTerm for BoundaryRepulsion {
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         -self.gradient(q, s)
-    }
-    fn is_repulsion(&self) -> bool {
-        true
     }
 }
 

@@ -334,10 +334,10 @@ pub struct LocalMinimaSpec {
     /// many times within a window.
     #[serde(default = "default_max_flips")]
     pub max_heading_flips: usize,
-    /// How long one random-walk escape lasts, s.
+    /// How long the first random-walk escape lasts, s; each next one lasts twice as long.
     #[serde(default = "default_escape_duration")]
     pub escape_duration_s: f64,
-    /// Strength of the random-walk pull added to the force (per km).
+    /// Strength of the random-walk pull that replaces the attraction during an escape (per km).
     #[serde(default = "default_escape_gain")]
     pub escape_gain: f64,
     /// Standard deviation of the walk's direction change per √s, degrees.
@@ -434,7 +434,7 @@ fn default_repulsion() -> RepulsionParams {
     RepulsionParams { eta: 200.0, rho0_km: 5.0 }
 }
 fn default_window() -> f64 {
-    1800.0
+    600.0
 }
 fn default_min_progress() -> f64 {
     0.1
@@ -446,10 +446,10 @@ fn default_escape_duration() -> f64 {
     600.0
 }
 fn default_escape_gain() -> f64 {
-    2.0
+    5.0
 }
 fn default_walk_sigma() -> f64 {
-    5.0
+    0.5
 }
 fn default_max_escapes() -> usize {
     10
@@ -478,7 +478,8 @@ impl ScenarioSpec {
 
     /// The paper's Section V scenario (the built-in default).
     pub fn paper_default() -> Self {
-        Self::from_toml_str(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME).expect("the built-in default scenario is valid")
+        Self::from_toml_str(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME)
+            .expect("the built-in default scenario is valid")
     }
 
     /// The scenario as TOML (what `scenario.resolved.toml` holds).

@@ -97,7 +97,8 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         }
     }
 
-    let explicit_obstacles = obstacle_polygons(&out.obstacles.list).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
+    let explicit_obstacles =
+        obstacle_polygons(&out.obstacles.list).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
 
     if let Some(r) = out.vehicles.random.take() {
         let clearance = out.obstacles.random.as_ref().map_or(0.0, |o| o.clearance_km);
@@ -118,7 +119,13 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                         && v.goal_km.is_none_or(|g| (km(g) - km(goal)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM))
                 });
                 if inside(goal) && spaced && free(start) && free(goal) {
-                    drawn = Some(VehicleSpec { start_km: start, goal_km: Some(goal), course_deg: None, speed_mps: None, max_turn_rate_deg_s: None });
+                    drawn = Some(VehicleSpec {
+                        start_km: start,
+                        goal_km: Some(goal),
+                        course_deg: None,
+                        speed_mps: None,
+                        max_turn_rate_deg_s: None,
+                    });
                     break;
                 }
             }
@@ -189,7 +196,7 @@ mod tests {
         for v in &s.vehicles.list {
             let g = v.goal_km.unwrap();
             let d = ((g[0] - v.start_km[0]).powi(2) + (g[1] - v.start_km[1]).powi(2)).sqrt();
-            assert!((35.99..=40.01).contains(&d), "goal distance {d}");
+            assert!((37.99..=42.01).contains(&d), "goal distance {d}");
         }
         // The resolved TOML reruns the same scenario.
         let again = ScenarioSpec::from_toml_str(&s.to_toml(), "resolved").unwrap();

@@ -92,7 +92,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     positive("time.step_s", s.time.step_s)?;
     let duration = s.time.end_s - s.time.start_s;
     if s.time.step_s > duration {
-        return Err(FieldError::new("time.step_s", "the step is longer than [t0, tf]", "give step_s <= end_s - start_s"));
+        return Err(FieldError::new(
+            "time.step_s",
+            "the step is longer than [t0, tf]",
+            "give step_s <= end_s - start_s",
+        ));
     }
 
     positive("detection.threshold", s.detection.threshold)?;
@@ -118,7 +122,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             }
             SensorPathSpec::Waypoints { points } => {
                 if points.is_empty() {
-                    return Err(FieldError::new(format!("{f}.path.points"), "no waypoints", "list at least one waypoint"));
+                    return Err(FieldError::new(
+                        format!("{f}.path.points"),
+                        "no waypoints",
+                        "list at least one waypoint",
+                    ));
                 }
                 for (j, w) in points.iter().enumerate() {
                     finite(&format!("{f}.path.points[{j}].t_s"), w.t_s)?;
@@ -164,7 +172,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         positive("obstacles.random.size_km", r.size_km)?;
         non_negative("obstacles.random.clearance_km", r.clearance_km)?;
         if r.size_km >= s.region.width_km.min(s.region.height_km) {
-            return Err(FieldError::new("obstacles.random.size_km", "a square this large does not fit in S", "give a smaller size"));
+            return Err(FieldError::new(
+                "obstacles.random.size_km",
+                "a square this large does not fit in S",
+                "give a smaller size",
+            ));
         }
     }
 
@@ -235,7 +247,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             ));
         }
         if 2.0 * r.margin_km >= s.region.width_km.min(s.region.height_km) {
-            return Err(FieldError::new("vehicles.random.margin_km", "the margin leaves no room in S", "give a smaller margin"));
+            return Err(FieldError::new(
+                "vehicles.random.margin_km",
+                "the margin leaves no room in S",
+                "give a smaller margin",
+            ));
         }
     }
 
@@ -259,7 +275,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     non_negative("planner.local_minima.escape_gain", lm.escape_gain)?;
     non_negative("planner.local_minima.walk_sigma_deg", lm.walk_sigma_deg)?;
     if lm.max_heading_flips == 0 {
-        return Err(FieldError::new("planner.local_minima.max_heading_flips", "0 would flag every step", "give a count >= 1"));
+        return Err(FieldError::new(
+            "planner.local_minima.max_heading_flips",
+            "0 would flag every step",
+            "give a count >= 1",
+        ));
     }
 
     match &s.currents {

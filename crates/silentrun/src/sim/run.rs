@@ -148,11 +148,15 @@ pub fn simulate_with<M: VehicleModel>(
                 current: tr.current,
             };
             tr.escaping = tr.monitor.escape.is_some();
-            let force = tr.planner.force(q, &situation) + tr.monitor.escape_force(dt, &mut tr.escape_rng);
+            let force = tr.planner.force(q, &situation, tr.escaping) + tr.monitor.escape_force(dt, &mut tr.escape_rng);
             let heading = models[j].heading(&tr.state);
             tr.command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
             let verdict = tr.monitor.observe(t, q, setup.goal.map(|g| (g - q).norm()), tr.command);
-            tr.monitor.react(verdict, &mut tr.escape_rng);
+            let towards = match setup.goal {
+                Some(g) => Some((g - q).y.atan2((g - q).x)),
+                None => Some(setup.course.y.atan2(setup.course.x)),
+            };
+            tr.monitor.react(verdict, towards, &mut tr.escape_rng);
 
             tr.e_tot = snapshot.total_energy(q);
             let z: f64 = tr.noise_rng.sample(StandardNormal);
@@ -194,7 +198,8 @@ pub fn simulate_with<M: VehicleModel>(
                 moving: true,
             });
             for (i, o) in world.obstacles.iter().enumerate() {
-                let entered = o.distance_lower_bound(q0).min(o.distance_lower_bound(q1)) <= ds && o.intersects_segment(q0, q1);
+                let entered =
+                    o.distance_lower_bound(q0).min(o.distance_lower_bound(q1)) <= ds && o.intersects_segment(q0, q1);
                 if entered && !tr.inside_obstacle[i] {
                     tr.obstacle_entries += 1;
                 }
@@ -243,7 +248,15 @@ pub fn simulate_with<M: VehicleModel>(
     let tf = world.t_final();
     for (j, tr) in tracks.iter().enumerate() {
         if tr.active {
-            final_row(world, recorder, j, tf, models[j].position(&tr.state), models[j].heading(&tr.state), tr.known.len());
+            final_row(
+                world,
+                recorder,
+                j,
+                tf,
+                models[j].position(&tr.state),
+                models[j].heading(&tr.state),
+                tr.known.len(),
+            );
         }
     }
 

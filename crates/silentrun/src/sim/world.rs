@@ -94,7 +94,9 @@ impl World {
             .collect();
         let current: Arc<dyn CurrentField> = match &s.currents {
             CurrentsSpec::None => Arc::new(NoCurrent),
-            CurrentsSpec::Uniform { velocity_mps } => Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1]))),
+            CurrentsSpec::Uniform { velocity_mps } => {
+                Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1])))
+            }
             CurrentsSpec::DoubleGyre { peak_speed_mps, epsilon, period_s } => {
                 Arc::new(DoubleGyre::new(region, *peak_speed_mps, *epsilon, *period_s))
             }

@@ -50,12 +50,14 @@ pub enum Error {
         error: FieldError,
     },
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: cannot {action}: {error}", path.display())]
     Io {
         /// The path involved.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// What was being done ("read the scenario", "write", ...).
+        action: &'static str,
+        /// The underlying error (shown in the message, not chained, so it is printed once).
+        error: std::io::Error,
     },
     /// Random drawing could not produce a valid scenario.
     #[error("{file}: field `{field}`: no valid draw after {attempts} attempts ({why}); {fix}")]
@@ -74,8 +76,8 @@ pub enum Error {
 }
 
 impl Error {
-    /// Wraps an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+    /// Wraps an I/O error with the path it concerns and what was being done.
+    pub fn io(path: impl Into<PathBuf>, action: &'static str, error: std::io::Error) -> Self {
+        Error::Io { path: path.into(), action, error }
     }
 }

@@ -266,7 +266,10 @@ pub struct VehicleSpec {
     pub max_turn_rate_deg_s: Option<f64>,
 }
 
-/// Vehicles with uniform random starts and a goal at a random bearing.
+/// Vehicles with uniform random starts and a goal at a random bearing. A
+/// draw is kept when start and goal lie `margin_km` inside S, clear of the
+/// obstacles, 1 km from other vehicles' starts and goals, and the start is
+/// quiet: noise-free E_tot(start, t0) < θ/2 (the vehicle enters undetected).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomVehiclesSpec {
@@ -472,7 +475,7 @@ impl ScenarioSpec {
 
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the scenario file", e))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -6,6 +6,8 @@ use super::*;
 use crate::error::{Error, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::rng::{Purpose, stream};
+use crate::sensors::SensorNetwork;
+use crate::sim::sensor_from_spec;
 use crate::units::{km_to_m, m_to_km};
 use rand::Rng;
 use std::f64::consts::TAU;
@@ -106,6 +108,11 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         let (lo, hi) = (r.goal_distance_km[0], r.goal_distance_km[1].min(reach_km));
         let m = r.margin_km;
         let free = |p: [f64; 2]| explicit_obstacles.iter().all(|o| m_to_km(o.distance(km(p))) >= clearance.max(1e-3));
+        // A vehicle must enter the network undetected: its start sees less
+        // than half the threshold at t0 (noise-free).
+        let network = SensorNetwork { sensors: out.sensors.list.iter().map(sensor_from_spec).collect() };
+        let at_start = network.snapshot(spec.time.start_s);
+        let quiet = |p: [f64; 2]| at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold;
         for _ in 0..r.count {
             let mut drawn = None;
             for _ in 0..MAX_ATTEMPTS {
@@ -118,7 +125,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     (km(v.start_km) - km(start)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM)
                         && v.goal_km.is_none_or(|g| (km(g) - km(goal)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM))
                 });
-                if inside(goal) && spaced && free(start) && free(goal) {
+                if inside(goal) && spaced && free(start) && free(goal) && quiet(start) {
                     drawn = Some(VehicleSpec {
                         start_km: start,
                         goal_km: Some(goal),
@@ -132,7 +139,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
             out.vehicles.list.push(drawn.ok_or_else(|| {
                 fail(
                     "vehicles.random",
-                    "no start and goal fit the margin, spacing and obstacle clearance",
+                    "no start and goal fit the margin, spacing, obstacle clearance and quiet start",
                     "lower vehicles.random.goal_distance_km or margin_km, or the obstacle clearance",
                 )
             })?);

@@ -7,4 +7,5 @@ mod world;
 
 pub use record::{NoRecording, Recorder, TrajectoryLog, TrajectoryRow};
 pub use run::{RunOutcome, simulate, simulate_with};
+pub(crate) use world::sensor_from_spec;
 pub use world::{VehicleSetup, World};

@@ -3,7 +3,7 @@
 use crate::currents::{CurrentField, DoubleGyre, NoCurrent, UniformCurrent};
 use crate::error::Result;
 use crate::geometry::{ConvexPolygon, Region, Vec2};
-use crate::scenario::{CurrentsSpec, ExplicitScenario, PlannerSpec, ScenarioSpec, SensorPathSpec};
+use crate::scenario::{CurrentsSpec, ExplicitScenario, PlannerSpec, ScenarioSpec, SensorPathSpec, SensorSpec};
 use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
 use crate::units::km_to_m;
 use std::sync::Arc;
@@ -62,30 +62,30 @@ fn km(p: [f64; 2]) -> Vec2 {
     Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
 }
 
+/// The runtime sensor of a sensor spec (SI units).
+pub(crate) fn sensor_from_spec(sp: &SensorSpec) -> Sensor {
+    Sensor {
+        model: Arc::new(PowerLawSensor { k: sp.k, alpha: sp.alpha, noise_sigma: sp.noise_sigma }),
+        trajectory: match &sp.path {
+            SensorPathSpec::Fixed { at_km } => SensorTrajectory::Fixed(km(*at_km)),
+            SensorPathSpec::Linear { from_km, velocity_mps, t_ref_s } => SensorTrajectory::Linear {
+                origin: km(*from_km),
+                velocity: Vec2::new(velocity_mps[0], velocity_mps[1]),
+                t_ref: *t_ref_s,
+            },
+            SensorPathSpec::Waypoints { points } => {
+                SensorTrajectory::Waypoints(points.iter().map(|w| (w.t_s, km(w.at_km))).collect())
+            }
+        },
+    }
+}
+
 impl World {
     /// Builds the world of an explicit scenario.
     pub fn build(explicit: &ExplicitScenario) -> Result<Self> {
         let s = explicit.spec();
         let region = Region { width: km_to_m(s.region.width_km), height: km_to_m(s.region.height_km) };
-        let sensors = s
-            .sensors
-            .list
-            .iter()
-            .map(|sp| Sensor {
-                model: Arc::new(PowerLawSensor { k: sp.k, alpha: sp.alpha, noise_sigma: sp.noise_sigma }),
-                trajectory: match &sp.path {
-                    SensorPathSpec::Fixed { at_km } => SensorTrajectory::Fixed(km(*at_km)),
-                    SensorPathSpec::Linear { from_km, velocity_mps, t_ref_s } => SensorTrajectory::Linear {
-                        origin: km(*from_km),
-                        velocity: Vec2::new(velocity_mps[0], velocity_mps[1]),
-                        t_ref: *t_ref_s,
-                    },
-                    SensorPathSpec::Waypoints { points } => {
-                        SensorTrajectory::Waypoints(points.iter().map(|w| (w.t_s, km(w.at_km))).collect())
-                    }
-                },
-            })
-            .collect();
+        let sensors = s.sensors.list.iter().map(sensor_from_spec).collect();
         let obstacles = s
             .obstacles
             .list

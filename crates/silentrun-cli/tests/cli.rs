@@ -1,0 +1,116 @@
+//! The `silentrun` command as a user runs it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn silentrun(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = silentrun(args);
+    assert!(out.status.success(), "silentrun {args:?} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A short version of the default scenario (1 h, goals 5–6 km away).
+fn short_scenario(dir: &Path) -> PathBuf {
+    let text = silentrun::scenario::DEFAULT_SCENARIO_TOML
+        .replace("end_s = 21600.0", "end_s = 3600.0")
+        .replace("goal_distance_km = [38.0, 42.0]", "goal_distance_km = [5.0, 6.0]");
+    let p = dir.join("short.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_writes_every_output_and_an_independent_script_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let stdout = ok(&["run", "--out", out.to_str().unwrap()]);
+    assert!(stdout.contains("exposure per vehicle"), "{stdout}");
+    for f in ["trajectories.csv", "sensors.csv", "obstacles.csv", "metrics.json", "scenario.resolved.toml"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let header = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
+    assert!(header.starts_with(silentrun::io::TRAJECTORY_HEADER));
+    let script = repo_root().join("scripts/verify_metrics.py");
+    let v = Command::new("python3")
+        .arg(&script)
+        .arg(&out)
+        .output()
+        .expect("python3 is needed to run scripts/verify_metrics.py (the independent check)");
+    let text = String::from_utf8_lossy(&v.stdout);
+    assert!(v.status.success() && text.contains("all metrics agree"), "{text}{}", String::from_utf8_lossy(&v.stderr));
+
+    // The resolved scenario reruns the same simulation, byte for byte.
+    let again = dir.path().join("again");
+    ok(&["run", out.join("scenario.resolved.toml").to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    for f in ["trajectories.csv", "sensors.csv", "obstacles.csv"] {
+        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(again.join(f)).unwrap(), "{f}");
+    }
+}
+
+#[test]
+fn same_seed_same_bytes_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path());
+    let s = scenario.to_str().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    ok(&["compare", s, "--runs", "4", "--seed", "9", "--jobs", "1", "--out", a.to_str().unwrap()]);
+    ok(&["compare", s, "--runs", "4", "--seed", "9", "--jobs", "2", "--out", b.to_str().unwrap()]);
+    assert_eq!(std::fs::read(a.join("compare.json")).unwrap(), std::fs::read(b.join("compare.json")).unwrap());
+    assert_eq!(std::fs::read(a.join("compare.md")).unwrap(), std::fs::read(b.join("compare.md")).unwrap());
+    ok(&["run", s, "--seed", "9", "--out", a.to_str().unwrap()]);
+    ok(&["run", s, "--seed", "9", "--out", b.to_str().unwrap()]);
+    assert_eq!(std::fs::read(a.join("metrics.json")).unwrap(), std::fs::read(b.join("metrics.json")).unwrap());
+    // A different seed draws a different scenario.
+    ok(&["run", s, "--seed", "10", "--out", b.to_str().unwrap()]);
+    assert_ne!(std::fs::read(a.join("metrics.json")).unwrap(), std::fs::read(b.join("metrics.json")).unwrap());
+}
+
+#[test]
+fn bad_scenario_fails_clearly_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[region]\nwidth_km = 10.0\nheight_km = 10.0\n[time]\nend_s = -5.0\n[[vehicles.list]]\nstart_km = [1.0, 1.0]\ngoal_km = [2.0, 2.0]\n").unwrap();
+    let out_dir = dir.path().join("out");
+    let out = silentrun(&["run", bad.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("time.end_s"), "{err}");
+    assert!(!out_dir.exists(), "no output folder for a rejected scenario");
+
+    let missing = silentrun(&["compare", "/no/such/scenario.toml"]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/no/such/scenario.toml"));
+}
+
+#[test]
+fn scenario_command_writes_an_editable_default_and_keeps_existing_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("my.toml");
+    ok(&["scenario", "--out", p.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert!(text.contains("# silentrun scenario") && text.contains("width_km = 90.0"));
+    std::fs::write(&p, "mine").unwrap();
+    let refused = silentrun(&["scenario", "--out", p.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), "mine", "an existing file is never overwritten silently");
+    ok(&["scenario", "--out", p.to_str().unwrap(), "--force"]);
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), text);
+    assert_eq!(ok(&["scenario"]), text);
+}
+
+#[test]
+fn help_shows_examples() {
+    for cmd in ["run", "compare", "scenario", "bench"] {
+        let help = ok(&[cmd, "--help"]);
+        assert!(help.contains("Example"), "{cmd}: {help}");
+    }
+}

@@ -1,0 +1,166 @@
+//! Every class of bad input gets an error that names the file and the field.
+
+use silentrun::scenario::{DEFAULT_SCENARIO_TOML, ScenarioSpec, resolve_named};
+
+const FILE: &str = "my-scenario.toml";
+
+fn minimal() -> String {
+    r#"
+[region]
+width_km = 40.0
+height_km = 30.0
+
+[time]
+end_s = 3600.0
+
+[[obstacles.list]]
+vertices_km = [[10.0, 10.0], [14.0, 10.0], [14.0, 14.0], [10.0, 14.0]]
+
+[[vehicles.list]]
+start_km = [2.0, 2.0]
+goal_km = [6.0, 3.0]
+"#
+    .to_string()
+}
+
+/// Parses `text` and returns the error message, asserting that it names the
+/// file and every one of `needles`.
+fn error_of(text: &str, needles: &[&str]) -> String {
+    let err = ScenarioSpec::from_toml_str(text, FILE).expect_err("the scenario should be rejected").to_string();
+    assert!(err.contains(FILE), "no file name in: {err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` missing from: {err}");
+    }
+    err
+}
+
+#[test]
+fn the_minimal_scenario_is_valid() {
+    ScenarioSpec::from_toml_str(&minimal(), FILE).unwrap();
+}
+
+#[test]
+fn unknown_field_is_named_with_its_line() {
+    let text = minimal().replace("end_s = 3600.0", "end_s = 3600.0\nstep_size = 2.0");
+    let err = error_of(&text, &["step_size", "line 8"]);
+    assert!(err.contains("step_s"), "the message lists the allowed fields: {err}");
+}
+
+#[test]
+fn mistyped_field_in_a_nested_table() {
+    error_of(&minimal().replace("goal_km", "gaol_km"), &["gaol_km"]);
+}
+
+#[test]
+fn wrong_type_is_named() {
+    error_of(&minimal().replace("width_km = 40.0", "width_km = \"forty\""), &["width_km", "line 3"]);
+}
+
+#[test]
+fn nan_and_infinity_are_rejected() {
+    error_of(&minimal().replace("width_km = 40.0", "width_km = nan"), &["region.width_km", "finite"]);
+    error_of(&minimal().replace("end_s = 3600.0", "end_s = inf"), &["time.end_s", "finite"]);
+    error_of(&minimal().replace("start_km = [2.0, 2.0]", "start_km = [2.0, -inf]"), &["vehicles.list[0].start_km[1]"]);
+}
+
+#[test]
+fn zero_or_negative_where_a_positive_is_needed() {
+    error_of(&minimal().replace("height_km = 30.0", "height_km = 0.0"), &["region.height_km", "> 0"]);
+    error_of(
+        &(minimal() + "[vehicles]\nspeed_mps = -2.0\n").replacen("[[vehicles.list]]", "[[vehicles.list]]", 1),
+        &["vehicles.speed_mps"],
+    );
+    error_of(&minimal().replace("end_s = 3600.0", "end_s = 3600.0\nstep_s = 0.0"), &["time.step_s"]);
+}
+
+#[test]
+fn empty_fleet() {
+    let text = minimal().replace("[[vehicles.list]]\nstart_km = [2.0, 2.0]\ngoal_km = [6.0, 3.0]\n", "[vehicles]\n");
+    error_of(&text, &["`vehicles`", "empty"]);
+}
+
+#[test]
+fn start_or_goal_outside_the_region() {
+    error_of(
+        &minimal().replace("start_km = [2.0, 2.0]", "start_km = [50.0, 2.0]"),
+        &["vehicles.list[0].start_km", "outside S"],
+    );
+    error_of(&minimal().replace("goal_km = [6.0, 3.0]", "goal_km = [6.0, 31.0]"), &["vehicles.list[0].goal_km"]);
+}
+
+#[test]
+fn start_or_goal_inside_an_obstacle() {
+    error_of(
+        &minimal().replace("start_km = [2.0, 2.0]", "start_km = [12.0, 12.0]"),
+        &["vehicles.list[0].start_km", "inside obstacles.list[0]"],
+    );
+    error_of(
+        &minimal().replace("goal_km = [6.0, 3.0]", "goal_km = [11.0, 13.0]"),
+        &["vehicles.list[0].goal_km", "inside obstacles.list[0]"],
+    );
+}
+
+#[test]
+fn non_convex_or_degenerate_polygons() {
+    let dart = "vertices_km = [[10.0, 10.0], [12.0, 11.0], [14.0, 10.0], [12.0, 14.0]]";
+    let square = "vertices_km = [[10.0, 10.0], [14.0, 10.0], [14.0, 14.0], [10.0, 14.0]]";
+    error_of(&minimal().replace(square, dart), &["obstacles.list[0].vertices_km", "not convex"]);
+    let line = "vertices_km = [[10.0, 10.0], [12.0, 10.0], [14.0, 10.0]]";
+    error_of(&minimal().replace(square, line), &["obstacles.list[0].vertices_km", "degenerate"]);
+    let two = "vertices_km = [[10.0, 10.0], [12.0, 10.0]]";
+    error_of(&minimal().replace(square, two), &["obstacles.list[0].vertices_km", "at least 3"]);
+    let outside = "vertices_km = [[10.0, 10.0], [44.0, 10.0], [14.0, 14.0]]";
+    error_of(&minimal().replace(square, outside), &["obstacles.list[0].vertices_km", "outside S"]);
+}
+
+#[test]
+fn end_not_after_start() {
+    error_of(&minimal().replace("end_s = 3600.0", "end_s = 3600.0\nstart_s = 3600.0"), &["time.end_s", "not after"]);
+}
+
+#[test]
+fn waypoints_out_of_order() {
+    let text = minimal()
+        + r#"
+[[sensors.list]]
+path = { kind = "waypoints", points = [{ t_s = 10.0, at_km = [1.0, 1.0] }, { t_s = 5.0, at_km = [2.0, 2.0] }] }
+"#;
+    error_of(&text, &["sensors.list[0].path.points[1].t_s", "increasing"]);
+}
+
+#[test]
+fn unknown_sensor_path_kind() {
+    let text = minimal() + "\n[[sensors.list]]\npath = { kind = \"spiral\", at_km = [1.0, 1.0] }\n";
+    error_of(&text, &["spiral", "fixed"]);
+}
+
+#[test]
+fn vehicle_without_goal_or_course() {
+    error_of(&minimal().replace("goal_km = [6.0, 3.0]", ""), &["vehicles.list[0]", "course_deg"]);
+}
+
+#[test]
+fn unreachable_random_goals() {
+    let text = DEFAULT_SCENARIO_TOML.replace("goal_distance_km = [38.0, 42.0]", "goal_distance_km = [50.0, 60.0]");
+    error_of(&text, &["vehicles.random.goal_distance_km", "out of reach"]);
+}
+
+#[test]
+fn impossible_random_draws_are_reported_not_looped_forever() {
+    let text = DEFAULT_SCENARIO_TOML.replace("count = 3\nsize_km = 4.0", "count = 3\nsize_km = 60.0");
+    let spec = ScenarioSpec::from_toml_str(&text, FILE).unwrap();
+    let err = resolve_named(&spec, 0, FILE).unwrap_err().to_string();
+    assert!(err.contains(FILE) && err.contains("obstacles.random"), "{err}");
+}
+
+#[test]
+fn unreadable_path_names_the_path() {
+    let err = ScenarioSpec::load(std::path::Path::new("/no/such/dir/scenario.toml")).unwrap_err().to_string();
+    assert!(err.contains("/no/such/dir/scenario.toml"), "{err}");
+}
+
+#[test]
+fn malformed_toml_names_line_and_column() {
+    let err = error_of("[region\nwidth_km = 1", &["line 1", "column"]);
+    assert!(!err.is_empty());
+}

@@ -1,0 +1,36 @@
+//! The engine's acceptance on the built-in default scenario: the Table I
+//! experiment with 20 runs, seed 1 (`silentrun compare --runs 20 --seed 1`).
+
+use silentrun::experiment::compare;
+use silentrun::metrics::Outcome;
+use silentrun::planner::Strategy;
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
+
+#[test]
+fn potential_field_beats_the_baselines_as_in_table_one() {
+    let mut spec = ScenarioSpec::paper_default();
+    spec.seed = 1;
+    let report = compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap();
+    let by = |s: Strategy| report.summary.iter().find(|x| x.strategy == s).unwrap();
+    let (pf, me, oa) = (by(Strategy::PotentialField), by(Strategy::MinimumEnergy), by(Strategy::ObstacleAvoidance));
+
+    assert!(pf.exposure_mean_e_m.mean <= 0.6 * me.exposure_mean_e_m.mean, "{pf:?} vs {me:?}");
+    assert!(pf.exposure_mean_e_m.mean <= 0.6 * oa.exposure_mean_e_m.mean, "{pf:?} vs {oa:?}");
+    assert!(pf.detections.mean <= 0.5 * me.detections.mean);
+    assert!(pf.detections.mean <= 0.5 * oa.detections.mean);
+    assert!(pf.power_total_m2_per_s.mean <= 1.15 * me.power_total_m2_per_s.mean);
+
+    for run in &report.per_run {
+        for o in &run.outcomes {
+            assert_eq!(o.fleet.collisions, 0, "run {} {}", run.run, o.strategy);
+            assert_eq!(o.fleet.obstacle_entries, 0, "run {} {}", run.run, o.strategy);
+            for v in &o.vehicles {
+                match &v.outcome {
+                    Outcome::Arrived => assert!(v.arrived && v.arrival_time_s.is_some()),
+                    Outcome::TimeLimit { reason } => assert!(!v.arrived && reason.contains("km from the goal")),
+                    Outcome::NoGoal => panic!("the default fleet has goals"),
+                }
+            }
+        }
+    }
+}

@@ -66,10 +66,7 @@ fn nan_and_infinity_are_rejected() {
 #[test]
 fn zero_or_negative_where_a_positive_is_needed() {
     error_of(&minimal().replace("height_km = 30.0", "height_km = 0.0"), &["region.height_km", "> 0"]);
-    error_of(
-        &(minimal() + "[vehicles]\nspeed_mps = -2.0\n").replacen("[[vehicles.list]]", "[[vehicles.list]]", 1),
-        &["vehicles.speed_mps"],
-    );
+    error_of(&(minimal() + "[vehicles]\nspeed_mps = -2.0\n"), &["vehicles.speed_mps", "not positive"]);
     error_of(&minimal().replace("end_s = 3600.0", "end_s = 3600.0\nstep_s = 0.0"), &["time.step_s"]);
 }
 

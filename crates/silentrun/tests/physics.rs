@@ -60,6 +60,7 @@ const ARENA: &str = r#"
     end_s = 21600.0
     [planner]
     goal_gain = 0.5
+    w_exposure = 1000.0
 "#;
 
 /// A straight line to the goal that grazes an obstacle's corner (1 km clear,
@@ -154,13 +155,8 @@ fn potential_field_avoids_a_sensor_that_obstacle_avoidance_meets() {
         [[vehicles.list]]
         start_km = [8.0, 20.2]
         goal_km = [32.0, 20.2]
-        [planner]
-        w_exposure = 1000.0
         "
     );
-    let toml = toml
-        .replacen("[planner]\n    goal_gain = 0.5\n", "", 1)
-        .replace("w_exposure = 1000.0", "w_exposure = 1000.0\n        goal_gain = 0.5");
     let w = world(&toml);
     let pf = simulate(&w, Strategy::PotentialField, 0, &mut NoRecording);
     let oa = simulate(&w, Strategy::ObstacleAvoidance, 0, &mut NoRecording);

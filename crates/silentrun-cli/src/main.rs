@@ -44,10 +44,15 @@ enum Command {
         /// Output folder (created if missing; files in it are replaced atomically).
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
+        /// Index of the random streams (scenario draws, noise, escapes); `compare` uses 0..R-1,
+        /// so `--run-index 3` on compare's scenarios/run-003.resolved.toml replays its run 3.
+        #[arg(long, default_value_t = 0)]
+        run_index: u64,
     },
     /// The Table I experiment: R random scenarios × every strategy, mean ± std.
     #[command(after_help = "Example:\n  silentrun compare --runs 20 --seed 1 --jobs 2 --out out/compare\n\n\
-        Results do not depend on --jobs. Writes DIR/compare.json, compare.md and scenario.toml.")]
+        Results do not depend on --jobs. Writes DIR/compare.json, compare.md, scenario.toml and\n\
+        scenarios/run-NNN.resolved.toml (the explicit scenario of each run; `silentrun run` reruns it).")]
     Compare {
         /// Scenario file (TOML); the built-in default when omitted.
         scenario: Option<PathBuf>,
@@ -109,7 +114,13 @@ fn create_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))
 }
 
-fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64>, out: &Path) -> Result<()> {
+fn cmd_run(
+    scenario: Option<&Path>,
+    strategy: Option<Strategy>,
+    seed: Option<u64>,
+    out: &Path,
+    run_index: u64,
+) -> Result<()> {
     let (mut spec, file) = load(scenario)?;
     if let Some(s) = seed {
         spec.seed = s;
@@ -117,10 +128,10 @@ fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64
     if let Some(s) = strategy {
         spec.planner.strategy = s;
     }
-    let explicit = resolve_named(&spec, 0, &file)?;
+    let explicit = resolve_named(&spec, run_index, &file)?;
     let world = World::build(&explicit)?;
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, spec.planner.strategy, 0, &mut log);
+    let outcome = simulate(&world, spec.planner.strategy, run_index, &mut log);
     create_dir(out)?;
     write_atomic(&out.join("trajectories.csv"), trajectories_csv(&log.rows).as_bytes())?;
     write_atomic(&out.join("sensors.csv"), sensors_csv(&world).as_bytes())?;
@@ -128,7 +139,7 @@ fn cmd_run(scenario: Option<&Path>, strategy: Option<Strategy>, seed: Option<u64
     let metrics = serde_json::json!({
         "scenario": file,
         "seed": spec.seed,
-        "run": 0,
+        "run": run_index,
         "strategy": outcome.strategy,
         "time_step_s": world.dt,
         "detection_threshold": world.threshold,
@@ -217,6 +228,11 @@ fn cmd_compare(scenario: Option<&Path>, runs: usize, seed: Option<u64>, jobs: Op
     let md = report.to_markdown();
     write_atomic(&out.join("compare.md"), md.as_bytes())?;
     write_atomic(&out.join("scenario.toml"), spec.to_toml().as_bytes())?;
+    let runs_dir = out.join("scenarios");
+    create_dir(&runs_dir)?;
+    for (r, s) in report.scenarios.iter().enumerate() {
+        write_atomic(&runs_dir.join(format!("run-{r:03}.resolved.toml")), s.to_toml().as_bytes())?;
+    }
     println!("{md}");
     println!("outputs in {}", out.display());
     Ok(())
@@ -262,7 +278,9 @@ fn cmd_bench(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, strategy, seed, out } => cmd_run(scenario.as_deref(), *strategy, *seed, out),
+        Command::Run { scenario, strategy, seed, out, run_index } => {
+            cmd_run(scenario.as_deref(), *strategy, *seed, out, *run_index)
+        }
         Command::Compare { scenario, runs, seed, jobs, out } => {
             cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out)
         }

@@ -65,6 +65,19 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
     ok(&["compare", s, "--runs", "4", "--seed", "9", "--jobs", "2", "--out", b.to_str().unwrap()]);
     assert_eq!(std::fs::read(a.join("compare.json")).unwrap(), std::fs::read(b.join("compare.json")).unwrap());
     assert_eq!(std::fs::read(a.join("compare.md")).unwrap(), std::fs::read(b.join("compare.md")).unwrap());
+    for r in 0..4 {
+        let name = format!("scenarios/run-{r:03}.resolved.toml");
+        assert_eq!(std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap(), "{name}");
+    }
+    // compare's run 2 replays with `run --run-index 2` on its resolved scenario.
+    let replay = dir.path().join("replay");
+    let run2 = a.join("scenarios/run-002.resolved.toml");
+    let r2 = run2.to_str().unwrap();
+    ok(&["run", r2, "--run-index", "2", "--strategy", "minimum-energy", "--out", replay.to_str().unwrap()]);
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(a.join("compare.json")).unwrap()).unwrap();
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(replay.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(report["per_run"][2]["outcomes"][1]["fleet"], metrics["fleet"]);
     ok(&["run", s, "--seed", "9", "--out", a.to_str().unwrap()]);
     ok(&["run", s, "--seed", "9", "--out", b.to_str().unwrap()]);
     assert_eq!(std::fs::read(a.join("metrics.json")).unwrap(), std::fs::read(b.join("metrics.json")).unwrap());

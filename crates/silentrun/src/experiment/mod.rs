@@ -98,6 +98,9 @@ pub struct CompareReport {
     pub summary: Vec<StrategySummary>,
     /// Every run.
     pub per_run: Vec<CompareRun>,
+    /// The explicit scenario each run drew, in run order (written as TOML beside the report).
+    #[serde(skip)]
+    pub scenarios: Vec<ScenarioSpec>,
 }
 
 /// Runs the Table I experiment on `spec` (its random blocks drawn anew in
@@ -146,7 +149,8 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
             }
         })
         .collect();
-    Ok(CompareReport { seed: spec.seed, runs, vehicle_steps, summary, per_run })
+    let scenarios = worlds.into_iter().map(|w| w.spec).collect();
+    Ok(CompareReport { seed: spec.seed, runs, vehicle_steps, summary, per_run, scenarios })
 }
 
 impl CompareReport {

@@ -1,9 +1,14 @@
 //! Ocean current fields υ(q, t): one trait, several fields. Real-data fields
 //! (gridded HF radar, the paper's neural network) implement the same trait.
 
+pub mod codar;
 mod double_gyre;
+pub mod mlp;
+mod samples;
+pub mod trainbr;
 
 pub use double_gyre::DoubleGyre;
+pub use samples::CurrentSample;
 
 use crate::geometry::Vec2;
 

@@ -1,0 +1,1 @@
+//! CODAR Tabular Format (CTF) LLUV files (being written).

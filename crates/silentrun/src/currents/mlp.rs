@@ -1,0 +1,1 @@
+//! One-hidden-layer perceptron (being written).

@@ -1,0 +1,1 @@
+//! Bayesian-regularised Levenberg–Marquardt training (being written).

@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod currents_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "silentrun",
@@ -78,6 +80,11 @@ enum Command {
         /// Replace an existing file.
         #[arg(long)]
         force: bool,
+    },
+    /// Real ocean currents: inspect data files, fit the paper's network, sample a source.
+    Currents {
+        #[command(subcommand)]
+        command: currents_cmd::CurrentsCommand,
     },
     /// Time the default `compare` and report vehicle-steps per second.
     #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5")]
@@ -286,6 +293,7 @@ fn main() -> ExitCode {
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Bench { runs, repeat, jobs } => cmd_bench(*runs, *repeat, *jobs),
+        Command::Currents { command } => currents_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

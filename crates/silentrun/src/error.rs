@@ -59,6 +59,14 @@ pub enum Error {
         /// The underlying error (shown in the message, not chained, so it is printed once).
         error: std::io::Error,
     },
+    /// A data file (currents) could not be used.
+    #[error("{file}: {message}")]
+    Data {
+        /// The file (or files).
+        file: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
     /// Random drawing could not produce a valid scenario.
     #[error("{file}: field `{field}`: no valid draw after {attempts} attempts ({why}); {fix}")]
     Draw {

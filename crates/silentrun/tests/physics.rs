@@ -181,7 +181,7 @@ fn power_uses_the_water_relative_velocity() {
             start_km = [8.0, 20.0]
             goal_km = [32.0, 20.0]
             [currents]
-            kind = \"uniform\"
+            source = \"uniform\"
             velocity_mps = [{u}, 0.0]
             "
         )

@@ -1,16 +1,28 @@
 //! Ocean current fields υ(q, t): one trait, several fields. Real-data fields
 //! (gridded HF radar, the paper's neural network) implement the same trait.
 
+pub mod build;
 pub mod codar;
+pub mod csv_samples;
+pub mod fit;
 mod double_gyre;
+mod grid_field;
+mod gridded;
+pub mod netcdf;
+pub mod network_field;
 pub mod mlp;
 mod samples;
 pub mod trainbr;
 
 pub use double_gyre::DoubleGyre;
+pub use grid_field::{GridField, GridFieldReport};
+pub use gridded::{Coverage, GriddedCurrents, LonLatBox};
 pub use samples::CurrentSample;
 
 use crate::geometry::Vec2;
+
+/// Paths starting with this name data shipped inside silentrun.
+pub const BUILTIN_PREFIX: &str = "builtin:";
 
 /// A current velocity field over the region and time.
 pub trait CurrentField: Send + Sync + std::fmt::Debug {

@@ -1,1 +1,980 @@
-//! Bayesian-regularised Levenberg–Marquardt training (being written).
+//! Bayesian-regularised Levenberg–Marquardt training of an [`Mlp`], after
+//! MacKay (1992), Foresee & Hagan (1997) and MATLAB's `trainbr` (R2010b and
+//! later), which the paper used to fit its current model.
+//!
+//! With the errors `e = t − y` over all `n = samples × n_out` target values, in
+//! the scaled output space (after `mapminmax`, as MATLAB does), `E_D = Σe²`,
+//! `E_W = Σw²` over all `N` weights and biases, and `J = ∂e/∂w` (`n × N`), the
+//! objective is `F = β·E_D + α·E_W`. Training:
+//!
+//! * initialise by Nguyen–Widrow; `γ = N`; `β = (n − γ)/(2E_D)` (1 when
+//!   `E_D = 0` or `β ≤ 0`); `α = γ/(2E_W)`;
+//! * each epoch, stop if (in this order) `E_D ≤ goal`, the epoch limit is
+//!   reached, the gradient `2‖Jᵀe‖/n ≤ min_grad`, or `μ ≥ μ_max`; otherwise take
+//!   a Levenberg–Marquardt step on `F` with α, β fixed,
+//!   `Δw = −(βJᵀJ + (μ + α)I)⁻¹(βJᵀe + αw)` (Cholesky), accepted when `F` falls
+//!   and the step is finite (`μ ← max(μ·μ_dec, 1e−20)`), else `μ ← μ·μ_inc` and
+//!   retry while `μ ≤ μ_max`;
+//! * after an accepted step, with `JᵀJ` at the new weights and α, β from before:
+//!   `γ = N − α·tr((βJᵀJ + αI)⁻¹)`, then `α = γ/(2E_W)`, `β = (n − γ)/(2E_D)`
+//!   (`α = 1` if `E_W = 0`, `β = 1` if `E_D = 0`). Right after this
+//!   re-estimation `βE_D + αE_W = n/2`.
+//!
+//! The last network is returned (MATLAB's `trainbr` keeps every epoch as the
+//! "best"). "Maximum μ reached" is the usual, successful stop: no step lowers
+//! `F` any more.
+//!
+//! `JᵀJ` and `Jᵀe` are accumulated over fixed chunks of samples (never the
+//! whole `n × N` Jacobian), the chunks run in parallel with rayon and their
+//! partial sums are added in chunk order, so results are bit-identical
+//! whatever the number of threads.
+
+use nalgebra::{DMatrix, DVector};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::mlp::{MinMaxScaling, Mlp, affine, logistic, output_layer};
+
+/// Training parameters (MATLAB `net.trainParam` of `trainbr`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrainbrOptions {
+    /// Maximum number of epochs (Levenberg–Marquardt iterations). Default 1000.
+    pub epochs: usize,
+    /// Stop when `E_D` (sum of squared scaled errors) is at most this. Default 0.
+    pub goal: f64,
+    /// Initial Marquardt parameter μ. Default 0.005.
+    pub mu: f64,
+    /// Factor applied to μ after an accepted step. Default 0.1.
+    pub mu_dec: f64,
+    /// Factor applied to μ after a rejected step (must exceed 1). Default 10.
+    pub mu_inc: f64,
+    /// Stop when μ reaches this (finite). Default 1e10.
+    pub mu_max: f64,
+    /// Stop when the gradient `2‖Jᵀe‖/n` is at most this. Default 1e-7.
+    pub min_grad: f64,
+    /// Keep every epoch's [`EpochRecord`] in [`TrainingReport::history`]. Default false.
+    pub record_epochs: bool,
+}
+
+impl Default for TrainbrOptions {
+    fn default() -> Self {
+        Self {
+            epochs: 1000,
+            goal: 0.0,
+            mu: 0.005,
+            mu_dec: 0.1,
+            mu_inc: 10.0,
+            mu_max: 1e10,
+            min_grad: 1e-7,
+            record_epochs: false,
+        }
+    }
+}
+
+/// Why training stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum StopReason {
+    /// `E_D ≤ goal`.
+    PerformanceGoal,
+    /// The epoch limit was reached.
+    MaxEpochs,
+    /// The gradient fell to `min_grad`.
+    MinimumGradient,
+    /// μ reached `mu_max`: no step lowers `F` any more (the usual, successful stop).
+    MaximumMu,
+}
+
+/// The state at the start of one epoch (before its stop tests), as MATLAB's
+/// training record has it. For epochs after the first, α and β are those
+/// re-estimated after the previous accepted step, so `β·e_d + α·e_w = n/2`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpochRecord {
+    /// Epoch index (0 = the initial network).
+    pub epoch: usize,
+    /// `E_D`, sum of squared errors in scaled output units.
+    pub e_d: f64,
+    /// `E_W`, sum of squared weights and biases.
+    pub e_w: f64,
+    /// Effective number of parameters γ.
+    pub gamma: f64,
+    /// Weight-decay hyperparameter α.
+    pub alpha: f64,
+    /// Data hyperparameter β.
+    pub beta: f64,
+    /// Marquardt parameter μ.
+    pub mu: f64,
+    /// Gradient measure `2‖Jᵀe‖/n`.
+    pub gradient: f64,
+}
+
+/// Outcome of [`train`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrainingReport {
+    /// Number of weights and biases N.
+    pub n_weights: usize,
+    /// Number of error terms n = samples × outputs.
+    pub n_errors: usize,
+    /// Final effective number of parameters γ.
+    pub gamma: f64,
+    /// Final α.
+    pub alpha: f64,
+    /// Final β.
+    pub beta: f64,
+    /// Final `E_D` (scaled output units).
+    pub e_d: f64,
+    /// Final `E_W`.
+    pub e_w: f64,
+    /// Noise level estimate `1/√(2β)`, in scaled output units.
+    pub sigma_hat: f64,
+    /// Epochs performed (the index of the epoch at which training stopped).
+    pub epochs: usize,
+    /// Why training stopped.
+    pub stop: StopReason,
+    /// μ at the stop.
+    pub final_mu: f64,
+    /// Gradient `2‖Jᵀe‖/n` at the stop.
+    pub final_gradient: f64,
+    /// Root-mean-square training error of each output, in the original units.
+    pub rmse_train: Vec<f64>,
+    /// Every epoch's record when [`TrainbrOptions::record_epochs`] is set, else empty.
+    pub history: Vec<EpochRecord>,
+}
+
+/// Problems with the training data or options.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrainError {
+    /// No samples were given.
+    #[error("no training samples; give at least one input/target pair")]
+    NoSamples,
+    /// Inputs and targets have different numbers of samples.
+    #[error("{inputs} input samples but {targets} target samples; give one target per input")]
+    LengthMismatch {
+        /// Number of input samples.
+        inputs: usize,
+        /// Number of target samples.
+        targets: usize,
+    },
+    /// The first sample has no components.
+    #[error("{what} sample 0 is empty; each {what} needs at least one component")]
+    ZeroDimension {
+        /// `"input"` or `"target"`.
+        what: &'static str,
+    },
+    /// A sample has a different number of components than the first.
+    #[error("{what} sample {sample} has {found} components but sample 0 has {expected}")]
+    Dimension {
+        /// `"input"` or `"target"`.
+        what: &'static str,
+        /// Index of the offending sample.
+        sample: usize,
+        /// Components of sample 0.
+        expected: usize,
+        /// Components of this sample.
+        found: usize,
+    },
+    /// A sample holds NaN or an infinity.
+    #[error("{what} sample {sample}, component {component} is {value}; all values must be finite")]
+    NonFinite {
+        /// `"input"` or `"target"`.
+        what: &'static str,
+        /// Index of the offending sample.
+        sample: usize,
+        /// Index of the offending component.
+        component: usize,
+        /// The value.
+        value: f64,
+    },
+    /// `n_hidden` is 0.
+    #[error("n_hidden is 0; the network needs at least one hidden unit")]
+    ZeroHidden,
+    /// A training option is out of range.
+    #[error("option `{name}` = {value}: must be {requirement}")]
+    InvalidOption {
+        /// The option's field name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        requirement: &'static str,
+    },
+}
+
+/// Samples per chunk of the parallel Jacobian products (fixed: results do not
+/// depend on the thread count).
+const CHUNK: usize = 128;
+/// Chunks evaluated in parallel before their partial `JᵀJ` are summed (bounds memory).
+const WAVE: usize = 16;
+
+/// Sizes and flat-weight offsets of a network (order `w1, b1, w2, b2`).
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    n_in: usize,
+    s: usize,
+    n_out: usize,
+}
+
+impl Layout {
+    fn of(net: &Mlp) -> Self {
+        Self { n_in: net.n_in, s: net.n_hidden, n_out: net.n_out }
+    }
+    fn off_b1(&self) -> usize {
+        self.s * self.n_in
+    }
+    fn off_w2(&self) -> usize {
+        self.off_b1() + self.s
+    }
+    fn off_b2(&self) -> usize {
+        self.off_w2() + self.n_out * self.s
+    }
+    fn n_weights(&self) -> usize {
+        self.off_b2() + self.n_out
+    }
+
+    /// Scaled outputs `y` and hidden activations `h` for scaled inputs `x`,
+    /// with the same arithmetic, in the same order, as [`Mlp::predict_scaled`].
+    #[inline]
+    fn forward(&self, w: &[f64], x: &[f64], h: &mut [f64], y: &mut [f64]) {
+        let w1 = &w[..self.off_b1()];
+        let b1 = &w[self.off_b1()..self.off_w2()];
+        let w2 = &w[self.off_w2()..self.off_b2()];
+        let b2 = &w[self.off_b2()..];
+        for ((hj, row), &b) in h.iter_mut().zip(w1.chunks_exact(self.n_in)).zip(b1) {
+            *hj = logistic(affine(b, row, x));
+        }
+        output_layer(w2, b2, h, y);
+    }
+}
+
+/// Training samples in scaled units, row-major.
+struct Scaled {
+    n_samples: usize,
+    xs: Vec<f64>,
+    ts: Vec<f64>,
+}
+
+impl Scaled {
+    fn new(inputs: &[Vec<f64>], targets: &[Vec<f64>], in_sc: &MinMaxScaling, out_sc: &MinMaxScaling) -> Self {
+        let (n_in, n_out) = (in_sc.dim(), out_sc.dim());
+        let mut xs = vec![0.0; inputs.len() * n_in];
+        let mut ts = vec![0.0; targets.len() * n_out];
+        for (p, x) in inputs.iter().enumerate() {
+            in_sc.apply(x, &mut xs[p * n_in..(p + 1) * n_in]);
+        }
+        for (p, t) in targets.iter().enumerate() {
+            out_sc.apply(t, &mut ts[p * n_out..(p + 1) * n_out]);
+        }
+        Self { n_samples: inputs.len(), xs, ts }
+    }
+
+    fn n_chunks(&self) -> usize {
+        self.n_samples.div_ceil(CHUNK)
+    }
+
+    fn chunk_range(&self, c: usize) -> std::ops::Range<usize> {
+        c * CHUNK..((c + 1) * CHUNK).min(self.n_samples)
+    }
+}
+
+/// `E_D = Σ (t − y)²` over all samples and outputs, in scaled units.
+fn sum_squared_errors(l: &Layout, w: &[f64], data: &Scaled) -> f64 {
+    let partials: Vec<f64> = (0..data.n_chunks())
+        .into_par_iter()
+        .map(|c| {
+            let mut h = vec![0.0; l.s];
+            let mut y = vec![0.0; l.n_out];
+            let mut sum = 0.0;
+            for p in data.chunk_range(c) {
+                l.forward(w, &data.xs[p * l.n_in..(p + 1) * l.n_in], &mut h, &mut y);
+                for (yk, tk) in y.iter().zip(&data.ts[p * l.n_out..(p + 1) * l.n_out]) {
+                    let e = tk - yk;
+                    sum += e * e;
+                }
+            }
+            sum
+        })
+        .collect();
+    partials.iter().sum()
+}
+
+/// Writes `∂y/∂w` for each output of one sample into the columns of `cols`
+/// (`n_out` columns of length N, column-major, zero on entry), given the
+/// sample's scaled input and hidden activations. `J = ∂e/∂w` is the negative.
+#[inline]
+fn output_gradients(l: &Layout, w: &[f64], x: &[f64], h: &[f64], cols: &mut [f64]) {
+    let (n_in, s, nw) = (l.n_in, l.s, l.n_weights());
+    let w2 = &w[l.off_w2()..l.off_b2()];
+    for k in 0..l.n_out {
+        let col = &mut cols[k * nw..(k + 1) * nw];
+        for j in 0..s {
+            let d = w2[k * s + j] * h[j] * (1.0 - h[j]);
+            for (c, xi) in col[j * n_in..(j + 1) * n_in].iter_mut().zip(x) {
+                *c = d * xi;
+            }
+            col[l.off_b1() + j] = d;
+        }
+        col[l.off_w2() + k * s..l.off_w2() + (k + 1) * s].copy_from_slice(h);
+        col[l.off_b2() + k] = 1.0;
+    }
+}
+
+/// `JᵀJ`, `Jᵀe` and `E_D` at weights `w` (`J = ∂e/∂w`, `e = t − y`, scaled units).
+struct NormalEquations {
+    jtj: DMatrix<f64>,
+    jte: DVector<f64>,
+    e_d: f64,
+}
+
+fn normal_equations(l: &Layout, w: &[f64], data: &Scaled) -> NormalEquations {
+    let nw = l.n_weights();
+    let mut jtj = DMatrix::<f64>::zeros(nw, nw);
+    let mut jte = DVector::<f64>::zeros(nw);
+    let mut e_d = 0.0;
+    let n_chunks = data.n_chunks();
+    let mut start = 0;
+    while start < n_chunks {
+        let end = (start + WAVE).min(n_chunks);
+        let parts: Vec<NormalEquations> = (start..end)
+            .into_par_iter()
+            .map(|c| {
+                let range = data.chunk_range(c);
+                let rows = range.len() * l.n_out;
+                // Columns are ∂y_r/∂w for each error term r of the chunk.
+                let mut g = DMatrix::<f64>::zeros(nw, rows);
+                let mut e = DVector::<f64>::zeros(rows);
+                let mut h = vec![0.0; l.s];
+                let mut y = vec![0.0; l.n_out];
+                let mut sum = 0.0;
+                for (q, p) in range.enumerate() {
+                    let x = &data.xs[p * l.n_in..(p + 1) * l.n_in];
+                    l.forward(w, x, &mut h, &mut y);
+                    let cols = &mut g.as_mut_slice()[q * l.n_out * nw..(q + 1) * l.n_out * nw];
+                    output_gradients(l, w, x, &h, cols);
+                    for k in 0..l.n_out {
+                        let ek = data.ts[p * l.n_out + k] - y[k];
+                        e[q * l.n_out + k] = ek;
+                        sum += ek * ek;
+                    }
+                }
+                let gt = g.transpose();
+                // J = −G: JᵀJ = G Gᵀ, Jᵀe = −G e.
+                NormalEquations { jtj: &g * &gt, jte: -(&g * &e), e_d: sum }
+            })
+            .collect();
+        for part in parts {
+            jtj += part.jtj;
+            jte += part.jte;
+            e_d += part.e_d;
+        }
+        start = end;
+    }
+    NormalEquations { jtj, jte, e_d }
+}
+
+/// Solves `m x = b` for symmetric `m` by Cholesky; if `m` is not positive
+/// definite (possible only when β < 0, i.e. γ > n), by LU as MATLAB's `\` would.
+fn solve_symmetric(m: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    match m.clone().cholesky() {
+        Some(ch) => Some(ch.solve(b)),
+        None => m.lu().solve(b),
+    }
+}
+
+/// `tr(m⁻¹)` for symmetric `m`, as `‖L⁻¹‖²_F` from the Cholesky factor `m = LLᵀ`;
+/// if `m` is not positive definite, `Σ 1/λ` over its eigenvalues.
+fn trace_of_inverse(m: DMatrix<f64>) -> f64 {
+    let n = m.nrows();
+    if let Some(ch) = m.clone().cholesky() {
+        let l = ch.l();
+        let mut inv = DMatrix::<f64>::identity(n, n);
+        if l.solve_lower_triangular_mut(&mut inv) {
+            return inv.norm_squared();
+        }
+    }
+    m.symmetric_eigen().eigenvalues.iter().map(|lambda| 1.0 / lambda).sum()
+}
+
+fn check_options(o: &TrainbrOptions) -> Result<(), TrainError> {
+    let checks: [(&'static str, f64, bool, &'static str); 6] = [
+        ("goal", o.goal, o.goal >= 0.0, "zero or positive"),
+        ("mu", o.mu, o.mu > 0.0 && o.mu.is_finite(), "positive and finite"),
+        ("mu_dec", o.mu_dec, o.mu_dec > 0.0 && o.mu_dec.is_finite(), "positive and finite"),
+        ("mu_inc", o.mu_inc, o.mu_inc > 1.0 && o.mu_inc.is_finite(), "greater than 1 and finite"),
+        ("mu_max", o.mu_max, o.mu_max > 0.0 && o.mu_max.is_finite(), "positive and finite"),
+        ("min_grad", o.min_grad, o.min_grad >= 0.0, "zero or positive"),
+    ];
+    for (name, value, ok, requirement) in checks {
+        if !ok {
+            return Err(TrainError::InvalidOption { name, value, requirement });
+        }
+    }
+    Ok(())
+}
+
+fn check_samples(samples: &[Vec<f64>], what: &'static str) -> Result<usize, TrainError> {
+    let dim = samples[0].len();
+    if dim == 0 {
+        return Err(TrainError::ZeroDimension { what });
+    }
+    for (sample, v) in samples.iter().enumerate() {
+        if v.len() != dim {
+            return Err(TrainError::Dimension { what, sample, expected: dim, found: v.len() });
+        }
+        if let Some(component) = v.iter().position(|x| !x.is_finite()) {
+            return Err(TrainError::NonFinite { what, sample, component, value: v[component] });
+        }
+    }
+    Ok(dim)
+}
+
+/// Fits a network with `n_hidden` logistic units to samples (`inputs`: n × n_in
+/// raw, `targets`: n × n_out raw) by Bayesian-regularised Levenberg–Marquardt
+/// (module documentation); the scalings are fitted on these samples and the
+/// weights initialised by Nguyen–Widrow from `rng`. `progress` is called with
+/// every epoch's record (also the last, at which training stops).
+pub fn train(
+    inputs: &[Vec<f64>],
+    targets: &[Vec<f64>],
+    n_hidden: usize,
+    options: &TrainbrOptions,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&EpochRecord),
+) -> Result<(Mlp, TrainingReport), TrainError> {
+    if inputs.is_empty() {
+        return Err(TrainError::NoSamples);
+    }
+    if inputs.len() != targets.len() {
+        return Err(TrainError::LengthMismatch { inputs: inputs.len(), targets: targets.len() });
+    }
+    let n_in = check_samples(inputs, "input")?;
+    let n_out = check_samples(targets, "target")?;
+    if n_hidden == 0 {
+        return Err(TrainError::ZeroHidden);
+    }
+    check_options(options)?;
+
+    let input_scaling = MinMaxScaling::fit(inputs);
+    let output_scaling = MinMaxScaling::fit(targets);
+    let data = Scaled::new(inputs, targets, &input_scaling, &output_scaling);
+    let mut net = Mlp::new(n_in, n_hidden, n_out, input_scaling, output_scaling);
+    net.init_nguyen_widrow(rng);
+
+    let l = Layout::of(&net);
+    let nw = l.n_weights();
+    let n_errors = data.n_samples * n_out;
+    let n = n_errors as f64;
+    let mut w = DVector::from_vec(net.weights());
+
+    let mut normal = normal_equations(&l, w.as_slice(), &data);
+    let mut e_w = w.norm_squared();
+    let mut gamma = nw as f64;
+    let mut beta = if normal.e_d == 0.0 { 1.0 } else { (n - gamma) / (2.0 * normal.e_d) };
+    if beta <= 0.0 {
+        beta = 1.0;
+    }
+    let mut alpha = if e_w == 0.0 { 1.0 } else { gamma / (2.0 * e_w) };
+    let mut perf = beta * normal.e_d + alpha * e_w;
+    let mut mu = options.mu;
+    let mut gradient = 2.0 * normal.jte.norm() / n;
+    let mut history = Vec::new();
+
+    let mut epoch = 0;
+    let stop = loop {
+        let record = EpochRecord { epoch, e_d: normal.e_d, e_w, gamma, alpha, beta, mu, gradient };
+        progress(&record);
+        if options.record_epochs {
+            history.push(record);
+        }
+        if normal.e_d <= options.goal {
+            break StopReason::PerformanceGoal;
+        } else if epoch >= options.epochs {
+            break StopReason::MaxEpochs;
+        } else if gradient <= options.min_grad {
+            break StopReason::MinimumGradient;
+        } else if mu >= options.mu_max {
+            break StopReason::MaximumMu;
+        }
+
+        // Levenberg–Marquardt on F = β·E_D + α·E_W with α, β fixed: raise μ until F falls.
+        let rhs = &normal.jte * beta + &w * alpha;
+        let mut accepted = false;
+        while mu <= options.mu_max {
+            let mut m = &normal.jtj * beta;
+            for d in 0..nw {
+                m[(d, d)] += mu + alpha;
+            }
+            if let Some(step) = solve_symmetric(m, &rhs) {
+                let w_new = &w - step;
+                if w_new.iter().all(|v| v.is_finite()) {
+                    let e_w_new = w_new.norm_squared();
+                    let e_d_new = sum_squared_errors(&l, w_new.as_slice(), &data);
+                    let perf_new = beta * e_d_new + alpha * e_w_new;
+                    if perf_new < perf {
+                        w = w_new;
+                        e_w = e_w_new;
+                        perf = perf_new;
+                        mu = (mu * options.mu_dec).max(1e-20);
+                        accepted = true;
+                        break;
+                    }
+                }
+            }
+            mu *= options.mu_inc;
+        }
+
+        if accepted {
+            normal = normal_equations(&l, w.as_slice(), &data);
+            gradient = 2.0 * normal.jte.norm() / n;
+            // Re-estimate the hyperparameters with JᵀJ at the new weights and the old α, β.
+            let mut m = &normal.jtj * beta;
+            for d in 0..nw {
+                m[(d, d)] += alpha;
+            }
+            gamma = nw as f64 - alpha * trace_of_inverse(m);
+            alpha = if e_w == 0.0 { 1.0 } else { gamma / (2.0 * e_w) };
+            beta = if normal.e_d == 0.0 { 1.0 } else { (n - gamma) / (2.0 * normal.e_d) };
+            perf = beta * normal.e_d + alpha * e_w;
+        }
+        epoch += 1;
+    };
+
+    net.set_weights(w.as_slice());
+    let rmse_train = rmse(&net, inputs, targets);
+    let report = TrainingReport {
+        n_weights: nw,
+        n_errors,
+        gamma,
+        alpha,
+        beta,
+        e_d: normal.e_d,
+        e_w,
+        sigma_hat: 1.0 / (2.0 * beta).sqrt(),
+        epochs: epoch,
+        stop,
+        final_mu: mu,
+        final_gradient: gradient,
+        rmse_train,
+        history,
+    };
+    Ok((net, report))
+}
+
+/// Root-mean-square error of each output over the samples, in the original
+/// units (for held-out evaluation). NaN for every output when there are no
+/// samples. Panics if a sample's dimensions do not match the network.
+pub fn rmse(net: &Mlp, inputs: &[Vec<f64>], targets: &[Vec<f64>]) -> Vec<f64> {
+    assert_eq!(inputs.len(), targets.len(), "rmse: inputs and targets differ in length");
+    let mut sums = vec![0.0; net.n_out];
+    let mut out = vec![0.0; net.n_out];
+    for (x, t) in inputs.iter().zip(targets) {
+        assert_eq!(t.len(), net.n_out, "rmse: target has the wrong dimension");
+        net.predict(x, &mut out);
+        for ((s, o), tk) in sums.iter_mut().zip(&out).zip(t) {
+            *s += (tk - o) * (tk - o);
+        }
+    }
+    let count = inputs.len() as f64;
+    sums.into_iter().map(|s| (s / count).sqrt()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::StandardNormal;
+
+    /// Dense `J = ∂e/∂w` (n × N) and `e` at the network's weights, in scaled units.
+    fn dense_error_jacobian(net: &Mlp, data: &Scaled) -> (DMatrix<f64>, DVector<f64>) {
+        let l = Layout::of(net);
+        let nw = l.n_weights();
+        let w = net.weights();
+        let n = data.n_samples * l.n_out;
+        let mut jac = DMatrix::zeros(n, nw);
+        let mut e = DVector::zeros(n);
+        let mut h = vec![0.0; l.s];
+        let mut y = vec![0.0; l.n_out];
+        let mut cols = vec![0.0; l.n_out * nw];
+        for p in 0..data.n_samples {
+            let x = &data.xs[p * l.n_in..(p + 1) * l.n_in];
+            l.forward(&w, x, &mut h, &mut y);
+            cols.iter_mut().for_each(|c| *c = 0.0);
+            output_gradients(&l, &w, x, &h, &mut cols);
+            for k in 0..l.n_out {
+                let r = p * l.n_out + k;
+                e[r] = data.ts[p * l.n_out + k] - y[k];
+                for c in 0..nw {
+                    jac[(r, c)] = -cols[k * nw + c];
+                }
+            }
+        }
+        (jac, e)
+    }
+
+    fn errors_at(net: &Mlp, data: &Scaled) -> DVector<f64> {
+        let l = Layout::of(net);
+        let w = net.weights();
+        let mut h = vec![0.0; l.s];
+        let mut y = vec![0.0; l.n_out];
+        let mut e = DVector::zeros(data.n_samples * l.n_out);
+        for p in 0..data.n_samples {
+            l.forward(&w, &data.xs[p * l.n_in..(p + 1) * l.n_in], &mut h, &mut y);
+            for k in 0..l.n_out {
+                e[p * l.n_out + k] = data.ts[p * l.n_out + k] - y[k];
+            }
+        }
+        e
+    }
+
+    /// A smooth two-output field of (x, y, t), like a current forecast.
+    fn field(x: f64, y: f64, t: f64) -> [f64; 2] {
+        [
+            0.3 * (1.3 * x).sin() * (0.7 * y).cos() + 0.05 * t,
+            -0.2 * (0.9 * x).cos() * (1.1 * y).sin() + 0.1 * (0.5 * t).sin(),
+        ]
+    }
+
+    fn field_samples(n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut inputs = Vec::with_capacity(n);
+        let mut targets = Vec::with_capacity(n);
+        for _ in 0..n {
+            let x = rng.random_range(-2.0..2.0);
+            let y = rng.random_range(-1.5..1.5);
+            let t = rng.random_range(0.0..3.0);
+            let v = field(x, y, t);
+            let noise: [f64; 2] = [rng.sample(StandardNormal), rng.sample(StandardNormal)];
+            inputs.push(vec![x, y, t]);
+            targets.push(vec![v[0] + 0.01 * noise[0], v[1] + 0.01 * noise[1]]);
+        }
+        (inputs, targets)
+    }
+
+    fn sine_data(n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut inputs = Vec::with_capacity(n);
+        let mut targets = Vec::with_capacity(n);
+        for _ in 0..n {
+            let x: f64 = rng.random_range(-1.0..=1.0);
+            let noise: f64 = rng.sample(StandardNormal);
+            inputs.push(vec![x]);
+            targets.push(vec![(2.0 * std::f64::consts::PI * x).sin() + 0.1 * noise]);
+        }
+        (inputs, targets)
+    }
+
+    fn sine_test_rmse(net: &Mlp) -> f64 {
+        let m = 1000;
+        let mut sum = 0.0;
+        for q in 0..m {
+            let x = -1.0 + 2.0 * q as f64 / (m - 1) as f64;
+            let y = net.predict_vec(&[x])[0];
+            let d = y - (2.0 * std::f64::consts::PI * x).sin();
+            sum += d * d;
+        }
+        (sum / m as f64).sqrt()
+    }
+
+    fn median(mut v: Vec<f64>) -> f64 {
+        v.sort_by(|a, b| a.total_cmp(b));
+        let m = v.len();
+        if m % 2 == 1 { v[m / 2] } else { 0.5 * (v[m / 2 - 1] + v[m / 2]) }
+    }
+
+    #[test]
+    fn invariants_hold_every_epoch() {
+        let (inputs, targets) = field_samples(120, 11);
+        let options = TrainbrOptions { record_epochs: true, ..TrainbrOptions::default() };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut seen = 0;
+        let (net, report) = train(&inputs, &targets, 6, &options, &mut rng, &mut |_| seen += 1).unwrap();
+        let nw = net.n_weights();
+        assert_eq!(report.n_weights, nw);
+        assert_eq!(report.n_errors, 240);
+        assert_eq!(seen, report.history.len());
+        assert_eq!(report.history.len(), report.epochs + 1);
+        assert!(report.epochs > 5, "{report:?}");
+        let half_n = report.n_errors as f64 / 2.0;
+        for r in &report.history {
+            let f = r.beta * r.e_d + r.alpha * r.e_w;
+            assert!(((f - half_n) / half_n).abs() < 1e-9, "epoch {}: βE_D + αE_W = {f}, n/2 = {half_n}", r.epoch);
+            assert!(r.gamma > 0.0 && r.gamma <= nw as f64, "epoch {}: γ = {}", r.epoch, r.gamma);
+            if r.epoch > 0 {
+                assert!(r.gamma < nw as f64, "epoch {}: γ = {}", r.epoch, r.gamma);
+            }
+            assert!(r.alpha > 0.0 && r.beta > 0.0 && r.e_d > 0.0 && r.e_w > 0.0);
+            assert!(r.gradient.is_finite() && r.mu > 0.0);
+        }
+        let last = report.history.last().unwrap();
+        assert_eq!(last.gamma, report.gamma);
+        assert_eq!(last.e_d, report.e_d);
+        assert_eq!(last.mu, report.final_mu);
+        assert!((report.sigma_hat - 1.0 / (2.0 * report.beta).sqrt()).abs() < 1e-15);
+        // The returned network is the last one: its E_D is the report's.
+        let data = Scaled::new(&inputs, &targets, &net.input_scaling, &net.output_scaling);
+        let e_d = sum_squared_errors(&Layout::of(&net), &net.weights(), &data);
+        assert_eq!(e_d, report.e_d);
+        let e_w: f64 = net.weights().iter().map(|v| v * v).sum();
+        assert!((e_w - report.e_w).abs() <= 1e-12 * e_w);
+        // The trainer's forward pass gives the same bits as the network's.
+        let l = Layout::of(&net);
+        let (mut h, mut y, mut ys) = (vec![0.0; l.s], vec![0.0; 2], vec![0.0; 2]);
+        for p in 0..data.n_samples {
+            let x = &data.xs[p * 3..(p + 1) * 3];
+            l.forward(&net.weights(), x, &mut h, &mut y);
+            net.predict_scaled(x, &mut ys);
+            assert_eq!(y, ys);
+        }
+        // Training RMSE in original units agrees with rmse().
+        assert_eq!(report.rmse_train, rmse(&net, &inputs, &targets));
+        assert!(report.rmse_train.iter().all(|&r| r < 0.05), "{:?}", report.rmse_train);
+    }
+
+    /// Trains s = 10 networks on the sine data of `data_seed` from each init seed;
+    /// returns (γ, test RMSE) per init.
+    fn sine_runs(data_seed: u64, init_seeds: std::ops::RangeInclusive<u64>) -> Vec<(f64, f64)> {
+        let (inputs, targets) = sine_data(100, data_seed);
+        init_seeds
+            .map(|init_seed| {
+                let mut rng = ChaCha8Rng::seed_from_u64(init_seed);
+                let (net, report) =
+                    train(&inputs, &targets, 10, &TrainbrOptions::default(), &mut rng, &mut |_| {}).unwrap();
+                assert!(matches!(report.stop, StopReason::MaximumMu | StopReason::MaxEpochs), "{report:?}");
+                let test = sine_test_rmse(&net);
+                println!(
+                    "data {data_seed:2} init {init_seed}: γ {:.3}, test RMSE {test:.4}, epochs {}, stop {:?}",
+                    report.gamma, report.epochs, report.stop
+                );
+                (report.gamma, test)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sine_benchmark_gamma_and_test_rmse() {
+        // y = sin(2πx) + 0.1·N(0,1), x uniform in [−1, 1], 100 points, s = 10,
+        // test RMSE against the noiseless function on 1000 points. MATLAB's
+        // trainbr gives a median γ in [11.5, 12.6] and a median test RMSE in
+        // [0.035, 0.041] over initialisations. The test RMSE depends mostly on
+        // the data draw (0.017 to 0.10 over 40 data seeds, while the spread over
+        // initialisations of one data set is ~0.001), so the MATLAB window is
+        // checked on two fixed data sets, and the pooled median over 20 data
+        // sets is checked against a wider band around σ·√(γ/n) ≈ 0.035.
+        for data_seed in [1, 23] {
+            let runs = sine_runs(data_seed, 1..=5);
+            let g = median(runs.iter().map(|r| r.0).collect());
+            let r = median(runs.iter().map(|r| r.1).collect());
+            println!("data {data_seed}: median γ {g:.3}, median test RMSE {r:.4}");
+            assert!((11.5..=12.6).contains(&g), "data {data_seed}: median γ {g}");
+            assert!((0.035..=0.041).contains(&r), "data {data_seed}: median test RMSE {r}");
+        }
+        let pooled: Vec<(f64, f64)> = (1..=20).flat_map(|d| sine_runs(d, 1..=5)).collect();
+        let g = median(pooled.iter().map(|r| r.0).collect());
+        let r = median(pooled.iter().map(|r| r.1).collect());
+        println!("20 data sets × 5 inits: median γ {g:.3}, median test RMSE {r:.4}");
+        assert!((11.5..=12.6).contains(&g), "pooled median γ {g}");
+        assert!((0.028..=0.041).contains(&r), "pooled median test RMSE {r}");
+    }
+
+    #[test]
+    fn analytic_error_jacobian_matches_finite_differences() {
+        let (inputs, targets) = field_samples(7, 5);
+        let in_sc = MinMaxScaling::fit(&inputs);
+        let out_sc = MinMaxScaling::fit(&targets);
+        let data = Scaled::new(&inputs, &targets, &in_sc, &out_sc);
+        let mut net = Mlp::new(3, 4, 2, in_sc, out_sc);
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        net.init_nguyen_widrow(&mut rng);
+        // Shrink the hidden weights so the units are not saturated.
+        for v in net.w1.iter_mut().chain(net.b1.iter_mut()) {
+            *v *= 0.3;
+        }
+        let (jac, e) = dense_error_jacobian(&net, &data);
+        assert_eq!(e, errors_at(&net, &data));
+        let w = net.weights();
+        let mut probe = net.clone();
+        for c in 0..w.len() {
+            let h = 1e-6;
+            let mut wp = w.clone();
+            wp[c] += h;
+            probe.set_weights(&wp);
+            let ep = errors_at(&probe, &data);
+            let mut wm = w.clone();
+            wm[c] -= h;
+            probe.set_weights(&wm);
+            let em = errors_at(&probe, &data);
+            for r in 0..e.len() {
+                let fd = (ep[r] - em[r]) / (2.0 * h);
+                assert!((fd - jac[(r, c)]).abs() < 1e-7, "row {r} col {c}: fd {fd} vs analytic {}", jac[(r, c)]);
+            }
+        }
+        // The chunked products equal the dense ones.
+        let normal = normal_equations(&Layout::of(&net), &w, &data);
+        let jtj = jac.transpose() * &jac;
+        let jte = jac.transpose() * &e;
+        assert!((&normal.jtj - &jtj).amax() < 1e-12 * jtj.amax());
+        assert!((&normal.jte - &jte).amax() < 1e-12 * jte.amax().max(1.0));
+        assert!((normal.e_d - e.norm_squared()).abs() < 1e-12 * normal.e_d);
+    }
+
+    #[test]
+    fn chunked_products_span_several_chunks_and_waves() {
+        // More samples than CHUNK·WAVE, so several waves of chunks are summed.
+        let (inputs, targets) = field_samples(CHUNK * WAVE + 77, 8);
+        let in_sc = MinMaxScaling::fit(&inputs);
+        let out_sc = MinMaxScaling::fit(&targets);
+        let data = Scaled::new(&inputs, &targets, &in_sc, &out_sc);
+        let mut net = Mlp::new(3, 3, 2, in_sc, out_sc);
+        net.init_nguyen_widrow(&mut ChaCha8Rng::seed_from_u64(2));
+        let (jac, e) = dense_error_jacobian(&net, &data);
+        let normal = normal_equations(&Layout::of(&net), &net.weights(), &data);
+        let jtj = jac.transpose() * &jac;
+        assert!((&normal.jtj - &jtj).amax() < 1e-11 * jtj.amax());
+        assert!((normal.e_d - e.norm_squared()).abs() < 1e-11 * normal.e_d);
+        assert_eq!(normal.e_d, sum_squared_errors(&Layout::of(&net), &net.weights(), &data));
+    }
+
+    #[test]
+    fn trained_network_jacobian_scaling_and_json() {
+        let (inputs, targets) = field_samples(200, 21);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let options = TrainbrOptions { epochs: 60, ..TrainbrOptions::default() };
+        let (net, _) = train(&inputs, &targets, 8, &options, &mut rng, &mut |_| {}).unwrap();
+        // Jacobian with respect to raw inputs vs central differences.
+        for x in [[0.3, -0.2, 1.0], [-1.5, 1.2, 2.5], [1.9, 0.0, 0.1]] {
+            let jac = net.jacobian_inputs(&x);
+            for i in 0..3 {
+                let h = 1e-5;
+                let (mut xp, mut xm) = (x, x);
+                xp[i] += h;
+                xm[i] -= h;
+                let (yp, ym) = (net.predict_vec(&xp), net.predict_vec(&xm));
+                for k in 0..2 {
+                    let fd = (yp[k] - ym[k]) / (2.0 * h);
+                    assert!((fd - jac[k * 3 + i]).abs() < 1e-7, "k {k} i {i}: {fd} vs {}", jac[k * 3 + i]);
+                }
+            }
+        }
+        // Scaling round trip on the fitted scalings.
+        let mut s = [0.0; 3];
+        let mut back = [0.0; 3];
+        for x in &inputs[..20] {
+            net.input_scaling.apply(x, &mut s);
+            assert!(s.iter().all(|v| (-1.0 - 1e-12..=1.0 + 1e-12).contains(v)));
+            net.input_scaling.invert(&s, &mut back);
+            for i in 0..3 {
+                assert!((back[i] - x[i]).abs() < 1e-12);
+            }
+        }
+        // JSON round trip: identical predictions.
+        let dir = std::env::temp_dir().join(format!("silentrun-trainbr-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("current-net.json");
+        net.save(&path).unwrap();
+        let loaded = Mlp::load(&path).unwrap();
+        assert_eq!(loaded, net);
+        for x in inputs.iter().take(50) {
+            assert_eq!(loaded.predict_vec(x), net.predict_vec(x));
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn constant_input_row_trains_without_nan() {
+        let (mut inputs, targets) = field_samples(150, 31);
+        for x in inputs.iter_mut() {
+            x[2] = 7.5; // every sample at the same time
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let options = TrainbrOptions { record_epochs: true, ..TrainbrOptions::default() };
+        let (net, report) = train(&inputs, &targets, 6, &options, &mut rng, &mut |_| {}).unwrap();
+        assert!(net.input_scaling.is_constant(2));
+        assert!(net.weights().iter().all(|v| v.is_finite()));
+        assert!(report.history.iter().all(|r| r.gamma.is_finite() && r.e_d.is_finite()));
+        assert!(report.rmse_train.iter().all(|r| r.is_finite()));
+        let y = net.predict_vec(&[0.5, 0.5, 7.5]);
+        assert!(y.iter().all(|v| v.is_finite()));
+        let jac = net.jacobian_inputs(&[0.5, 0.5, 7.5]);
+        assert!(jac.iter().all(|v| v.is_finite()));
+        // A constant target row too.
+        let flat: Vec<Vec<f64>> = targets.iter().map(|t| vec![t[0], 0.25]).collect();
+        let (net, report) = train(&inputs, &flat, 4, &TrainbrOptions::default(), &mut rng, &mut |_| {}).unwrap();
+        assert!(net.weights().iter().all(|v| v.is_finite()));
+        assert!(report.gamma.is_finite());
+        assert!((net.predict_vec(&[0.1, 0.2, 7.5])[1] - 0.25).abs() < 1e-3);
+    }
+
+    #[test]
+    fn training_is_deterministic() {
+        let (inputs, targets) = field_samples(300, 41);
+        let options = TrainbrOptions { epochs: 30, ..TrainbrOptions::default() };
+        let run = || {
+            let mut rng = ChaCha8Rng::seed_from_u64(9);
+            train(&inputs, &targets, 5, &options, &mut rng, &mut |_| {}).unwrap()
+        };
+        let (a, ra) = run();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let (b, rb) = pool.install(run);
+        assert_eq!(a, b);
+        assert_eq!(ra, rb);
+    }
+
+    #[test]
+    fn stop_tests_and_options() {
+        let (inputs, targets) = field_samples(60, 51);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let o = TrainbrOptions { epochs: 3, ..TrainbrOptions::default() };
+        let (_, r) = train(&inputs, &targets, 4, &o, &mut rng, &mut |_| {}).unwrap();
+        assert_eq!((r.stop, r.epochs), (StopReason::MaxEpochs, 3));
+        let o = TrainbrOptions { epochs: 0, ..TrainbrOptions::default() };
+        let (_, r) = train(&inputs, &targets, 4, &o, &mut rng, &mut |_| {}).unwrap();
+        assert_eq!((r.stop, r.epochs), (StopReason::MaxEpochs, 0));
+        let o = TrainbrOptions { goal: 1e9, ..TrainbrOptions::default() };
+        let (_, r) = train(&inputs, &targets, 4, &o, &mut rng, &mut |_| {}).unwrap();
+        assert_eq!((r.stop, r.epochs), (StopReason::PerformanceGoal, 0));
+        let o = TrainbrOptions { min_grad: 1e9, ..TrainbrOptions::default() };
+        let (_, r) = train(&inputs, &targets, 4, &o, &mut rng, &mut |_| {}).unwrap();
+        assert_eq!((r.stop, r.epochs), (StopReason::MinimumGradient, 0));
+        let o = TrainbrOptions { mu: 1e10, ..TrainbrOptions::default() };
+        let (_, r) = train(&inputs, &targets, 4, &o, &mut rng, &mut |_| {}).unwrap();
+        assert_eq!((r.stop, r.epochs), (StopReason::MaximumMu, 0));
+        let (_, r) = train(&inputs, &targets, 4, &TrainbrOptions::default(), &mut rng, &mut |_| {}).unwrap();
+        assert_eq!(r.stop, StopReason::MaximumMu, "{r:?}");
+        for bad in [
+            TrainbrOptions { mu_inc: 1.0, ..TrainbrOptions::default() },
+            TrainbrOptions { mu_max: f64::INFINITY, ..TrainbrOptions::default() },
+            TrainbrOptions { mu: 0.0, ..TrainbrOptions::default() },
+            TrainbrOptions { min_grad: f64::NAN, ..TrainbrOptions::default() },
+        ] {
+            let err = train(&inputs, &targets, 4, &bad, &mut rng, &mut |_| {}).unwrap_err();
+            assert!(matches!(err, TrainError::InvalidOption { .. }), "{err}");
+        }
+    }
+
+    #[test]
+    fn bad_data_is_rejected_with_the_sample_named() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let o = TrainbrOptions::default();
+        let none: Vec<Vec<f64>> = Vec::new();
+        assert_eq!(train(&none, &none, 3, &o, &mut rng, &mut |_| {}).unwrap_err(), TrainError::NoSamples);
+        let x = vec![vec![0.0, 1.0], vec![1.0, 2.0], vec![2.0, 0.5]];
+        let t = vec![vec![0.0], vec![1.0], vec![0.3]];
+        let err = train(&x, &t[..2], 3, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert_eq!(err, TrainError::LengthMismatch { inputs: 3, targets: 2 });
+        let mut xb = x.clone();
+        xb[2] = vec![1.0];
+        let err = train(&xb, &t, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert_eq!(err, TrainError::Dimension { what: "input", sample: 2, expected: 2, found: 1 });
+        let mut tb = t.clone();
+        tb[1][0] = f64::NAN;
+        let err = train(&x, &tb, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert!(matches!(err, TrainError::NonFinite { what: "target", sample: 1, component: 0, .. }));
+        assert!(err.to_string().contains("sample 1"), "{err}");
+        let mut xb = x.clone();
+        xb[0][1] = f64::INFINITY;
+        let err = train(&xb, &t, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert!(matches!(err, TrainError::NonFinite { what: "input", sample: 0, component: 1, .. }));
+        assert_eq!(train(&x, &t, 0, &o, &mut rng, &mut |_| {}).unwrap_err(), TrainError::ZeroHidden);
+        let empty = vec![vec![]; 3];
+        let err = train(&empty, &t, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert_eq!(err, TrainError::ZeroDimension { what: "input" });
+    }
+}

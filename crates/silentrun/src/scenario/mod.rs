@@ -52,7 +52,7 @@ pub struct ScenarioSpec {
     pub currents: CurrentsSpec,
 }
 
-/// S = [0, width] × [0, height].
+/// S = [0, width] × [0, height], optionally placed on the Earth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RegionSpec {
@@ -60,6 +60,12 @@ pub struct RegionSpec {
     pub width_km: f64,
     /// Height (north), km.
     pub height_km: f64,
+    /// Latitude of S's centre, degrees north (WGS84); needed for currents from data files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_lat_deg: Option<f64>,
+    /// Longitude of S's centre, degrees east (WGS84).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_lon_deg: Option<f64>,
 }
 
 /// [t0, tf] and the planner step ts.
@@ -357,9 +363,20 @@ impl Default for LocalMinimaSpec {
     }
 }
 
+/// How currents from files become a field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurrentModelKind {
+    /// The paper's network (eq. 14) fitted by trainbr to the samples.
+    #[default]
+    Network,
+    /// The gridded data themselves, bilinear in space and linear in time (NetCDF only).
+    Grid,
+}
+
 /// The current field.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum CurrentsSpec {
     /// Still water.
     #[default]
@@ -380,10 +397,47 @@ pub enum CurrentsSpec {
         #[serde(default = "default_gyre_period")]
         period_s: f64,
     },
+    /// Real data: CF NetCDF grids (`.nc`), CODAR LLUV files (`.ruv`, `.tuv`),
+    /// or a CSV of samples (`.csv`). Relative paths are relative to the
+    /// scenario file; `builtin:NAME` names data shipped inside silentrun.
+    File {
+        /// The files, one time series.
+        paths: Vec<String>,
+        /// Grid or network.
+        #[serde(default)]
+        model: CurrentModelKind,
+        /// Quality-control rule for NetCDF flags.
+        #[serde(default)]
+        qc: crate::currents::netcdf::QcRule,
+        /// Data time at t0, ISO 8601 UTC (default: the first time in the data).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        start_time: Option<String>,
+        /// Spacing of the resampled grid (model = "grid"), m.
+        #[serde(default = "default_grid_spacing")]
+        grid_spacing_m: f64,
+        /// Hidden units s of the network (model = "network").
+        #[serde(default = "default_hidden")]
+        hidden: usize,
+        /// Seed of the network's initial weights.
+        #[serde(default = "one_u64")]
+        fit_seed: u64,
+        /// A network already fitted by `silentrun currents fit` (skips fitting).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        network_file: Option<String>,
+    },
 }
 
 fn one() -> f64 {
     1.0
+}
+fn one_u64() -> u64 {
+    1
+}
+fn default_grid_spacing() -> f64 {
+    1000.0
+}
+fn default_hidden() -> usize {
+    10
 }
 fn default_cap() -> f64 {
     1.5
@@ -473,10 +527,24 @@ impl ScenarioSpec {
         Ok(spec)
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file. Relative data paths in
+    /// `[currents]` are made relative to the file's folder.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the scenario file", e))?;
-        Self::from_toml_str(&text, &path.display().to_string())
+        let mut spec = Self::from_toml_str(&text, &path.display().to_string())?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        let anchor = |p: &mut String| {
+            if !p.starts_with(crate::currents::BUILTIN_PREFIX) && Path::new(p.as_str()).is_relative() {
+                *p = base.join(p.as_str()).display().to_string();
+            }
+        };
+        if let CurrentsSpec::File { paths, network_file, .. } = &mut spec.currents {
+            paths.iter_mut().for_each(anchor);
+            if let Some(n) = network_file {
+                anchor(n);
+            }
+        }
+        Ok(spec)
     }
 
     /// The paper's Section V scenario (the built-in default).

@@ -79,6 +79,26 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     positive("region.width_km", s.region.width_km)?;
     positive("region.height_km", s.region.height_km)?;
     let region = Region { width: km_to_m(s.region.width_km), height: km_to_m(s.region.height_km) };
+    match (s.region.centre_lat_deg, s.region.centre_lon_deg) {
+        (None, None) => {}
+        (Some(lat), Some(lon)) => {
+            finite("region.centre_lat_deg", lat)?;
+            finite("region.centre_lon_deg", lon)?;
+            if !(-89.0..=89.0).contains(&lat) {
+                return Err(FieldError::new("region.centre_lat_deg", format!("{lat} is not a latitude away from the poles"), "give degrees north in [-89, 89]"));
+            }
+            if !(-180.0..=180.0).contains(&lon) {
+                return Err(FieldError::new("region.centre_lon_deg", format!("{lon} is not a longitude"), "give degrees east in [-180, 180]"));
+            }
+        }
+        _ => {
+            return Err(FieldError::new(
+                "region",
+                "only one of centre_lat_deg and centre_lon_deg is given",
+                "give both, or neither",
+            ));
+        }
+    }
 
     finite("time.start_s", s.time.start_s)?;
     finite("time.end_s", s.time.end_s)?;
@@ -289,6 +309,44 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             non_negative("currents.peak_speed_mps", *peak_speed_mps)?;
             non_negative("currents.epsilon", *epsilon)?;
             positive("currents.period_s", *period_s)?;
+        }
+        CurrentsSpec::File { paths, model, start_time, grid_spacing_m, hidden, network_file, .. } => {
+            if s.region.centre_lat_deg.is_none() {
+                return Err(FieldError::new(
+                    "region.centre_lat_deg",
+                    "currents from files need S placed on the Earth",
+                    "give region.centre_lat_deg and region.centre_lon_deg",
+                ));
+            }
+            if paths.is_empty() && network_file.is_none() {
+                return Err(FieldError::new("currents.paths", "no data files", "list NetCDF, CODAR or CSV files"));
+            }
+            for (i, p) in paths.iter().enumerate() {
+                let ext = std::path::Path::new(p).extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
+                if !matches!(ext.as_str(), "nc" | "nc4" | "ruv" | "tuv" | "csv") {
+                    return Err(FieldError::new(
+                        format!("currents.paths[{i}]"),
+                        format!("`{p}` has no known extension"),
+                        "give .nc (CF NetCDF grid), .ruv/.tuv (CODAR LLUV) or .csv (samples) files",
+                    ));
+                }
+                if *model == CurrentModelKind::Grid && !matches!(ext.as_str(), "nc" | "nc4") {
+                    return Err(FieldError::new(
+                        format!("currents.paths[{i}]"),
+                        format!("`{p}` holds scattered samples, not a grid"),
+                        "use model = \"network\" for CODAR and CSV samples, or give NetCDF grids",
+                    ));
+                }
+            }
+            if let Some(t) = start_time {
+                if crate::currents::netcdf::parse_utc(t).is_none() {
+                    return Err(FieldError::new("currents.start_time", format!("`{t}` is not a UTC time"), "give ISO 8601, e.g. 2022-02-21T12:00:00Z"));
+                }
+            }
+            positive("currents.grid_spacing_m", *grid_spacing_m)?;
+            if *hidden == 0 {
+                return Err(FieldError::new("currents.hidden", "0 hidden units", "give s >= 1"));
+            }
         }
     }
     Ok(())

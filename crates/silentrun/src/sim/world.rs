@@ -1,9 +1,9 @@
 //! The explicit scenario turned into runtime objects, in SI units.
 
-use crate::currents::{CurrentField, DoubleGyre, NoCurrent, UniformCurrent};
+use crate::currents::CurrentField;
 use crate::error::Result;
 use crate::geometry::{ConvexPolygon, Region, Vec2};
-use crate::scenario::{CurrentsSpec, ExplicitScenario, PlannerSpec, ScenarioSpec, SensorPathSpec, SensorSpec};
+use crate::scenario::{ExplicitScenario, PlannerSpec, ScenarioSpec, SensorPathSpec, SensorSpec};
 use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
 use crate::units::km_to_m;
 use std::sync::Arc;
@@ -81,8 +81,17 @@ pub(crate) fn sensor_from_spec(sp: &SensorSpec) -> Sensor {
 }
 
 impl World {
-    /// Builds the world of an explicit scenario.
+    /// Builds the world of an explicit scenario, its current field included
+    /// (which may read data files and fit a network: see
+    /// [`crate::currents::build::build_current`]).
     pub fn build(explicit: &ExplicitScenario) -> Result<Self> {
+        let current = crate::currents::build::build_current(explicit.spec(), crate::scenario::DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+        Self::build_with(explicit, current.field)
+    }
+
+    /// Builds the world of an explicit scenario around an already built
+    /// current field (built once and shared by every run of a compare).
+    pub fn build_with(explicit: &ExplicitScenario, current: Arc<dyn CurrentField>) -> Result<Self> {
         let s = explicit.spec();
         let region = Region { width: km_to_m(s.region.width_km), height: km_to_m(s.region.height_km) };
         let sensors = s.sensors.list.iter().map(sensor_from_spec).collect();
@@ -92,15 +101,7 @@ impl World {
             .iter()
             .map(|o| ConvexPolygon::new(o.vertices_km.iter().map(|v| km(*v)).collect()).expect("validated"))
             .collect();
-        let current: Arc<dyn CurrentField> = match &s.currents {
-            CurrentsSpec::None => Arc::new(NoCurrent),
-            CurrentsSpec::Uniform { velocity_mps } => {
-                Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1])))
-            }
-            CurrentsSpec::DoubleGyre { peak_speed_mps, epsilon, period_s } => {
-                Arc::new(DoubleGyre::new(region, *peak_speed_mps, *epsilon, *period_s))
-            }
-        };
+
         let vehicles = s
             .vehicles
             .list

@@ -1,0 +1,290 @@
+//! `silentrun currents …`: inspect current data, fit the paper's network, sample a source.
+
+use anyhow::{Context, Result, bail};
+use clap::Subcommand;
+use silentrun::currents::build::{geographic_samples, read_grid_path};
+use silentrun::currents::codar::{CtfFile, DEFAULT_REJECT_FLAGS};
+use silentrun::currents::fit::{FitOptions, Holdout, fit_samples};
+use silentrun::currents::netcdf::{QcRule, format_utc, parse_utc, read_netcdf};
+use silentrun::currents::network_field::NetworkModel;
+use silentrun::currents::trainbr::TrainbrOptions;
+use silentrun::currents::{GriddedCurrents, LonLatBox};
+use silentrun::frames::{LatLon, LocalFrame};
+use silentrun::io::write_atomic;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// The paper's region of interest (Fig. 1): 74.1–72.7 °W, 38.6–39.5 °N.
+const PAPER_BOX: LonLatBox = LonLatBox { lon_min: -74.1, lon_max: -72.7, lat_min: 38.6, lat_max: 39.5 };
+
+#[derive(Subcommand)]
+pub enum CurrentsCommand {
+    /// What a data file holds: variables, grid, times, QC, coverage of a region.
+    #[command(after_help = "Example:\n  silentrun currents info data/codar/totals/*.nc\n  silentrun currents info data/codar/radials/SEAB/RDLi_SEAB_2019_01_01_0000.ruv")]
+    Info {
+        /// NetCDF (.nc), CODAR (.ruv, .tuv) or sample (.csv) files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Region for the coverage report: LON_MIN,LON_MAX,LAT_MIN,LAT_MAX (default: the paper's, 74.1–72.7 W, 38.6–39.5 N).
+        #[arg(long, value_parser = parse_box, allow_hyphen_values = true)]
+        region: Option<LonLatBox>,
+        /// QC rule for NetCDF flags: primary or none.
+        #[arg(long, default_value = "primary", value_parser = parse_qc)]
+        qc: QcRule,
+    },
+    /// Fit the paper's network (eq. 14) by trainbr to the samples of the files.
+    #[command(after_help = "Example:\n  silentrun currents fit data/codar/radials/SEAB/*.ruv --hidden 20 --holdout-every 4 --out seab.json\n\n\
+        Prints the training report; MODEL.json can be named by `network_file` in a scenario.")]
+    Fit {
+        /// NetCDF, CODAR or CSV (lon_deg/lat_deg/time) files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Hidden units s.
+        #[arg(long, default_value_t = 10)]
+        hidden: usize,
+        /// Hold out every K-th time stamp and report held-out RMSE beside time interpolation's.
+        #[arg(long)]
+        holdout_every: Option<usize>,
+        /// Seed of the initial weights.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Only samples inside LON_MIN,LON_MAX,LAT_MIN,LAT_MAX.
+        #[arg(long, value_parser = parse_box, allow_hyphen_values = true)]
+        region: Option<LonLatBox>,
+        /// Origin of the network's frame LAT,LON (default: the centre of the samples).
+        #[arg(long, value_parser = parse_latlon, allow_hyphen_values = true)]
+        origin: Option<LatLon>,
+        /// Training epochs at most.
+        #[arg(long, default_value_t = 1000)]
+        epochs: usize,
+        /// QC rule for NetCDF flags.
+        #[arg(long, default_value = "primary", value_parser = parse_qc)]
+        qc: QcRule,
+        /// Where to write the model (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// Also keep every epoch's record in the model file.
+        #[arg(long)]
+        record_epochs: bool,
+    },
+    /// Sample a source (a fitted MODEL.json or a NetCDF grid) at a point and time.
+    #[command(after_help = "Example:\n  silentrun currents sample data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc --at -73.4,39.05,2022-02-21T12:00:00Z")]
+    Sample {
+        /// MODEL.json from `currents fit`, or a .nc file.
+        source: PathBuf,
+        /// LON,LAT,TIME with TIME ISO 8601 UTC or seconds since 1970.
+        #[arg(long, allow_hyphen_values = true)]
+        at: String,
+    },
+}
+
+fn parse_box(s: &str) -> Result<LonLatBox, String> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    match v[..] {
+        [a, b, c, d] if a < b && c < d => Ok(LonLatBox { lon_min: a, lon_max: b, lat_min: c, lat_max: d }),
+        _ => Err("give LON_MIN,LON_MAX,LAT_MIN,LAT_MAX with min < max".into()),
+    }
+}
+
+fn parse_latlon(s: &str) -> Result<LatLon, String> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    match v[..] {
+        [lat, lon] if lat.abs() < 90.0 && lon.abs() <= 180.0 => Ok(LatLon { lat_deg: lat, lon_deg: lon }),
+        _ => Err("give LAT,LON in degrees".into()),
+    }
+}
+
+fn parse_qc(s: &str) -> Result<QcRule, String> {
+    match s {
+        "primary" => Ok(QcRule::Primary),
+        "none" => Ok(QcRule::None),
+        _ => Err("use primary or none".into()),
+    }
+}
+
+fn iso(t: f64) -> String {
+    format_utc(t)
+}
+
+fn print_grid(g: &GriddedCurrents, region: &LonLatBox) {
+    let step = |a: &[f64]| if a.len() > 1 { (a[a.len() - 1] - a[0]) / (a.len() - 1) as f64 } else { 0.0 };
+    println!(
+        "  grid: {} lon × {} lat = {} cells; lon {:.4}..{:.4} (step {:.4}°), lat {:.4}..{:.4} (step {:.4}°)",
+        g.lon_deg.len(),
+        g.lat_deg.len(),
+        g.cells_per_slice(),
+        g.lon_deg[0],
+        g.lon_deg[g.lon_deg.len() - 1],
+        step(&g.lon_deg),
+        g.lat_deg[0],
+        g.lat_deg[g.lat_deg.len() - 1],
+        step(&g.lat_deg)
+    );
+    println!(
+        "  times: {} from {} to {}",
+        g.times_unix_s.len(),
+        iso(g.times_unix_s[0]),
+        iso(*g.times_unix_s.last().expect("at least one time"))
+    );
+    let range = |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (ulo, uhi) = range(&g.u_mps);
+    let (vlo, vhi) = range(&g.v_mps);
+    println!("  valid cells (all times): {}; u in [{ulo:.3}, {uhi:.3}] m/s, v in [{vlo:.3}, {vhi:.3}] m/s", g.valid_cells());
+    let c = g.coverage(region);
+    println!(
+        "  region lon {}..{}, lat {}..{}: {} lon × {} lat cells, valid per time: {:?}",
+        region.lon_min, region.lon_max, region.lat_min, region.lat_max, c.columns, c.rows, c.valid_per_time
+    );
+}
+
+fn info(files: &[PathBuf], region: Option<LonLatBox>, qc: QcRule) -> Result<()> {
+    let region = region.unwrap_or(PAPER_BOX);
+    for f in files {
+        let ext = f.extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
+        println!("{}", f.display());
+        match ext.as_str() {
+            "nc" | "nc4" => {
+                let (g, r) = read_netcdf(f, qc)?;
+                println!("  CF NetCDF; velocity variables `{}`, `{}`", r.u_name, r.v_name);
+                for (name, dims, std, units) in &r.variables {
+                    println!("    {name}({}) standard_name={std} units={units}", dims.join(", "));
+                }
+                println!("  finite u, v cells: {}", r.finite_cells);
+                match &r.qc {
+                    Some((flag, good)) => println!("  QC: `{flag}`, keeping flag values {good:?} (pass, not_evaluated): {} cells", g.valid_cells()),
+                    None => println!("  QC: none applied"),
+                }
+                print_grid(&g, &region);
+            }
+            "ruv" | "tuv" => {
+                let c = CtfFile::read(f)?;
+                println!(
+                    "  CODAR CTF {}; site {}; time {}; origin {:?}",
+                    c.header_value("FileType").unwrap_or("?"),
+                    c.header_value("Site").unwrap_or("?"),
+                    iso(c.timestamp_unix_s()?),
+                    c.origin()
+                );
+                for (k, t) in c.tables.iter().enumerate() {
+                    println!("  table {}: {} — {} rows of {} columns ({})", k + 1, t.table_type, t.rows.len(), t.columns.len(), t.columns.join(" "));
+                }
+                let all = c.samples(0)?.len();
+                let kept = c.samples(DEFAULT_REJECT_FLAGS)?.len();
+                println!("  current vectors: {all}; kept with VFLG = 0 (no flag): {kept}");
+            }
+            "csv" => {
+                let s = geographic_samples(&[f.display().to_string()], qc, None)?;
+                println!("  CSV samples: {}", s.len());
+            }
+            _ => bail!("{}: unknown file type; give .nc, .ruv, .tuv or .csv", f.display()),
+        }
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    files: &[PathBuf],
+    hidden: usize,
+    holdout_every: Option<usize>,
+    seed: u64,
+    region: Option<LonLatBox>,
+    origin: Option<LatLon>,
+    epochs: usize,
+    qc: QcRule,
+    out: &Path,
+    record_epochs: bool,
+) -> Result<()> {
+    anyhow::ensure!(hidden >= 1, "--hidden must be at least 1");
+    let paths: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    let samples = geographic_samples(&paths, qc, region.as_ref())?;
+    anyhow::ensure!(!samples.is_empty(), "no samples in {}{}", paths.join(", "), if region.is_some() { " inside --region" } else { "" });
+    let options = FitOptions {
+        hidden,
+        seed,
+        holdout: holdout_every.map_or(Holdout::None, Holdout::EveryNthTime),
+        origin,
+        trainbr: TrainbrOptions { epochs, record_epochs, ..TrainbrOptions::default() },
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(epochs as u64);
+        b.set_style(indicatif::ProgressStyle::with_template("{spinner} trainbr [{bar:30}] epoch {pos}/{len} {msg}").expect("valid template").progress_chars("=> "));
+        b
+    });
+    let mut progress = |r: &silentrun::currents::trainbr::EpochRecord| {
+        if let Some(b) = &bar {
+            b.set_position(r.epoch as u64);
+            b.set_message(format!("E_D {:.3e} γ {:.1} μ {:.1e}", r.e_d, r.gamma, r.mu));
+        }
+    };
+    let m = fit_samples(&samples, paths.clone(), &options, &mut progress)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    write_atomic(out, m.to_json().as_bytes())?;
+    report(&m);
+    println!("  model written to {}", out.display());
+    Ok(())
+}
+
+fn report(m: &NetworkModel) {
+    let t = &m.training;
+    println!("trainbr fit of eq. 14: {} inputs (x, y, t) → {} hidden → 2 outputs (u, v)", 3, m.network.n_hidden);
+    println!("  samples {} ({} error terms), weights N = {}", m.samples, t.n_errors, t.n_weights);
+    println!("  frame origin {:.5} N, {:.5} E; t from {}", m.origin.lat_deg, m.origin.lon_deg, iso(m.epoch_unix_s));
+    println!("  γ = {:.3}  α = {:.4e}  β = {:.4e}  E_D = {:.4e}  E_W = {:.4e}  σ̂ = {:.4e} (scaled)", t.gamma, t.alpha, t.beta, t.e_d, t.e_w, t.sigma_hat);
+    println!("  epochs {}  stop: {:?}  final μ {:.2e}  final gradient {:.2e}", t.epochs, t.stop, t.final_mu, t.final_gradient);
+    println!("  training RMSE: u {:.4} m/s, v {:.4} m/s", t.rmse_train[0], t.rmse_train[1]);
+    if let Some(h) = &m.holdout {
+        println!("  held out: {}", h.rule);
+        println!("  held-out RMSE (network): u {:.4} m/s, v {:.4} m/s", h.rmse_network_mps[0], h.rmse_network_mps[1]);
+        if let (Some(r), Some(what)) = (&h.rmse_reference_mps, &h.reference) {
+            println!("  held-out RMSE (time interpolation): u {:.4} m/s, v {:.4} m/s — {what}", r[0], r[1]);
+        }
+    }
+}
+
+fn sample(source: &Path, at: &str) -> Result<()> {
+    let parts: Vec<&str> = at.split(',').map(str::trim).collect();
+    let [lon, lat, time] = parts[..] else { bail!("--at takes LON,LAT,TIME, got `{at}`") };
+    let lon: f64 = lon.parse().with_context(|| format!("--at: longitude `{lon}`"))?;
+    let lat: f64 = lat.parse().with_context(|| format!("--at: latitude `{lat}`"))?;
+    let t = time.parse::<f64>().ok().or_else(|| parse_utc(time)).with_context(|| format!("--at: time `{time}` is neither ISO 8601 nor seconds"))?;
+    let p = LatLon { lat_deg: lat, lon_deg: lon };
+    let ext = source.extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
+    let (u, v, how) = if ext == "json" {
+        let m = NetworkModel::load(source)?;
+        let q = LocalFrame::new(m.origin).to_local(p);
+        let vel = m.velocity_local(q, t - m.epoch_unix_s);
+        (vel.x, vel.y, format!("network ({} hidden units)", m.network.n_hidden))
+    } else {
+        let g = read_grid_path(&source.display().to_string(), QcRule::Primary)?;
+        match g.interpolate(p, t) {
+            Some((u, v)) => (u, v, "grid, bilinear in lon/lat, linear in time".to_string()),
+            None => bail!("{}: no data at {lon}, {lat} (land, no coverage or outside the grid)", source.display()),
+        }
+    };
+    println!("{lon} E, {lat} N, {}: u = {u:.4} m/s, v = {v:.4} m/s  [{how}]", iso(t));
+    Ok(())
+}
+
+/// Runs a `currents` subcommand.
+pub fn run(cmd: &CurrentsCommand) -> Result<()> {
+    match cmd {
+        CurrentsCommand::Info { files, region, qc } => info(files, *region, *qc),
+        CurrentsCommand::Fit { files, hidden, holdout_every, seed, region, origin, epochs, qc, out, record_epochs } => {
+            fit(files, *hidden, *holdout_every, *seed, *region, *origin, *epochs, *qc, out, *record_epochs)
+        }
+        CurrentsCommand::Sample { source, at } => sample(source, at),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn iso_dates() {
+        assert_eq!(super::iso(0.0), "1970-01-01T00:00:00Z");
+        assert_eq!(super::iso(1_645_444_800.0), "2022-02-21T12:00:00Z");
+        assert_eq!(super::iso(1_546_300_800.0 + 47.0 * 3600.0), "2019-01-02T23:00:00Z");
+    }
+}

@@ -1,0 +1,300 @@
+//! From a scenario's `[currents]` to a current field: reads the data files,
+//! fits the network when asked, and reports what it found.
+
+use super::codar::{CtfFile, DEFAULT_REJECT_FLAGS};
+use super::csv_samples::{SamplePosition, SampleTime, parse_csv_samples};
+use super::mlp::Mlp;
+use super::netcdf::{DataError, join_time_series, parse_utc, read_netcdf, read_netcdf_bytes};
+use super::network_field::{NETWORK_FORMAT, NetworkField, NetworkModel};
+use super::trainbr::{EpochRecord, TrainbrOptions, train};
+use super::{
+    BUILTIN_PREFIX, CurrentField, DoubleGyre, GridField, GriddedCurrents, LonLatBox, NoCurrent, UniformCurrent,
+};
+use crate::error::{Error, Result};
+use crate::frames::{LatLon, LocalFrame};
+use crate::geometry::{Region, Vec2};
+use crate::scenario::{CurrentModelKind, CurrentsSpec, ScenarioSpec};
+use crate::units::km_to_m;
+use rand::SeedableRng;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The MARACOOS 6 km totals of 2022-02-21 12:00 UTC, shipped inside the binary
+/// so that the built-in default scenario runs from anywhere.
+const MARACOOS_NAME: &str = "hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc";
+const MARACOOS_BYTES: &[u8] = include_bytes!("../../../../data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc");
+
+/// A built current field and what building it found.
+#[derive(Debug, Clone)]
+pub struct BuiltCurrent {
+    /// The field.
+    pub field: Arc<dyn CurrentField>,
+    /// Coverage, warnings and fit summaries, for the user.
+    pub notes: Vec<String>,
+    /// The fitted or loaded network, when the model is a network.
+    pub network: Option<NetworkModel>,
+}
+
+/// The geographic frame of S (azimuthal equidistant about its centre) and S's lon/lat box.
+pub fn region_frame(spec: &ScenarioSpec) -> Option<(LocalFrame, Region, LonLatBox)> {
+    let (lat, lon) = (spec.region.centre_lat_deg?, spec.region.centre_lon_deg?);
+    let frame = LocalFrame::new(LatLon { lat_deg: lat, lon_deg: lon });
+    let region = Region { width: km_to_m(spec.region.width_km), height: km_to_m(spec.region.height_km) };
+    let c = region.centre();
+    let mut b = LonLatBox { lon_min: f64::MAX, lon_max: f64::MIN, lat_min: f64::MAX, lat_max: f64::MIN };
+    for i in 0..=8 {
+        for j in 0..=8 {
+            if i % 8 != 0 && j % 8 != 0 {
+                continue; // the boundary of S is enough
+            }
+            let q = Vec2::new(region.width * i as f64 / 8.0, region.height * j as f64 / 8.0) - c;
+            let p = frame.to_geographic(q);
+            b.lon_min = b.lon_min.min(p.lon_deg);
+            b.lon_max = b.lon_max.max(p.lon_deg);
+            b.lat_min = b.lat_min.min(p.lat_deg);
+            b.lat_max = b.lat_max.max(p.lat_deg);
+        }
+    }
+    Some((frame, region, b))
+}
+
+fn data_error(e: DataError) -> Error {
+    Error::Data { file: e.file, message: e.message }
+}
+
+/// Reads a NetCDF path (or the built-in data set).
+pub fn read_grid_path(path: &str, qc: super::netcdf::QcRule) -> Result<GriddedCurrents> {
+    let read = if let Some(name) = path.strip_prefix(BUILTIN_PREFIX) {
+        if name != MARACOOS_NAME {
+            return Err(Error::Data {
+                file: path.to_string(),
+                message: format!("no built-in data set of that name; the one shipped is {BUILTIN_PREFIX}{MARACOOS_NAME}"),
+            });
+        }
+        read_netcdf_bytes(MARACOOS_BYTES, path, qc)
+    } else {
+        read_netcdf(Path::new(path), qc)
+    };
+    read.map(|(g, _)| g).map_err(data_error)
+}
+
+/// Samples of F in the network's input frame: ([x_east_m, y_north_m, t_s], [u, v]).
+pub type TrainingSet = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+/// Everything the data files hold, in geographic form.
+struct Loaded {
+    grids: Vec<GriddedCurrents>,
+    points: Vec<(Pos, Time, f64, f64)>,
+}
+
+#[derive(Clone, Copy)]
+enum Pos {
+    Geo(LatLon),
+    Metres(Vec2),
+}
+
+#[derive(Clone, Copy)]
+enum Time {
+    Unix(f64),
+    Relative(f64),
+}
+
+fn load(paths: &[String], qc: super::netcdf::QcRule) -> Result<Loaded> {
+    let mut out = Loaded { grids: Vec::new(), points: Vec::new() };
+    for p in paths {
+        let ext = Path::new(p).extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
+        match ext.as_str() {
+            "nc" | "nc4" => out.grids.push(read_grid_path(p, qc)?),
+            "ruv" | "tuv" => {
+                let f = CtfFile::read(Path::new(p)).map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
+                let samples = f.samples(DEFAULT_REJECT_FLAGS).map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
+                out.points.extend(samples.iter().map(|s| {
+                    (Pos::Geo(LatLon { lat_deg: s.lat_deg, lon_deg: s.lon_deg }), Time::Unix(s.t_unix_s), s.u_mps, s.v_mps)
+                }));
+            }
+            "csv" => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, "read the samples file", e))?;
+                for s in parse_csv_samples(&text, p).map_err(data_error)? {
+                    let pos = match s.position {
+                        SamplePosition::LonLat(lon, lat) => Pos::Geo(LatLon { lat_deg: lat, lon_deg: lon }),
+                        SamplePosition::Metres(x, y) => Pos::Metres(Vec2::new(x, y)),
+                    };
+                    let t = match s.time {
+                        SampleTime::Unix(t) => Time::Unix(t),
+                        SampleTime::Relative(t) => Time::Relative(t),
+                    };
+                    out.points.push((pos, t, s.u_mps, s.v_mps));
+                }
+            }
+            _ => {
+                return Err(Error::Data { file: p.clone(), message: "unknown file type; give .nc, .ruv, .tuv or .csv".into() });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Every sample of the files in geographic form, for fitting without a
+/// scenario; grids are cut to `bbox` when given. CSV rows in scenario metres
+/// or relative time need a scenario and are refused.
+pub fn geographic_samples(paths: &[String], qc: super::netcdf::QcRule, bbox: Option<&LonLatBox>) -> Result<Vec<super::CurrentSample>> {
+    let l = load(paths, qc)?;
+    let mut out = Vec::new();
+    for g in &l.grids {
+        out.extend(match bbox {
+            Some(b) => g.subset(b).samples(),
+            None => g.samples(),
+        });
+    }
+    for (pos, t, u, v) in &l.points {
+        let (Pos::Geo(p), Time::Unix(t)) = (pos, t) else {
+            return Err(Error::Data {
+                file: paths.join(", "),
+                message: "samples given in x_m/y_m or t_s need a scenario's frame; give lon_deg, lat_deg and time".into(),
+            });
+        };
+        if bbox.is_none_or(|b| b.contains(*p)) {
+            out.push(super::CurrentSample { lon_deg: p.lon_deg, lat_deg: p.lat_deg, t_unix_s: *t, u_mps: *u, v_mps: *v });
+        }
+    }
+    Ok(out)
+}
+
+/// The earliest time in the data (Unix s), if any sample carries an absolute time.
+fn earliest(l: &Loaded) -> Option<f64> {
+    let g = l.grids.iter().flat_map(|g| g.times_unix_s.iter().copied());
+    let p = l.points.iter().filter_map(|(_, t, _, _)| if let Time::Unix(t) = t { Some(*t) } else { None });
+    g.chain(p).reduce(f64::min)
+}
+
+/// Builds the training set of the network over S from the loaded data.
+/// Samples outside S's lon/lat box (grids: one cell of margin) are left out.
+fn training_set(l: &Loaded, frame: &LocalFrame, region: Region, bbox: &LonLatBox, epoch: f64) -> TrainingSet {
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    let c = region.centre();
+    for g in &l.grids {
+        for s in g.subset(bbox).samples() {
+            let q = frame.to_local(LatLon { lat_deg: s.lat_deg, lon_deg: s.lon_deg });
+            x.push(vec![q.x, q.y, s.t_unix_s - epoch]);
+            y.push(vec![s.u_mps, s.v_mps]);
+        }
+    }
+    for (pos, t, u, v) in &l.points {
+        let q = match pos {
+            Pos::Geo(p) if bbox.contains(*p) => frame.to_local(*p),
+            Pos::Geo(_) => continue,
+            Pos::Metres(m) => m - c,
+        };
+        let t = match t {
+            Time::Unix(t) => t - epoch,
+            Time::Relative(t) => *t,
+        };
+        x.push(vec![q.x, q.y, t]);
+        y.push(vec![*u, *v]);
+    }
+    (x, y)
+}
+
+/// Builds the current field of a scenario. `file` names the scenario in
+/// messages; `progress` sees every training epoch when a network is fitted.
+pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&EpochRecord)) -> Result<BuiltCurrent> {
+    let region = Region { width: km_to_m(spec.region.width_km), height: km_to_m(spec.region.height_km) };
+    let simple = |f: Arc<dyn CurrentField>| Ok(BuiltCurrent { field: f, notes: Vec::new(), network: None });
+    let CurrentsSpec::File { paths, model, qc, start_time, grid_spacing_m, hidden, fit_seed, network_file } = &spec.currents else {
+        return match &spec.currents {
+            CurrentsSpec::None => simple(Arc::new(NoCurrent)),
+            CurrentsSpec::Uniform { velocity_mps } => simple(Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1])))),
+            CurrentsSpec::DoubleGyre { peak_speed_mps, epsilon, period_s } => {
+                simple(Arc::new(DoubleGyre::new(region, *peak_speed_mps, *epsilon, *period_s)))
+            }
+            CurrentsSpec::File { .. } => unreachable!(),
+        };
+    };
+    let Some((frame, region, bbox)) = region_frame(spec) else {
+        return Err(Error::Invalid {
+            file: file.to_string(),
+            error: crate::error::FieldError::new("region.centre_lat_deg", "currents from files need S placed on the Earth", "give region.centre_lat_deg and region.centre_lon_deg"),
+        });
+    };
+    let t_start = spec.time.start_s;
+    let sim = (spec.time.start_s, spec.time.end_s);
+    let start = start_time.as_deref().and_then(parse_utc);
+
+    if let Some(nf) = network_file {
+        let m = NetworkModel::load(Path::new(nf)).map_err(data_error)?;
+        let t0 = start.unwrap_or(m.epoch_unix_s) - t_start;
+        let notes = vec![format!("currents: network {nf} ({} hidden units, fitted to {} samples)", m.network.n_hidden, m.samples)];
+        let field = NetworkField::new(m.clone(), &frame, region, t0);
+        return Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) });
+    }
+
+    let loaded = load(paths, *qc)?;
+    let first = earliest(&loaded);
+    // Simulation time t corresponds to data time t0_unix + t.
+    let t0_unix = start.or(first).unwrap_or(0.0) - t_start;
+    match model {
+        CurrentModelKind::Grid => {
+            let (grid, dropped) = join_time_series(loaded.grids).map_err(data_error)?;
+            let grid = grid.subset(&bbox);
+            let (field, report) = GridField::new(&grid, &frame, region, *grid_spacing_m, t0_unix, sim);
+            let mut notes = vec![format!(
+                "currents: grid from {} ({} time slices), resampled at {} m: {:.1} % of S covered",
+                grid.source,
+                report.slices,
+                grid_spacing_m,
+                100.0 * report.coverage
+            )];
+            if dropped > 0 {
+                notes.push(format!("currents: {dropped} duplicate time slices dropped"));
+            }
+            notes.extend(report.warnings);
+            Ok(BuiltCurrent { field: Arc::new(field), notes, network: None })
+        }
+        CurrentModelKind::Network => {
+            let epoch = t0_unix + t_start;
+            let sources: Vec<String> = paths.clone();
+            let (x, y) = training_set(&loaded, &frame, region, &bbox, epoch);
+            if x.is_empty() {
+                return Err(Error::Data {
+                    file: paths.join(", "),
+                    message: format!(
+                        "no samples inside S (lon {:.3}..{:.3}, lat {:.3}..{:.3}); check region.centre_lat_deg / centre_lon_deg",
+                        bbox.lon_min, bbox.lon_max, bbox.lat_min, bbox.lat_max
+                    ),
+                });
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(*fit_seed);
+            let (net, report) = train(&x, &y, *hidden, &TrainbrOptions::default(), &mut rng, progress)
+                .map_err(|e| Error::Data { file: paths.join(", "), message: format!("fitting the current network: {e}") })?;
+            let m = NetworkModel {
+                format: NETWORK_FORMAT.to_string(),
+                origin: frame.origin(),
+                epoch_unix_s: epoch,
+                sources,
+                samples: x.len(),
+                network: net,
+                training: report,
+                holdout: None,
+            };
+            let notes = vec![format!(
+                "currents: network with {} hidden units fitted by trainbr to {} samples: γ = {:.1} of {} weights, RMSE u {:.4} m/s, v {:.4} m/s ({:?} after {} epochs)",
+                hidden,
+                m.samples,
+                m.training.gamma,
+                m.training.n_weights,
+                m.training.rmse_train[0],
+                m.training.rmse_train[1],
+                m.training.stop,
+                m.training.epochs
+            )];
+            let field = NetworkField::new(m.clone(), &frame, region, t0_unix);
+            Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) })
+        }
+    }
+}
+
+/// A network of `hidden` units fitted to `set` (for `silentrun currents fit`).
+pub fn fit_network(set: &TrainingSet, hidden: usize, seed: u64, options: &TrainbrOptions, progress: &mut dyn FnMut(&EpochRecord)) -> Result<(Mlp, super::trainbr::TrainingReport)> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    train(&set.0, &set.1, hidden, options, &mut rng, progress).map_err(|e| Error::Data { file: "<samples>".into(), message: format!("fitting the current network: {e}") })
+}

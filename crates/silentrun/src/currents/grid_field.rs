@@ -1,0 +1,191 @@
+//! A current field from gridded data: resampled once onto a regular grid in
+//! the scenario's own metres, then bilinear in space and linear in time.
+//!
+//! Why resample: the data sit on a longitude/latitude grid, the simulator
+//! works in local metres; converting every lookup through geodesics would
+//! cost microseconds. Each node of the metric grid is placed exactly (by
+//! geodesics) in the data grid once, so lookups are a plain bilinear
+//! interpolation of a few tens of nanoseconds.
+//!
+//! Mask rule, so that no current is ever invented where there are no data
+//! (land, no radar coverage, rejected by QC): a node takes the bilinear
+//! interpolation of the four data cells around it when all hold data; when
+//! only some do, the bilinear weights of those cells, renormalised (data at
+//! most one cell away); when none do, zero, and the node counts as not
+//! covered. Outside the data's time range the first or last slice is held,
+//! and the build report says so.
+
+use super::{CurrentField, GriddedCurrents};
+use crate::frames::LocalFrame;
+use crate::geometry::{Region, Vec2};
+
+/// The resampled field.
+#[derive(Debug, Clone)]
+pub struct GridField {
+    spacing: f64,
+    nx: usize,
+    ny: usize,
+    /// Slice times in simulation seconds.
+    times: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+}
+
+/// What building the field found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridFieldReport {
+    /// Fraction of nodes over S that hold data (mean over slices).
+    pub coverage: f64,
+    /// Nodes per slice (nx × ny).
+    pub nodes: usize,
+    /// Slices, and the simulation times they cover.
+    pub slices: usize,
+    /// Warnings (time range not covered, …).
+    pub warnings: Vec<String>,
+}
+
+impl GridField {
+    /// Resamples `data` over `region` (S, whose centre is the `frame`'s
+    /// origin) at `spacing` metres; simulation time t is data time
+    /// `t0_unix_s + t`, and the simulation runs over `[t_start, t_end]`.
+    pub fn new(
+        data: &GriddedCurrents,
+        frame: &LocalFrame,
+        region: Region,
+        spacing: f64,
+        t0_unix_s: f64,
+        sim_interval: (f64, f64),
+    ) -> (Self, GridFieldReport) {
+        let nx = (region.width / spacing).ceil() as usize + 1;
+        let ny = (region.height / spacing).ceil() as usize + 1;
+        let centre = region.centre();
+        // Geographic position of every node (geodesics, once).
+        let nodes: Vec<_> = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| frame.to_geographic(Vec2::new(i as f64 * spacing, j as f64 * spacing) - centre))
+            .collect();
+        let slices = data.times_unix_s.len();
+        let mut u = vec![0.0; slices * nx * ny];
+        let mut v = vec![0.0; slices * nx * ny];
+        let mut covered = 0usize;
+        for k in 0..slices {
+            for (n, p) in nodes.iter().enumerate() {
+                if let Some((uu, vv)) = data.interpolate_slice(k, *p) {
+                    u[k * nx * ny + n] = uu;
+                    v[k * nx * ny + n] = vv;
+                    covered += 1;
+                }
+            }
+        }
+        let times: Vec<f64> = data.times_unix_s.iter().map(|t| t - t0_unix_s).collect();
+        let mut warnings = Vec::new();
+        let (first, last) = (times[0], times[times.len() - 1]);
+        if sim_interval.0 < first || sim_interval.1 > last {
+            warnings.push(format!(
+                "{}: the data cover simulation times [{first:.0}, {last:.0}] s but the run spans [{:.0}, {:.0}] s; the first/last slice is held outside",
+                data.source, sim_interval.0, sim_interval.1
+            ));
+        }
+        let coverage = covered as f64 / (slices * nx * ny) as f64;
+        if coverage < 1.0 {
+            warnings.push(format!(
+                "{}: {:.1} % of the region has no data within one grid cell; the current is zero there",
+                data.source,
+                100.0 * (1.0 - coverage)
+            ));
+        }
+        let report = GridFieldReport { coverage, nodes: nx * ny, slices, warnings };
+        (Self { spacing, nx, ny, times, u, v }, report)
+    }
+
+    #[inline]
+    fn slice_value(&self, k: usize, q: Vec2) -> Vec2 {
+        let gx = (q.x / self.spacing).clamp(0.0, (self.nx - 1) as f64);
+        let gy = (q.y / self.spacing).clamp(0.0, (self.ny - 1) as f64);
+        let i = (gx as usize).min(self.nx - 2);
+        let j = (gy as usize).min(self.ny - 2);
+        let (fx, fy) = (gx - i as f64, gy - j as f64);
+        let base = k * self.nx * self.ny;
+        let at = |jj: usize, ii: usize| {
+            let n = base + jj * self.nx + ii;
+            Vec2::new(self.u[n], self.v[n])
+        };
+        (at(j, i) * (1.0 - fx) + at(j, i + 1) * fx) * (1.0 - fy) + (at(j + 1, i) * (1.0 - fx) + at(j + 1, i + 1) * fx) * fy
+    }
+}
+
+impl CurrentField for GridField {
+    fn velocity(&self, q: Vec2, t: f64) -> Vec2 {
+        let n = self.times.len();
+        if n == 1 || t <= self.times[0] {
+            return self.slice_value(0, q);
+        }
+        if t >= self.times[n - 1] {
+            return self.slice_value(n - 1, q);
+        }
+        let k = self.times.partition_point(|&x| x <= t) - 1;
+        let f = (t - self.times[k]) / (self.times[k + 1] - self.times[k]);
+        self.slice_value(k, q) * (1.0 - f) + self.slice_value(k + 1, q) * f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::LatLon;
+
+    /// A synthetic 0.1° grid around (39 N, 73 W) with u = lon offset, v = lat offset.
+    fn synthetic(mask: impl Fn(usize, usize) -> bool, times: Vec<f64>) -> GriddedCurrents {
+        let lon: Vec<f64> = (0..21).map(|i| -74.0 + 0.1 * i as f64).collect();
+        let lat: Vec<f64> = (0..21).map(|j| 38.0 + 0.1 * j as f64).collect();
+        let mut u = Vec::new();
+        let mut v = Vec::new();
+        for (k, _) in times.iter().enumerate() {
+            for (j, la) in lat.iter().enumerate() {
+                for (i, lo) in lon.iter().enumerate() {
+                    let ok = mask(j, i);
+                    u.push(if ok { lo + 73.0 + k as f64 } else { f64::NAN });
+                    v.push(if ok { la - 39.0 } else { f64::NAN });
+                }
+            }
+        }
+        GriddedCurrents { source: "synthetic".into(), lon_deg: lon, lat_deg: lat, times_unix_s: times, u_mps: u, v_mps: v }
+    }
+
+    fn field(data: &GriddedCurrents) -> (GridField, GridFieldReport) {
+        let frame = LocalFrame::new(LatLon { lat_deg: 39.0, lon_deg: -73.0 });
+        let region = Region { width: 60_000.0, height: 60_000.0 };
+        GridField::new(data, &frame, region, 500.0, 0.0, (0.0, 7200.0))
+    }
+
+    #[test]
+    fn linear_data_are_reproduced_and_time_is_interpolated() {
+        let data = synthetic(|_, _| true, vec![0.0, 3600.0]);
+        let (f, report) = field(&data);
+        assert_eq!(report.coverage, 1.0);
+        assert_eq!(report.warnings.len(), 1, "{:?}", report.warnings); // runs past the last slice
+        let frame = LocalFrame::new(LatLon { lat_deg: 39.0, lon_deg: -73.0 });
+        for (x, y) in [(30_000.0, 30_000.0), (12_345.0, 45_678.0), (59_000.0, 1_000.0)] {
+            let q = Vec2::new(x, y);
+            let p = frame.to_geographic(q - Vec2::new(30_000.0, 30_000.0));
+            let expect = Vec2::new(p.lon_deg + 73.0, p.lat_deg - 39.0);
+            assert!((f.velocity(q, 0.0) - expect).norm() < 2e-4, "{q:?}");
+            let later = f.velocity(q, 1800.0);
+            assert!((later.x - expect.x - 0.5).abs() < 2e-4, "time interpolation");
+            assert!((f.velocity(q, 99_999.0).x - expect.x - 1.0).abs() < 2e-4, "held after the last slice");
+        }
+    }
+
+    #[test]
+    fn masked_cells_are_never_invented() {
+        // Everything east of 73.2 W is land.
+        let data = synthetic(|_, i| i <= 8, vec![0.0]);
+        let (f, report) = field(&data);
+        assert!(report.coverage > 0.2 && report.coverage < 0.8, "{}", report.coverage);
+        assert!(report.warnings.iter().any(|w| w.contains("no data")));
+        // Deep in the masked part: zero.
+        assert_eq!(f.velocity(Vec2::new(58_000.0, 30_000.0), 0.0), Vec2::zeros());
+        // On the west side, the data.
+        assert!(f.velocity(Vec2::new(5_000.0, 30_000.0), 0.0).x < -0.1);
+    }
+}

@@ -1,0 +1,187 @@
+//! Gridded current data on a rectilinear longitude/latitude grid, as read
+//! from CF NetCDF files: plain data, no interpolation (see `grid_field`).
+
+use crate::frames::LatLon;
+
+/// The cell of a strictly increasing axis holding `x`, and the fraction across it.
+pub(crate) fn bracket(axis: &[f64], x: f64) -> Option<(usize, f64)> {
+    if axis.len() < 2 || x < axis[0] || x > axis[axis.len() - 1] {
+        return None;
+    }
+    let i = axis.partition_point(|&a| a <= x).clamp(1, axis.len() - 1) - 1;
+    Some((i, (x - axis[i]) / (axis[i + 1] - axis[i])))
+}
+
+/// u, v on a lon × lat grid at several times; NaN where there are no data
+/// (land, no coverage, or rejected by quality control).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GriddedCurrents {
+    /// Where the data came from (file names), for messages.
+    pub source: String,
+    /// Longitudes of the columns, degrees east, strictly increasing.
+    pub lon_deg: Vec<f64>,
+    /// Latitudes of the rows, degrees north, strictly increasing.
+    pub lat_deg: Vec<f64>,
+    /// Times of the slices, seconds since 1970-01-01T00:00:00Z, strictly increasing.
+    pub times_unix_s: Vec<f64>,
+    /// Eastward velocity, m/s, indexed `[time][lat][lon]` (row-major).
+    pub u_mps: Vec<f64>,
+    /// Northward velocity, m/s, same layout.
+    pub v_mps: Vec<f64>,
+}
+
+/// A longitude/latitude box, degrees.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LonLatBox {
+    /// Western edge, degrees east.
+    pub lon_min: f64,
+    /// Eastern edge, degrees east.
+    pub lon_max: f64,
+    /// Southern edge, degrees north.
+    pub lat_min: f64,
+    /// Northern edge, degrees north.
+    pub lat_max: f64,
+}
+
+impl LonLatBox {
+    /// Whether `p` lies in the box (edges included).
+    pub fn contains(&self, p: LatLon) -> bool {
+        p.lon_deg >= self.lon_min && p.lon_deg <= self.lon_max && p.lat_deg >= self.lat_min && p.lat_deg <= self.lat_max
+    }
+}
+
+impl GriddedCurrents {
+    /// Number of grid columns × rows.
+    pub fn cells_per_slice(&self) -> usize {
+        self.lon_deg.len() * self.lat_deg.len()
+    }
+
+    /// Index of (time k, row j, column i) in `u_mps` / `v_mps`.
+    #[inline]
+    pub fn index(&self, k: usize, j: usize, i: usize) -> usize {
+        (k * self.lat_deg.len() + j) * self.lon_deg.len() + i
+    }
+
+    /// Whether cell (k, j, i) holds data.
+    #[inline]
+    pub fn is_valid(&self, k: usize, j: usize, i: usize) -> bool {
+        let n = self.index(k, j, i);
+        self.u_mps[n].is_finite() && self.v_mps[n].is_finite()
+    }
+
+    /// Cells with data, over all times.
+    pub fn valid_cells(&self) -> usize {
+        self.u_mps.iter().zip(&self.v_mps).filter(|(u, v)| u.is_finite() && v.is_finite()).count()
+    }
+
+    /// The columns and rows whose centres lie in `b`, and how many of those cells hold data at each time.
+    pub fn coverage(&self, b: &LonLatBox) -> Coverage {
+        let cols: Vec<usize> = (0..self.lon_deg.len()).filter(|&i| (b.lon_min..=b.lon_max).contains(&self.lon_deg[i])).collect();
+        let rows: Vec<usize> = (0..self.lat_deg.len()).filter(|&j| (b.lat_min..=b.lat_max).contains(&self.lat_deg[j])).collect();
+        let valid_per_time = (0..self.times_unix_s.len())
+            .map(|k| rows.iter().map(|&j| cols.iter().filter(|&&i| self.is_valid(k, j, i)).count()).sum())
+            .collect();
+        Coverage { columns: cols.len(), rows: rows.len(), valid_per_time }
+    }
+
+    /// The part of the grid covering `b`, with one cell of margin on each side (for interpolation at the edges).
+    pub fn subset(&self, b: &LonLatBox) -> GriddedCurrents {
+        let span = |axis: &[f64], lo: f64, hi: f64| {
+            let first = axis.iter().position(|&x| x >= lo).unwrap_or(axis.len()).saturating_sub(1);
+            let last = axis.iter().rposition(|&x| x <= hi).map_or(0, |p| (p + 1).min(axis.len() - 1));
+            (first, last.max(first))
+        };
+        let (i0, i1) = span(&self.lon_deg, b.lon_min, b.lon_max);
+        let (j0, j1) = span(&self.lat_deg, b.lat_min, b.lat_max);
+        let mut u = Vec::new();
+        let mut v = Vec::new();
+        for k in 0..self.times_unix_s.len() {
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let n = self.index(k, j, i);
+                    u.push(self.u_mps[n]);
+                    v.push(self.v_mps[n]);
+                }
+            }
+        }
+        GriddedCurrents {
+            source: self.source.clone(),
+            lon_deg: self.lon_deg[i0..=i1].to_vec(),
+            lat_deg: self.lat_deg[j0..=j1].to_vec(),
+            times_unix_s: self.times_unix_s.clone(),
+            u_mps: u,
+            v_mps: v,
+        }
+    }
+
+    /// (u, v) at `p` in slice `k` by the mask rule of [`super::GridField`]:
+    /// bilinear over the four cells around `p`, renormalised over those with
+    /// data; None when none has data or `p` is outside the grid.
+    pub fn interpolate_slice(&self, k: usize, p: LatLon) -> Option<(f64, f64)> {
+        let (ci, fx) = bracket(&self.lon_deg, p.lon_deg)?;
+        let (cj, fy) = bracket(&self.lat_deg, p.lat_deg)?;
+        let mut acc = (0.0, 0.0, 0.0);
+        for (dj, wy) in [(0, 1.0 - fy), (1, fy)] {
+            for (di, wx) in [(0, 1.0 - fx), (1, fx)] {
+                let w = wx * wy;
+                if w > 0.0 && self.is_valid(k, cj + dj, ci + di) {
+                    let n = self.index(k, cj + dj, ci + di);
+                    acc = (acc.0 + w * self.u_mps[n], acc.1 + w * self.v_mps[n], acc.2 + w);
+                }
+            }
+        }
+        (acc.2 > 0.0).then(|| (acc.0 / acc.2, acc.1 / acc.2))
+    }
+
+    /// (u, v) at `p` and time `t_unix_s`: [`Self::interpolate_slice`], linear
+    /// in time between slices, the first / last slice held outside.
+    pub fn interpolate(&self, p: LatLon, t_unix_s: f64) -> Option<(f64, f64)> {
+        let t = &self.times_unix_s;
+        if t.len() == 1 || t_unix_s <= t[0] {
+            return self.interpolate_slice(0, p);
+        }
+        if t_unix_s >= t[t.len() - 1] {
+            return self.interpolate_slice(t.len() - 1, p);
+        }
+        let k = t.partition_point(|&x| x <= t_unix_s) - 1;
+        let f = (t_unix_s - t[k]) / (t[k + 1] - t[k]);
+        let (a, b) = (self.interpolate_slice(k, p), self.interpolate_slice(k + 1, p));
+        match (a, b) {
+            (Some(a), Some(b)) => Some((a.0 * (1.0 - f) + b.0 * f, a.1 * (1.0 - f) + b.1 * f)),
+            _ => None, // no data at one end: do not invent the other
+        }
+    }
+
+    /// The valid cells as scattered samples (for fitting the network).
+    pub fn samples(&self) -> Vec<super::CurrentSample> {
+        let mut out = Vec::new();
+        for (k, &t) in self.times_unix_s.iter().enumerate() {
+            for (j, &lat) in self.lat_deg.iter().enumerate() {
+                for (i, &lon) in self.lon_deg.iter().enumerate() {
+                    let n = self.index(k, j, i);
+                    if self.is_valid(k, j, i) {
+                        out.push(super::CurrentSample {
+                            lon_deg: lon,
+                            lat_deg: lat,
+                            t_unix_s: t,
+                            u_mps: self.u_mps[n],
+                            v_mps: self.v_mps[n],
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// How much of a box a grid covers.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct Coverage {
+    /// Grid columns with centres in the box.
+    pub columns: usize,
+    /// Grid rows with centres in the box.
+    pub rows: usize,
+    /// Of those columns × rows cells, how many hold data, per time slice.
+    pub valid_per_time: Vec<usize>,
+}

@@ -1,0 +1,127 @@
+//! The paper's current model, eq. 14: υ(q, t) = W2·Φ(W1·[x y t]ᵀ + b1) + b2,
+//! a network fitted by trainbr to samples of the forecast F, used as a field.
+//!
+//! The network's inputs are east/north metres in the azimuthal equidistant
+//! frame about `origin` and seconds since `epoch_unix_s`; its outputs are the
+//! east and north velocity in m/s. A model is saved as JSON with its frame,
+//! its scalings and weights, and the training report.
+
+use super::CurrentField;
+use super::mlp::Mlp;
+use super::trainbr::TrainingReport;
+use crate::frames::{LatLon, LocalFrame};
+use crate::geometry::{Region, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// Format tag written into model files.
+pub const NETWORK_FORMAT: &str = "silentrun-current-network/1";
+
+/// Held-out evaluation of a fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HoldoutReport {
+    /// Which samples were held out, in words.
+    pub rule: String,
+    /// Held-out samples.
+    pub samples: usize,
+    /// RMSE of the network per output (u, v), m/s.
+    pub rmse_network_mps: Vec<f64>,
+    /// RMSE of the reference interpolation per output, m/s, when there is one.
+    pub rmse_reference_mps: Option<Vec<f64>>,
+    /// What the reference is, in words.
+    pub reference: Option<String>,
+}
+
+/// A fitted current network and its frame, as saved by `silentrun currents fit`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NetworkModel {
+    /// Always [`NETWORK_FORMAT`].
+    pub format: String,
+    /// Origin of the input frame.
+    pub origin: LatLon,
+    /// Time origin of the input t, seconds since 1970-01-01T00:00:00Z.
+    pub epoch_unix_s: f64,
+    /// The data it was fitted to.
+    pub sources: Vec<String>,
+    /// Training samples.
+    pub samples: usize,
+    /// The network: inputs (x_east_m, y_north_m, t_s), outputs (u_mps, v_mps).
+    pub network: Mlp,
+    /// The trainbr report.
+    pub training: TrainingReport,
+    /// Held-out evaluation, when samples were held out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub holdout: Option<HoldoutReport>,
+}
+
+impl NetworkModel {
+    /// Velocity at network-frame metres `x` and network time `t`.
+    #[inline]
+    pub fn velocity_local(&self, x: Vec2, t: f64) -> Vec2 {
+        let mut out = [0.0; 2];
+        self.network.predict(&[x.x, x.y, t], &mut out);
+        Vec2::new(out[0], out[1])
+    }
+
+    /// Reads a model file.
+    pub fn load(path: &std::path::Path) -> Result<Self, super::netcdf::DataError> {
+        let name = path.display().to_string();
+        let e = |m: String| super::netcdf::DataError { file: name.clone(), message: m };
+        let text = std::fs::read_to_string(path).map_err(|x| e(format!("cannot read the model: {x}")))?;
+        let m: NetworkModel = serde_json::from_str(&text).map_err(|x| e(format!("not a current-network model: {x}")))?;
+        if m.format != NETWORK_FORMAT {
+            return Err(e(format!("format `{}`, expected `{NETWORK_FORMAT}`", m.format)));
+        }
+        if m.network.n_in != 3 || m.network.n_out != 2 {
+            return Err(e(format!("the network maps {} inputs to {} outputs; a current network maps (x, y, t) to (u, v)", m.network.n_in, m.network.n_out)));
+        }
+        m.network.check().map_err(|x| e(format!("inconsistent network: {x}")))?;
+        Ok(m)
+    }
+
+    /// The model as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a model always serialises") + "\n"
+    }
+}
+
+/// A [`NetworkModel`] seen from a scenario: maps S coordinates and
+/// simulation time to the network's frame.
+#[derive(Debug, Clone)]
+pub struct NetworkField {
+    model: NetworkModel,
+    /// S's centre, metres in S coordinates.
+    centre: Vec2,
+    /// Network time at simulation time 0.
+    t_offset: f64,
+    /// When S is centred elsewhere than the network's origin: both frames.
+    reproject: Option<(LocalFrame, LocalFrame)>,
+}
+
+impl NetworkField {
+    /// The field of `model` over `region` (S centred at `frame`'s origin),
+    /// simulation time 0 being `t0_unix_s`.
+    pub fn new(model: NetworkModel, frame: &LocalFrame, region: Region, t0_unix_s: f64) -> Self {
+        let same = (frame.origin().lat_deg - model.origin.lat_deg).abs() < 1e-12
+            && (frame.origin().lon_deg - model.origin.lon_deg).abs() < 1e-12;
+        let reproject = (!same).then(|| (frame.clone(), LocalFrame::new(model.origin)));
+        Self { t_offset: t0_unix_s - model.epoch_unix_s, centre: region.centre(), reproject, model }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &NetworkModel {
+        &self.model
+    }
+}
+
+impl CurrentField for NetworkField {
+    #[inline]
+    fn velocity(&self, q: Vec2, t: f64) -> Vec2 {
+        let local = q - self.centre;
+        let x = match &self.reproject {
+            None => local,
+            // Exact but slow (two geodesics): only when S is not centred at the network's origin.
+            Some((scenario, network)) => network.to_local(scenario.to_geographic(local)),
+        };
+        self.model.velocity_local(x, t + self.t_offset)
+    }
+}

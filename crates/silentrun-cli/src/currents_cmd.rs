@@ -20,7 +20,9 @@ const PAPER_BOX: LonLatBox = LonLatBox { lon_min: -74.1, lon_max: -72.7, lat_min
 #[derive(Subcommand)]
 pub enum CurrentsCommand {
     /// What a data file holds: variables, grid, times, QC, coverage of a region.
-    #[command(after_help = "Example:\n  silentrun currents info data/codar/totals/*.nc\n  silentrun currents info data/codar/radials/SEAB/RDLi_SEAB_2019_01_01_0000.ruv")]
+    #[command(
+        after_help = "Example:\n  silentrun currents info data/codar/totals/*.nc\n  silentrun currents info data/codar/radials/SEAB/RDLi_SEAB_2019_01_01_0000.ruv"
+    )]
     Info {
         /// NetCDF (.nc), CODAR (.ruv, .tuv) or sample (.csv) files.
         #[arg(required = true)]
@@ -33,8 +35,10 @@ pub enum CurrentsCommand {
         qc: QcRule,
     },
     /// Fit the paper's network (eq. 14) by trainbr to the samples of the files.
-    #[command(after_help = "Example:\n  silentrun currents fit data/codar/radials/SEAB/*.ruv --hidden 20 --holdout-every 4 --out seab.json\n\n\
-        Prints the training report; MODEL.json can be named by `network_file` in a scenario.")]
+    #[command(
+        after_help = "Example:\n  silentrun currents fit data/codar/radials/SEAB/*.ruv --hidden 20 --holdout-every 4 --out seab.json\n\n\
+        Prints the training report; MODEL.json can be named by `network_file` in a scenario."
+    )]
     Fit {
         /// NetCDF, CODAR or CSV (lon_deg/lat_deg/time) files.
         #[arg(required = true)]
@@ -68,7 +72,9 @@ pub enum CurrentsCommand {
         record_epochs: bool,
     },
     /// Sample a source (a fitted MODEL.json or a NetCDF grid) at a point and time.
-    #[command(after_help = "Example:\n  silentrun currents sample data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc --at -73.4,39.05,2022-02-21T12:00:00Z")]
+    #[command(
+        after_help = "Example:\n  silentrun currents sample data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc --at -73.4,39.05,2022-02-21T12:00:00Z"
+    )]
     Sample {
         /// MODEL.json from `currents fit`, or a .nc file.
         source: PathBuf,
@@ -79,7 +85,8 @@ pub enum CurrentsCommand {
 }
 
 fn parse_box(s: &str) -> Result<LonLatBox, String> {
-    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    let v: Vec<f64> =
+        s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     match v[..] {
         [a, b, c, d] if a < b && c < d => Ok(LonLatBox { lon_min: a, lon_max: b, lat_min: c, lat_max: d }),
         _ => Err("give LON_MIN,LON_MAX,LAT_MIN,LAT_MAX with min < max".into()),
@@ -87,7 +94,8 @@ fn parse_box(s: &str) -> Result<LonLatBox, String> {
 }
 
 fn parse_latlon(s: &str) -> Result<LatLon, String> {
-    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    let v: Vec<f64> =
+        s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     match v[..] {
         [lat, lon] if lat.abs() < 90.0 && lon.abs() <= 180.0 => Ok(LatLon { lat_deg: lat, lon_deg: lon }),
         _ => Err("give LAT,LON in degrees".into()),
@@ -126,10 +134,14 @@ fn print_grid(g: &GriddedCurrents, region: &LonLatBox) {
         iso(g.times_unix_s[0]),
         iso(*g.times_unix_s.last().expect("at least one time"))
     );
-    let range = |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+    let range =
+        |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
     let (ulo, uhi) = range(&g.u_mps);
     let (vlo, vhi) = range(&g.v_mps);
-    println!("  valid cells (all times): {}; u in [{ulo:.3}, {uhi:.3}] m/s, v in [{vlo:.3}, {vhi:.3}] m/s", g.valid_cells());
+    println!(
+        "  valid cells (all times): {}; u in [{ulo:.3}, {uhi:.3}] m/s, v in [{vlo:.3}, {vhi:.3}] m/s",
+        g.valid_cells()
+    );
     let c = g.coverage(region);
     println!(
         "  region lon {}..{}, lat {}..{}: {} lon × {} lat cells, valid per time: {:?}",
@@ -151,7 +163,10 @@ fn info(files: &[PathBuf], region: Option<LonLatBox>, qc: QcRule) -> Result<()> 
                 }
                 println!("  finite u, v cells: {}", r.finite_cells);
                 match &r.qc {
-                    Some((flag, good)) => println!("  QC: `{flag}`, keeping flag values {good:?} (pass, not_evaluated): {} cells", g.valid_cells()),
+                    Some((flag, good)) => println!(
+                        "  QC: `{flag}`, keeping flag values {good:?} (pass, not_evaluated): {} cells",
+                        g.valid_cells()
+                    ),
                     None => println!("  QC: none applied"),
                 }
                 print_grid(&g, &region);
@@ -166,7 +181,14 @@ fn info(files: &[PathBuf], region: Option<LonLatBox>, qc: QcRule) -> Result<()> 
                     c.origin()
                 );
                 for (k, t) in c.tables.iter().enumerate() {
-                    println!("  table {}: {} — {} rows of {} columns ({})", k + 1, t.table_type, t.rows.len(), t.columns.len(), t.columns.join(" "));
+                    println!(
+                        "  table {}: {} — {} rows of {} columns ({})",
+                        k + 1,
+                        t.table_type,
+                        t.rows.len(),
+                        t.columns.len(),
+                        t.columns.join(" ")
+                    );
                 }
                 let all = c.samples(0)?.len();
                 let kept = c.samples(DEFAULT_REJECT_FLAGS)?.len();
@@ -198,7 +220,12 @@ fn fit(
     anyhow::ensure!(hidden >= 1, "--hidden must be at least 1");
     let paths: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
     let samples = geographic_samples(&paths, qc, region.as_ref())?;
-    anyhow::ensure!(!samples.is_empty(), "no samples in {}{}", paths.join(", "), if region.is_some() { " inside --region" } else { "" });
+    anyhow::ensure!(
+        !samples.is_empty(),
+        "no samples in {}{}",
+        paths.join(", "),
+        if region.is_some() { " inside --region" } else { "" }
+    );
     let options = FitOptions {
         hidden,
         seed,
@@ -208,7 +235,11 @@ fn fit(
     };
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(epochs as u64);
-        b.set_style(indicatif::ProgressStyle::with_template("{spinner} trainbr [{bar:30}] epoch {pos}/{len} {msg}").expect("valid template").progress_chars("=> "));
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} trainbr [{bar:30}] epoch {pos}/{len} {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
         b
     });
     let mut progress = |r: &silentrun::currents::trainbr::EpochRecord| {
@@ -232,8 +263,14 @@ fn report(m: &NetworkModel) {
     println!("trainbr fit of eq. 14: {} inputs (x, y, t) → {} hidden → 2 outputs (u, v)", 3, m.network.n_hidden);
     println!("  samples {} ({} error terms), weights N = {}", m.samples, t.n_errors, t.n_weights);
     println!("  frame origin {:.5} N, {:.5} E; t from {}", m.origin.lat_deg, m.origin.lon_deg, iso(m.epoch_unix_s));
-    println!("  γ = {:.3}  α = {:.4e}  β = {:.4e}  E_D = {:.4e}  E_W = {:.4e}  σ̂ = {:.4e} (scaled)", t.gamma, t.alpha, t.beta, t.e_d, t.e_w, t.sigma_hat);
-    println!("  epochs {}  stop: {:?}  final μ {:.2e}  final gradient {:.2e}", t.epochs, t.stop, t.final_mu, t.final_gradient);
+    println!(
+        "  γ = {:.3}  α = {:.4e}  β = {:.4e}  E_D = {:.4e}  E_W = {:.4e}  σ̂ = {:.4e} (scaled)",
+        t.gamma, t.alpha, t.beta, t.e_d, t.e_w, t.sigma_hat
+    );
+    println!(
+        "  epochs {}  stop: {:?}  final μ {:.2e}  final gradient {:.2e}",
+        t.epochs, t.stop, t.final_mu, t.final_gradient
+    );
     println!("  training RMSE: u {:.4} m/s, v {:.4} m/s", t.rmse_train[0], t.rmse_train[1]);
     if let Some(h) = &m.holdout {
         println!("  held out: {}", h.rule);
@@ -249,7 +286,11 @@ fn sample(source: &Path, at: &str) -> Result<()> {
     let [lon, lat, time] = parts[..] else { bail!("--at takes LON,LAT,TIME, got `{at}`") };
     let lon: f64 = lon.parse().with_context(|| format!("--at: longitude `{lon}`"))?;
     let lat: f64 = lat.parse().with_context(|| format!("--at: latitude `{lat}`"))?;
-    let t = time.parse::<f64>().ok().or_else(|| parse_utc(time)).with_context(|| format!("--at: time `{time}` is neither ISO 8601 nor seconds"))?;
+    let t = time
+        .parse::<f64>()
+        .ok()
+        .or_else(|| parse_utc(time))
+        .with_context(|| format!("--at: time `{time}` is neither ISO 8601 nor seconds"))?;
     let p = LatLon { lat_deg: lat, lon_deg: lon };
     let ext = source.extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
     let (u, v, how) = if ext == "json" {

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod bench;
 mod currents_cmd;
 
 #[derive(Parser)]
@@ -86,9 +87,12 @@ enum Command {
         #[command(subcommand)]
         command: currents_cmd::CurrentsCommand,
     },
-    /// Time the default `compare` and report vehicle-steps per second.
-    #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5")]
+    /// Time the default `compare` (vehicle-steps per second) and the current models.
+    #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5\n  silentrun bench --suite currents")]
     Bench {
+        /// What to time: compare, currents or all.
+        #[arg(long, default_value = "all")]
+        suite: String,
         /// Runs per compare.
         #[arg(long, default_value_t = 5)]
         runs: usize,
@@ -257,7 +261,16 @@ fn cmd_scenario(out: Option<&Path>, force: bool) -> Result<()> {
     Ok(())
 }
 
-fn cmd_bench(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
+fn cmd_bench(suite: &str, runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
+    match suite {
+        "compare" => bench_compare(runs, repeat, jobs),
+        "currents" => bench::currents(),
+        "all" => bench_compare(runs, repeat, jobs).and_then(|_| bench::currents()),
+        other => anyhow::bail!("--suite {other}: use compare, currents or all"),
+    }
+}
+
+fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
     let spec = ScenarioSpec::paper_default();
     let mut times = Vec::new();
     let mut steps = 0;
@@ -292,7 +305,7 @@ fn main() -> ExitCode {
             cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
-        Command::Bench { runs, repeat, jobs } => cmd_bench(*runs, *repeat, *jobs),
+        Command::Bench { suite, runs, repeat, jobs } => cmd_bench(suite, *runs, *repeat, *jobs),
         Command::Currents { command } => currents_cmd::run(command),
     };
     match result {

@@ -22,7 +22,8 @@ use std::sync::Arc;
 /// The MARACOOS 6 km totals of 2022-02-21 12:00 UTC, shipped inside the binary
 /// so that the built-in default scenario runs from anywhere.
 const MARACOOS_NAME: &str = "hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc";
-const MARACOOS_BYTES: &[u8] = include_bytes!("../../../../data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc");
+const MARACOOS_BYTES: &[u8] =
+    include_bytes!("../../../../data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc");
 
 /// A built current field and what building it found.
 #[derive(Debug, Clone)]
@@ -68,7 +69,9 @@ pub fn read_grid_path(path: &str, qc: super::netcdf::QcRule) -> Result<GriddedCu
         if name != MARACOOS_NAME {
             return Err(Error::Data {
                 file: path.to_string(),
-                message: format!("no built-in data set of that name; the one shipped is {BUILTIN_PREFIX}{MARACOOS_NAME}"),
+                message: format!(
+                    "no built-in data set of that name; the one shipped is {BUILTIN_PREFIX}{MARACOOS_NAME}"
+                ),
             });
         }
         read_netcdf_bytes(MARACOOS_BYTES, path, qc)
@@ -106,10 +109,18 @@ fn load(paths: &[String], qc: super::netcdf::QcRule) -> Result<Loaded> {
         match ext.as_str() {
             "nc" | "nc4" => out.grids.push(read_grid_path(p, qc)?),
             "ruv" | "tuv" => {
-                let f = CtfFile::read(Path::new(p)).map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
-                let samples = f.samples(DEFAULT_REJECT_FLAGS).map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
+                let f =
+                    CtfFile::read(Path::new(p)).map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
+                let samples = f
+                    .samples(DEFAULT_REJECT_FLAGS)
+                    .map_err(|e| Error::Data { file: p.clone(), message: e.to_string() })?;
                 out.points.extend(samples.iter().map(|s| {
-                    (Pos::Geo(LatLon { lat_deg: s.lat_deg, lon_deg: s.lon_deg }), Time::Unix(s.t_unix_s), s.u_mps, s.v_mps)
+                    (
+                        Pos::Geo(LatLon { lat_deg: s.lat_deg, lon_deg: s.lon_deg }),
+                        Time::Unix(s.t_unix_s),
+                        s.u_mps,
+                        s.v_mps,
+                    )
                 }));
             }
             "csv" => {
@@ -127,7 +138,10 @@ fn load(paths: &[String], qc: super::netcdf::QcRule) -> Result<Loaded> {
                 }
             }
             _ => {
-                return Err(Error::Data { file: p.clone(), message: "unknown file type; give .nc, .ruv, .tuv or .csv".into() });
+                return Err(Error::Data {
+                    file: p.clone(),
+                    message: "unknown file type; give .nc, .ruv, .tuv or .csv".into(),
+                });
             }
         }
     }
@@ -137,7 +151,11 @@ fn load(paths: &[String], qc: super::netcdf::QcRule) -> Result<Loaded> {
 /// Every sample of the files in geographic form, for fitting without a
 /// scenario; grids are cut to `bbox` when given. CSV rows in scenario metres
 /// or relative time need a scenario and are refused.
-pub fn geographic_samples(paths: &[String], qc: super::netcdf::QcRule, bbox: Option<&LonLatBox>) -> Result<Vec<super::CurrentSample>> {
+pub fn geographic_samples(
+    paths: &[String],
+    qc: super::netcdf::QcRule,
+    bbox: Option<&LonLatBox>,
+) -> Result<Vec<super::CurrentSample>> {
     let l = load(paths, qc)?;
     let mut out = Vec::new();
     for g in &l.grids {
@@ -150,11 +168,18 @@ pub fn geographic_samples(paths: &[String], qc: super::netcdf::QcRule, bbox: Opt
         let (Pos::Geo(p), Time::Unix(t)) = (pos, t) else {
             return Err(Error::Data {
                 file: paths.join(", "),
-                message: "samples given in x_m/y_m or t_s need a scenario's frame; give lon_deg, lat_deg and time".into(),
+                message: "samples given in x_m/y_m or t_s need a scenario's frame; give lon_deg, lat_deg and time"
+                    .into(),
             });
         };
         if bbox.is_none_or(|b| b.contains(*p)) {
-            out.push(super::CurrentSample { lon_deg: p.lon_deg, lat_deg: p.lat_deg, t_unix_s: *t, u_mps: *u, v_mps: *v });
+            out.push(super::CurrentSample {
+                lon_deg: p.lon_deg,
+                lat_deg: p.lat_deg,
+                t_unix_s: *t,
+                u_mps: *u,
+                v_mps: *v,
+            });
         }
     }
     Ok(out)
@@ -200,10 +225,14 @@ fn training_set(l: &Loaded, frame: &LocalFrame, region: Region, bbox: &LonLatBox
 pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&EpochRecord)) -> Result<BuiltCurrent> {
     let region = Region { width: km_to_m(spec.region.width_km), height: km_to_m(spec.region.height_km) };
     let simple = |f: Arc<dyn CurrentField>| Ok(BuiltCurrent { field: f, notes: Vec::new(), network: None });
-    let CurrentsSpec::File { paths, model, qc, start_time, grid_spacing_m, hidden, fit_seed, network_file } = &spec.currents else {
+    let CurrentsSpec::File { paths, model, qc, start_time, grid_spacing_m, hidden, fit_seed, network_file } =
+        &spec.currents
+    else {
         return match &spec.currents {
             CurrentsSpec::None => simple(Arc::new(NoCurrent)),
-            CurrentsSpec::Uniform { velocity_mps } => simple(Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1])))),
+            CurrentsSpec::Uniform { velocity_mps } => {
+                simple(Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1]))))
+            }
             CurrentsSpec::DoubleGyre { peak_speed_mps, epsilon, period_s } => {
                 simple(Arc::new(DoubleGyre::new(region, *peak_speed_mps, *epsilon, *period_s)))
             }
@@ -213,7 +242,11 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
     let Some((frame, region, bbox)) = region_frame(spec) else {
         return Err(Error::Invalid {
             file: file.to_string(),
-            error: crate::error::FieldError::new("region.centre_lat_deg", "currents from files need S placed on the Earth", "give region.centre_lat_deg and region.centre_lon_deg"),
+            error: crate::error::FieldError::new(
+                "region.centre_lat_deg",
+                "currents from files need S placed on the Earth",
+                "give region.centre_lat_deg and region.centre_lon_deg",
+            ),
         });
     };
     let t_start = spec.time.start_s;
@@ -223,7 +256,10 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
     if let Some(nf) = network_file {
         let m = NetworkModel::load(Path::new(nf)).map_err(data_error)?;
         let t0 = start.unwrap_or(m.epoch_unix_s) - t_start;
-        let notes = vec![format!("currents: network {nf} ({} hidden units, fitted to {} samples)", m.network.n_hidden, m.samples)];
+        let notes = vec![format!(
+            "currents: network {nf} ({} hidden units, fitted to {} samples)",
+            m.network.n_hidden, m.samples
+        )];
         let field = NetworkField::new(m.clone(), &frame, region, t0);
         return Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) });
     }
@@ -264,8 +300,11 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
                 });
             }
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(*fit_seed);
-            let (net, report) = train(&x, &y, *hidden, &TrainbrOptions::default(), &mut rng, progress)
-                .map_err(|e| Error::Data { file: paths.join(", "), message: format!("fitting the current network: {e}") })?;
+            let (net, report) =
+                train(&x, &y, *hidden, &TrainbrOptions::default(), &mut rng, progress).map_err(|e| Error::Data {
+                    file: paths.join(", "),
+                    message: format!("fitting the current network: {e}"),
+                })?;
             let m = NetworkModel {
                 format: NETWORK_FORMAT.to_string(),
                 origin: frame.origin(),
@@ -276,7 +315,8 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
                 training: report,
                 holdout: None,
             };
-            let notes = vec![format!(
+            let (t_lo, t_hi) = x.iter().fold((f64::MAX, f64::MIN), |(a, b), s| (a.min(s[2]), b.max(s[2])));
+            let mut notes = vec![format!(
                 "currents: network with {} hidden units fitted by trainbr to {} samples: γ = {:.1} of {} weights, RMSE u {:.4} m/s, v {:.4} m/s ({:?} after {} epochs)",
                 hidden,
                 m.samples,
@@ -287,6 +327,18 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
                 m.training.stop,
                 m.training.epochs
             )];
+            // Network time of the run's interval: t − t_start since the epoch.
+            let (run_lo, run_hi) = (0.0, sim.1 - sim.0);
+            if t_lo == t_hi {
+                notes.push(format!(
+                    "currents: the data hold one time ({}); the fitted field is the same at every time",
+                    super::netcdf::format_utc(epoch + t_lo)
+                ));
+            } else if run_lo < t_lo || run_hi > t_hi {
+                notes.push(format!(
+                    "currents: the run spans [{run_lo:.0}, {run_hi:.0}] s of network time but the data cover [{t_lo:.0}, {t_hi:.0}] s; outside, the network extrapolates"
+                ));
+            }
             let field = NetworkField::new(m.clone(), &frame, region, t0_unix);
             Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) })
         }
@@ -294,7 +346,84 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
 }
 
 /// A network of `hidden` units fitted to `set` (for `silentrun currents fit`).
-pub fn fit_network(set: &TrainingSet, hidden: usize, seed: u64, options: &TrainbrOptions, progress: &mut dyn FnMut(&EpochRecord)) -> Result<(Mlp, super::trainbr::TrainingReport)> {
+pub fn fit_network(
+    set: &TrainingSet,
+    hidden: usize,
+    seed: u64,
+    options: &TrainbrOptions,
+    progress: &mut dyn FnMut(&EpochRecord),
+) -> Result<(Mlp, super::trainbr::TrainingReport)> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    train(&set.0, &set.1, hidden, options, &mut rng, progress).map_err(|e| Error::Data { file: "<samples>".into(), message: format!("fitting the current network: {e}") })
+    train(&set.0, &set.1, hidden, options, &mut rng, progress)
+        .map_err(|e| Error::Data { file: "<samples>".into(), message: format!("fitting the current network: {e}") })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::LatLon;
+
+    /// The built-in default: the network fitted to the MARACOOS totals over S
+    /// reproduces the quality-controlled data and, fitted to one time stamp,
+    /// holds at every time (it never extrapolates along t).
+    #[test]
+    fn default_network_fits_the_data_and_holds_in_time() {
+        let spec = ScenarioSpec::paper_default();
+        let built = build_current(&spec, "default", &mut |_| {}).unwrap();
+        let m = built.network.as_ref().unwrap();
+        assert_eq!(m.network.n_hidden, 10);
+        assert!(m.samples > 250, "{} samples", m.samples); // QC-passed cells of S plus one cell of margin
+        assert!(m.training.gamma > 0.0 && m.training.gamma < m.training.n_weights as f64);
+        assert!(built.notes.iter().any(|n| n.contains("one time")), "{:?}", built.notes);
+        let (frame, region, bbox) = region_frame(&spec).unwrap();
+        let grid = read_grid_path(&spec_path(&spec), super::super::netcdf::QcRule::Primary).unwrap().subset(&bbox);
+        let c = region.centre();
+        let mut se = 0.0;
+        let mut n = 0;
+        for s in grid.samples() {
+            let q = frame.to_local(LatLon { lat_deg: s.lat_deg, lon_deg: s.lon_deg }) + c;
+            if !(0.0..=region.width).contains(&q.x) || !(0.0..=region.height).contains(&q.y) {
+                continue;
+            }
+            let v0 = built.field.velocity(q, 0.0);
+            let v6 = built.field.velocity(q, 21_600.0);
+            assert!((v0 - v6).norm() < 1e-12, "the field moved in time");
+            se += (v0.x - s.u_mps).powi(2) + (v0.y - s.v_mps).powi(2);
+            n += 1;
+        }
+        let rmse = (se / (2 * n) as f64).sqrt();
+        assert!(n > 200 && rmse < 0.04, "{n} cells, RMSE {rmse} m/s");
+    }
+
+    fn spec_path(spec: &ScenarioSpec) -> String {
+        match &spec.currents {
+            CurrentsSpec::File { paths, .. } => paths[0].clone(),
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn grid_model_of_the_default_covers_s() {
+        let mut spec = ScenarioSpec::paper_default();
+        if let CurrentsSpec::File { model, .. } = &mut spec.currents {
+            *model = CurrentModelKind::Grid;
+        }
+        let built = build_current(&spec, "default", &mut |_| {}).unwrap();
+        assert!(built.notes[0].contains("% of S covered"), "{:?}", built.notes);
+        // Centre of S (39.05 N, 73.4 W) lies next to the cell (39.0507 N, 73.3761 W): u −0.12, v 0.04.
+        let v = built.field.velocity(Vec2::new(45_000.0 + 2_065.0, 41_255.0 + 78.0), 0.0);
+        assert!((v.x + 0.12).abs() < 0.02 && (v.y - 0.04).abs() < 0.02, "{v:?}");
+    }
+
+    #[test]
+    fn unknown_builtin_and_missing_files_are_named() {
+        let e = read_grid_path("builtin:nope.nc", super::super::netcdf::QcRule::Primary).unwrap_err().to_string();
+        assert!(e.contains("builtin:nope.nc") && e.contains(MARACOOS_NAME), "{e}");
+        let mut spec = ScenarioSpec::paper_default();
+        if let CurrentsSpec::File { paths, .. } = &mut spec.currents {
+            *paths = vec!["/no/such/totals.nc".into()];
+        }
+        let e = build_current(&spec, "s.toml", &mut |_| {}).unwrap_err().to_string();
+        assert!(e.contains("/no/such/totals.nc"), "{e}");
+    }
 }

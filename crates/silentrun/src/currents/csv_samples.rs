@@ -62,7 +62,12 @@ pub fn parse_csv_samples(text: &str, file: &str) -> Result<Vec<CsvSample>, DataE
     let pos_cols = match (col("lon_deg"), col("lat_deg"), col("x_m"), col("y_m")) {
         (Some(a), Some(b), _, _) => (a, b, true),
         (_, _, Some(a), Some(b)) => (a, b, false),
-        _ => return Err(err(file, format!("line 1: no position columns: give lon_deg,lat_deg or x_m,y_m (found: {header})"))),
+        _ => {
+            return Err(err(
+                file,
+                format!("line 1: no position columns: give lon_deg,lat_deg or x_m,y_m (found: {header})"),
+            ));
+        }
     };
     let time_col = match (col("t_s"), col("time")) {
         (Some(c), _) => (c, false),
@@ -77,14 +82,27 @@ pub fn parse_csv_samples(text: &str, file: &str) -> Result<Vec<CsvSample>, DataE
             return Err(err(file, format!("line {}: {} cells, the header has {}", n + 1, cells.len(), names.len())));
         }
         let num = |c: usize| -> Result<f64, DataError> {
-            let v: f64 = cells[c].parse().map_err(|_| err(file, format!("line {}, column {}: `{}` is not a number", n + 1, names[c], cells[c])))?;
-            if v.is_finite() { Ok(v) } else { Err(err(file, format!("line {}, column {}: {v} is not finite", n + 1, names[c]))) }
+            let v: f64 = cells[c].parse().map_err(|_| {
+                err(file, format!("line {}, column {}: `{}` is not a number", n + 1, names[c], cells[c]))
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(err(file, format!("line {}, column {}: {v} is not finite", n + 1, names[c])))
+            }
         };
         let (a, b) = (num(pos_cols.0)?, num(pos_cols.1)?);
         let position = if pos_cols.2 { SamplePosition::LonLat(a, b) } else { SamplePosition::Metres(a, b) };
         let time = if time_col.1 {
             SampleTime::Unix(parse_utc(cells[time_col.0]).ok_or_else(|| {
-                err(file, format!("line {}, column time: `{}` is not an ISO 8601 UTC time (e.g. 2022-02-21T12:00:00Z)", n + 1, cells[time_col.0]))
+                err(
+                    file,
+                    format!(
+                        "line {}, column time: `{}` is not an ISO 8601 UTC time (e.g. 2022-02-21T12:00:00Z)",
+                        n + 1,
+                        cells[time_col.0]
+                    ),
+                )
             })?)
         } else {
             SampleTime::Relative(num(time_col.0)?)
@@ -103,11 +121,23 @@ mod tests {
 
     #[test]
     fn both_position_and_time_conventions() {
-        let a = parse_csv_samples("# forecast\nlon_deg,lat_deg,time,u_mps,v_mps\n-73.4,39.0,2022-02-21T12:00:00Z,0.1,-0.2\n", "a.csv").unwrap();
+        let a = parse_csv_samples(
+            "# forecast\nlon_deg,lat_deg,time,u_mps,v_mps\n-73.4,39.0,2022-02-21T12:00:00Z,0.1,-0.2\n",
+            "a.csv",
+        )
+        .unwrap();
         assert_eq!(a[0].position, SamplePosition::LonLat(-73.4, 39.0));
         assert_eq!(a[0].time, SampleTime::Unix(1_645_444_800.0));
         let b = parse_csv_samples("t_s,x_m,y_m,v_mps,u_mps\n60,1000,2000,0.5,0.25\n", "b.csv").unwrap();
-        assert_eq!(b[0], CsvSample { position: SamplePosition::Metres(1000.0, 2000.0), time: SampleTime::Relative(60.0), u_mps: 0.25, v_mps: 0.5 });
+        assert_eq!(
+            b[0],
+            CsvSample {
+                position: SamplePosition::Metres(1000.0, 2000.0),
+                time: SampleTime::Relative(60.0),
+                u_mps: 0.25,
+                v_mps: 0.5
+            }
+        );
     }
 
     #[test]

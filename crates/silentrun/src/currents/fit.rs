@@ -160,7 +160,8 @@ mod tests {
 
     #[test]
     fn every_fourth_time_is_held_out_and_the_reference_interpolates() {
-        let samples: Vec<_> = (0..8).flat_map(|k| [s(-73.0, 3600.0 * k as f64, k as f64), s(-73.1, 3600.0 * k as f64, 1.0)]).collect();
+        let samples: Vec<_> =
+            (0..8).flat_map(|k| [s(-73.0, 3600.0 * k as f64, k as f64), s(-73.1, 3600.0 * k as f64, 1.0)]).collect();
         let (train, held) = split(&samples, Holdout::EveryNthTime(4));
         assert_eq!(held.len(), 4);
         assert!(held.iter().all(|h| h.t_unix_s == 3.0 * 3600.0 || h.t_unix_s == 7.0 * 3600.0));

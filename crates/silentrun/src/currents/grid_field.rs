@@ -110,7 +110,8 @@ impl GridField {
             let n = base + jj * self.nx + ii;
             Vec2::new(self.u[n], self.v[n])
         };
-        (at(j, i) * (1.0 - fx) + at(j, i + 1) * fx) * (1.0 - fy) + (at(j + 1, i) * (1.0 - fx) + at(j + 1, i + 1) * fx) * fy
+        (at(j, i) * (1.0 - fx) + at(j, i + 1) * fx) * (1.0 - fy)
+            + (at(j + 1, i) * (1.0 - fx) + at(j + 1, i + 1) * fx) * fy
     }
 }
 
@@ -149,7 +150,14 @@ mod tests {
                 }
             }
         }
-        GriddedCurrents { source: "synthetic".into(), lon_deg: lon, lat_deg: lat, times_unix_s: times, u_mps: u, v_mps: v }
+        GriddedCurrents {
+            source: "synthetic".into(),
+            lon_deg: lon,
+            lat_deg: lat,
+            times_unix_s: times,
+            u_mps: u,
+            v_mps: v,
+        }
     }
 
     fn field(data: &GriddedCurrents) -> (GridField, GridFieldReport) {

@@ -76,8 +76,10 @@ impl GriddedCurrents {
 
     /// The columns and rows whose centres lie in `b`, and how many of those cells hold data at each time.
     pub fn coverage(&self, b: &LonLatBox) -> Coverage {
-        let cols: Vec<usize> = (0..self.lon_deg.len()).filter(|&i| (b.lon_min..=b.lon_max).contains(&self.lon_deg[i])).collect();
-        let rows: Vec<usize> = (0..self.lat_deg.len()).filter(|&j| (b.lat_min..=b.lat_max).contains(&self.lat_deg[j])).collect();
+        let cols: Vec<usize> =
+            (0..self.lon_deg.len()).filter(|&i| (b.lon_min..=b.lon_max).contains(&self.lon_deg[i])).collect();
+        let rows: Vec<usize> =
+            (0..self.lat_deg.len()).filter(|&j| (b.lat_min..=b.lat_max).contains(&self.lat_deg[j])).collect();
         let valid_per_time = (0..self.times_unix_s.len())
             .map(|k| rows.iter().map(|&j| cols.iter().filter(|&&i| self.is_valid(k, j, i)).count()).sum())
             .collect();

@@ -36,10 +36,12 @@ use rand_chacha::ChaCha8Rng;
 /// minimum and maximum (MATLAB `mapminmax` with `ymin = −1`, `ymax = 1`):
 /// `scaled = (raw − min)·gain − 1`, `gain = 2/(max − min)`.
 ///
-/// A constant row (`min == max`) is handled as `mapminmax` does: its gain is
-/// set to 1, so the training value maps to −1 and other values map to
-/// `raw − min − 1`; the inverse and the derivative ([`MinMaxScaling::gain`])
-/// stay finite.
+/// A constant row (`min == max`, e.g. the time of a single-time-stamp data
+/// set) carries no information: every raw value maps to −1 and its gain is 0
+/// (as if MATLAB's `removeconstantrows` had dropped it), so the network does
+/// not extrapolate along a direction it never saw — a current fitted to one
+/// time stamp holds at every time. The inverse uses a gain of 1, so a constant
+/// output maps back to its value.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MinMaxScaling {
     /// Minimum of each row over the training set.
@@ -78,17 +80,17 @@ impl MinMaxScaling {
         self.min.len()
     }
 
-    /// Whether row `i` is constant (zero or non-finite range), so that its gain is 1.
+    /// Whether row `i` is constant (zero or non-finite range), so that its gain is 0.
     pub fn is_constant(&self, i: usize) -> bool {
         let range = self.max[i] - self.min[i];
         !(range.is_finite() && range != 0.0)
     }
 
-    /// d scaled / d raw of row `i`: `2/(max − min)`, or 1 for a constant row.
+    /// d scaled / d raw of row `i`: `2/(max − min)`, or 0 for a constant row.
     #[inline]
     pub fn gain(&self, i: usize) -> f64 {
         let range = self.max[i] - self.min[i];
-        if range.is_finite() && range != 0.0 { 2.0 / range } else { 1.0 }
+        if range.is_finite() && range != 0.0 { 2.0 / range } else { 0.0 }
     }
 
     /// d raw / d scaled of row `i`: `(max − min)/2`, or 1 for a constant row.
@@ -607,7 +609,6 @@ impl Mlp {
     }
 }
 
-
 /// Weights and biases `(w1, b1, w2, b2)` in the layouts of [`Mlp`].
 pub type LayerWeights = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
 
@@ -713,10 +714,10 @@ mod tests {
         sc.apply(&[1.0, 5.0, 4.0], &mut scaled);
         assert_eq!(scaled, [-1.0, -1.0, 1.0]);
         sc.apply(&[2.0, 6.0, 1.0], &mut scaled);
-        assert_eq!(scaled, [0.0, 0.0, 0.0]);
-        assert_eq!(sc.gain(1), 1.0);
+        assert_eq!(scaled, [0.0, -1.0, 0.0], "a constant row ignores its input");
+        assert_eq!(sc.gain(1), 0.0);
         let mut back = [0.0; 3];
-        for raw in [[1.3, 5.0, -1.7], [2.9, 7.5, 3.3]] {
+        for raw in [[1.3, 5.0, -1.7], [2.9, 5.0, 3.3]] {
             sc.apply(&raw, &mut scaled);
             sc.invert(&scaled, &mut back);
             for i in 0..3 {

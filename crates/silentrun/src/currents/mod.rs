@@ -4,13 +4,13 @@
 pub mod build;
 pub mod codar;
 pub mod csv_samples;
-pub mod fit;
 mod double_gyre;
+pub mod fit;
 mod grid_field;
 mod gridded;
+pub mod mlp;
 pub mod netcdf;
 pub mod network_field;
-pub mod mlp;
 mod samples;
 pub mod trainbr;
 

@@ -87,11 +87,20 @@ fn classify(file: &NcFile, dim: &str, size: u64, path: &str) -> Result<Axis, Dat
     } else if size == 1 {
         Axis::Singleton
     } else {
-        return Err(err(path, format!("dimension `{dim}` (size {size}) is neither time, depth, latitude nor longitude")));
+        return Err(err(
+            path,
+            format!("dimension `{dim}` (size {size}) is neither time, depth, latitude nor longitude"),
+        ));
     })
 }
 
-fn find_velocity<'a>(file: &'a NcFile, std_names: &[&str], names: &[&str], what: &str, path: &str) -> Result<&'a NcVariable, DataError> {
+fn find_velocity<'a>(
+    file: &'a NcFile,
+    std_names: &[&str],
+    names: &[&str],
+    what: &str,
+    path: &str,
+) -> Result<&'a NcVariable, DataError> {
     let vars = file.variables().map_err(|e| err(path, e.to_string()))?;
     vars.iter()
         .find(|v| text_attr(v, "standard_name").is_some_and(|s| std_names.contains(&s.as_str())))
@@ -137,7 +146,9 @@ pub fn parse_utc(text: &str) -> Option<f64> {
             return Some(dt.and_utc().timestamp_millis() as f64 / 1000.0);
         }
     }
-    chrono::NaiveDate::parse_from_str(&t, "%Y-%m-%d").ok().map(|d| d.and_hms_opt(0, 0, 0).expect("midnight").and_utc().timestamp() as f64)
+    chrono::NaiveDate::parse_from_str(&t, "%Y-%m-%d")
+        .ok()
+        .map(|d| d.and_hms_opt(0, 0, 0).expect("midnight").and_utc().timestamp() as f64)
 }
 
 /// Formats Unix seconds as ISO 8601 UTC (`2022-02-21T12:00:00Z`).
@@ -205,15 +216,25 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
     let axes: Vec<Axis> = dims.iter().map(|d| classify(&file, &d.name, d.size, path)).collect::<Result<_, _>>()?;
     let find = |a: Axis| axes.iter().position(|x| *x == a);
     let (Some(lat_ax), Some(lon_ax)) = (find(Axis::Lat), find(Axis::Lon)) else {
-        return Err(err(path, format!("`{}` needs latitude and longitude dimensions; it has {:?}", u_var.name(), dims.iter().map(|d| &d.name).collect::<Vec<_>>())));
+        return Err(err(
+            path,
+            format!(
+                "`{}` needs latitude and longitude dimensions; it has {:?}",
+                u_var.name(),
+                dims.iter().map(|d| &d.name).collect::<Vec<_>>()
+            ),
+        ));
     };
     let time_ax = find(Axis::Time);
     let read_f64 = |name: &str| -> Result<Vec<f64>, DataError> {
-        file.read_variable_unpacked_masked(name).map(|a| a.iter().copied().collect()).map_err(|e| err(path, format!("variable `{name}`: {e}")))
+        file.read_variable_unpacked_masked(name)
+            .map(|a| a.iter().copied().collect())
+            .map_err(|e| err(path, format!("variable `{name}`: {e}")))
     };
     let axis_values = |d: usize, what: &str| -> Result<Vec<f64>, DataError> {
         let name = &dims[d].name;
-        let vals = read_f64(name).map_err(|_| err(path, format!("no coordinate variable `{name}` for the {what} dimension")))?;
+        let vals = read_f64(name)
+            .map_err(|_| err(path, format!("no coordinate variable `{name}` for the {what} dimension")))?;
         if vals.iter().any(|x| !x.is_finite()) {
             return Err(err(path, format!("coordinate variable `{name}` has missing values")));
         }
@@ -231,7 +252,9 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
             })?;
             raw.iter().map(|x| epoch + scale * x).collect()
         }
-        None => return Err(err(path, format!("`{}` has no time dimension; a time coordinate is needed", u_var.name()))),
+        None => {
+            return Err(err(path, format!("`{}` has no time dimension; a time coordinate is needed", u_var.name())));
+        }
     };
     let u_scale = velocity_scale(u_var, path)?;
     let v_scale = velocity_scale(v_var, path)?;
@@ -240,7 +263,8 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
     let flags = match qc {
         QcRule::None => None,
         QcRule::Primary => primary_flag(&file, u_var).map(|f| {
-            let vals: Vec<f64> = file.read_variable_as_f64(f.name()).map(|a| a.iter().copied().collect()).unwrap_or_default();
+            let vals: Vec<f64> =
+                file.read_variable_as_f64(f.name()).map(|a| a.iter().copied().collect()).unwrap_or_default();
             (f.name().to_string(), good_flags(f), vals)
         }),
     };
@@ -252,8 +276,10 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
         strides[d] = strides[d + 1] * shape[d + 1];
     }
     // Order both horizontal axes increasingly.
-    let lat_order: Vec<usize> = if lat.first() > lat.last() { (0..lat.len()).rev().collect() } else { (0..lat.len()).collect() };
-    let lon_order: Vec<usize> = if lon.first() > lon.last() { (0..lon.len()).rev().collect() } else { (0..lon.len()).collect() };
+    let lat_order: Vec<usize> =
+        if lat.first() > lat.last() { (0..lat.len()).rev().collect() } else { (0..lat.len()).collect() };
+    let lon_order: Vec<usize> =
+        if lon.first() > lon.last() { (0..lon.len()).rev().collect() } else { (0..lon.len()).collect() };
     let lat_sorted: Vec<f64> = lat_order.iter().map(|&j| lat[j]).collect();
     let lon_sorted: Vec<f64> = lon_order.iter().map(|&i| lon[i]).collect();
     for (axis, name) in [(&lat_sorted, &dims[lat_ax].name), (&lon_sorted, &dims[lon_ax].name)] {
@@ -310,7 +336,14 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
         finite_cells: finite,
         qc: flags.map(|(n, g, _)| (n, g)),
     };
-    let grid = GriddedCurrents { source: path.to_string(), lon_deg: lon_sorted, lat_deg: lat_sorted, times_unix_s: times, u_mps: u, v_mps: v };
+    let grid = GriddedCurrents {
+        source: path.to_string(),
+        lon_deg: lon_sorted,
+        lat_deg: lat_sorted,
+        times_unix_s: times,
+        u_mps: u,
+        v_mps: v,
+    };
     Ok((grid, report))
 }
 
@@ -329,7 +362,10 @@ pub fn join_time_series(mut grids: Vec<GriddedCurrents>) -> Result<(GriddedCurre
     let same = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
     for g in &grids[1..] {
         if !same(&g.lon_deg, &first.lon_deg) || !same(&g.lat_deg, &first.lat_deg) {
-            return Err(err(&g.source, format!("its grid differs from that of {}; files of one series must share a grid", first.source)));
+            return Err(err(
+                &g.source,
+                format!("its grid differs from that of {}; files of one series must share a grid", first.source),
+            ));
         }
     }
     let per = first.cells_per_slice();
@@ -366,7 +402,8 @@ mod tests {
     use crate::currents::LonLatBox;
 
     pub(crate) fn maracoos_path() -> std::path::PathBuf {
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc")
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc")
     }
 
     const PAPER_BOX: LonLatBox = LonLatBox { lon_min: -74.1, lon_max: -72.7, lat_min: 38.6, lat_max: 39.5 };
@@ -379,7 +416,9 @@ mod tests {
         assert_eq!(g.valid_cells(), 5_336);
         assert_eq!(g.cells_per_slice(), 36_652);
         assert_eq!(g.times_unix_s[0], 1_645_444_800.0); // 2022-02-21 12:00 UTC
-        let range = |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+        let range = |x: &[f64]| {
+            x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)))
+        };
         let (ulo, uhi) = range(&g.u_mps);
         let (vlo, vhi) = range(&g.v_mps);
         assert!((ulo + 0.45).abs() < 1e-6 && (uhi - 1.14).abs() < 1e-6, "u in [{ulo}, {uhi}]");

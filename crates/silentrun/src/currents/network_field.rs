@@ -67,12 +67,16 @@ impl NetworkModel {
         let name = path.display().to_string();
         let e = |m: String| super::netcdf::DataError { file: name.clone(), message: m };
         let text = std::fs::read_to_string(path).map_err(|x| e(format!("cannot read the model: {x}")))?;
-        let m: NetworkModel = serde_json::from_str(&text).map_err(|x| e(format!("not a current-network model: {x}")))?;
+        let m: NetworkModel =
+            serde_json::from_str(&text).map_err(|x| e(format!("not a current-network model: {x}")))?;
         if m.format != NETWORK_FORMAT {
             return Err(e(format!("format `{}`, expected `{NETWORK_FORMAT}`", m.format)));
         }
         if m.network.n_in != 3 || m.network.n_out != 2 {
-            return Err(e(format!("the network maps {} inputs to {} outputs; a current network maps (x, y, t) to (u, v)", m.network.n_in, m.network.n_out)));
+            return Err(e(format!(
+                "the network maps {} inputs to {} outputs; a current network maps (x, y, t) to (u, v)",
+                m.network.n_in, m.network.n_out
+            )));
         }
         m.network.check().map_err(|x| e(format!("inconsistent network: {x}")))?;
         Ok(m)

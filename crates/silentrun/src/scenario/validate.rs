@@ -85,10 +85,18 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             finite("region.centre_lat_deg", lat)?;
             finite("region.centre_lon_deg", lon)?;
             if !(-89.0..=89.0).contains(&lat) {
-                return Err(FieldError::new("region.centre_lat_deg", format!("{lat} is not a latitude away from the poles"), "give degrees north in [-89, 89]"));
+                return Err(FieldError::new(
+                    "region.centre_lat_deg",
+                    format!("{lat} is not a latitude away from the poles"),
+                    "give degrees north in [-89, 89]",
+                ));
             }
             if !(-180.0..=180.0).contains(&lon) {
-                return Err(FieldError::new("region.centre_lon_deg", format!("{lon} is not a longitude"), "give degrees east in [-180, 180]"));
+                return Err(FieldError::new(
+                    "region.centre_lon_deg",
+                    format!("{lon} is not a longitude"),
+                    "give degrees east in [-180, 180]",
+                ));
             }
         }
         _ => {
@@ -340,7 +348,11 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             }
             if let Some(t) = start_time {
                 if crate::currents::netcdf::parse_utc(t).is_none() {
-                    return Err(FieldError::new("currents.start_time", format!("`{t}` is not a UTC time"), "give ISO 8601, e.g. 2022-02-21T12:00:00Z"));
+                    return Err(FieldError::new(
+                        "currents.start_time",
+                        format!("`{t}` is not a UTC time"),
+                        "give ISO 8601, e.g. 2022-02-21T12:00:00Z",
+                    ));
                 }
             }
             positive("currents.grid_spacing_m", *grid_spacing_m)?;

@@ -85,7 +85,11 @@ impl World {
     /// (which may read data files and fit a network: see
     /// [`crate::currents::build::build_current`]).
     pub fn build(explicit: &ExplicitScenario) -> Result<Self> {
-        let current = crate::currents::build::build_current(explicit.spec(), crate::scenario::DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+        let current = crate::currents::build::build_current(
+            explicit.spec(),
+            crate::scenario::DEFAULT_SCENARIO_NAME,
+            &mut |_| {},
+        )?;
         Self::build_with(explicit, current.field)
     }
 

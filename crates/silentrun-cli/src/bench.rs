@@ -1,0 +1,80 @@
+//! `silentrun bench --suite currents`: speed of the current models.
+
+use anyhow::Result;
+use silentrun::currents::CurrentField;
+use silentrun::currents::build::{build_current, read_grid_path};
+use silentrun::currents::fit::{FitOptions, Holdout, fit_samples};
+use silentrun::currents::netcdf::QcRule;
+use silentrun::currents::trainbr::TrainbrOptions;
+use silentrun::geometry::Vec2;
+use silentrun::scenario::{CurrentModelKind, CurrentsSpec, DEFAULT_SCENARIO_NAME, ScenarioSpec};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Nanoseconds per `velocity` call over S, best of 5 rounds of 10⁶ calls.
+fn ns_per_lookup(field: &dyn CurrentField, width: f64, height: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let n = 1_000_000;
+        let start = Instant::now();
+        let mut acc = Vec2::zeros();
+        for k in 0..n {
+            // A deterministic walk over S and 6 h, so every call differs.
+            let f = k as f64 / n as f64;
+            let q = Vec2::new(width * (f * 7.31).fract(), height * (f * 3.17).fract());
+            acc += field.velocity(black_box(q), black_box(f * 21_600.0));
+        }
+        black_box(acc);
+        best = best.min(start.elapsed().as_secs_f64() * 1e9 / n as f64);
+    }
+    best
+}
+
+/// Times the default scenario's network and grid fields, and a trainbr fit
+/// of 5,000 samples × 2 outputs with s = 20.
+pub fn currents() -> Result<()> {
+    let spec = ScenarioSpec::paper_default();
+    let (w, h) = (spec.region.width_km * 1000.0, spec.region.height_km * 1000.0);
+    println!("silentrun bench: current models (default scenario, MARACOOS 2022-02-21 12:00)");
+    let start = Instant::now();
+    let network = build_current(&spec, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    let fit_s = start.elapsed().as_secs_f64();
+    let s = network.network.as_ref().map_or(0, |m| m.network.n_hidden);
+    println!(
+        "  network (eq. 14, s = {s}): fitted in {fit_s:.3} s; velocity {:.1} ns per call",
+        ns_per_lookup(network.field.as_ref(), w, h)
+    );
+    let mut spec20 = spec.clone();
+    if let CurrentsSpec::File { hidden, .. } = &mut spec20.currents {
+        *hidden = 20;
+    }
+    let n20 = build_current(&spec20, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    println!("  network (s = 20): velocity {:.1} ns per call", ns_per_lookup(n20.field.as_ref(), w, h));
+    let mut grid_spec = spec.clone();
+    if let CurrentsSpec::File { model, .. } = &mut grid_spec.currents {
+        *model = CurrentModelKind::Grid;
+    }
+    let grid = build_current(&grid_spec, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    println!(
+        "  grid (1 km resampling, bilinear): velocity {:.1} ns per call",
+        ns_per_lookup(grid.field.as_ref(), w, h)
+    );
+
+    // 5,000 samples × 2 outputs, s = 20: the first 5,000 finite MARACOOS cells (no QC).
+    let g = read_grid_path("builtin:hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc", QcRule::None)?;
+    let samples: Vec<_> = g.samples().into_iter().take(5_000).collect();
+    let options =
+        FitOptions { hidden: 20, seed: 1, holdout: Holdout::None, origin: None, trainbr: TrainbrOptions::default() };
+    let start = Instant::now();
+    let m = fit_samples(&samples, vec!["MARACOOS".into()], &options, &mut |_| {})?;
+    println!(
+        "  trainbr fit, {} samples × 2 outputs, s = 20: {:.2} s wall ({} epochs, {:?}, γ = {:.1} of {})",
+        samples.len(),
+        start.elapsed().as_secs_f64(),
+        m.training.epochs,
+        m.training.stop,
+        m.training.gamma,
+        m.training.n_weights
+    );
+    Ok(())
+}

@@ -6,6 +6,7 @@
 //! touching the planner.
 
 mod kinematic;
+pub mod remus100;
 
 pub use kinematic::{KinematicState, KinematicVehicle};
 
@@ -33,4 +34,25 @@ pub trait VehicleModel: Send + Sync + std::fmt::Debug {
     fn position(&self, state: &Self::State) -> Vec2;
     /// Heading (course over ground for kinematic models), radians from east.
     fn heading(&self, state: &Self::State) -> f64;
+    /// Actuators and body velocities, for dynamic models (None for kinematic ones).
+    fn telemetry(&self, _state: &Self::State) -> Option<Telemetry> {
+        None
+    }
+}
+
+/// What a dynamic vehicle model reports at a planner step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Telemetry {
+    /// Propeller speed, rpm.
+    pub rpm: f64,
+    /// Rudder angle, degrees (positive turns to port, as in Prestero's thesis).
+    pub rudder_deg: f64,
+    /// Surge velocity through the water, m/s.
+    pub u_mps: f64,
+    /// Sway velocity through the water, m/s.
+    pub v_mps: f64,
+    /// Yaw rate, degrees per second (positive clockwise seen from above, i.e. towards starboard).
+    pub r_deg_s: f64,
+    /// Seconds of the last planner step during which the propeller was at its limit.
+    pub saturated_s: f64,
 }

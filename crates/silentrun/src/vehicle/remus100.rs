@@ -1,0 +1,1 @@
+//! REMUS 100 dynamics (being written).

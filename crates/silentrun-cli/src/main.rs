@@ -140,7 +140,8 @@ fn cmd_run(
         spec.planner.strategy = s;
     }
     let explicit = resolve_named(&spec, run_index, &file)?;
-    let world = World::build(&explicit)?;
+    let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
+    let world = World::build_with(&explicit, current.field.clone())?;
     let mut log = TrajectoryLog::default();
     let outcome = simulate(&world, spec.planner.strategy, run_index, &mut log);
     create_dir(out)?;
@@ -163,6 +164,9 @@ fn cmd_run(
 
     let f = &outcome.fleet;
     println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
+    for note in &current.notes {
+        println!("  {note}");
+    }
     println!("  vehicles {}  arrived {}  detected {}", outcome.vehicles.len(), f.arrivals, f.detections);
     println!(
         "  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)",
@@ -236,6 +240,9 @@ fn cmd_compare(scenario: Option<&Path>, runs: usize, seed: Option<u64>, jobs: Op
     let report = run_compare(&spec, &file, runs, jobs, true)?;
     create_dir(out)?;
     write_atomic(&out.join("compare.json"), (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+    for note in &report.currents {
+        println!("{note}");
+    }
     let md = report.to_markdown();
     write_atomic(&out.join("compare.md"), md.as_bytes())?;
     write_atomic(&out.join("scenario.toml"), spec.to_toml().as_bytes())?;

@@ -161,3 +161,39 @@ fn malformed_toml_names_line_and_column() {
     let err = error_of("[region\nwidth_km = 1", &["line 1", "column"]);
     assert!(!err.is_empty());
 }
+
+#[test]
+fn currents_from_files_need_a_place_and_known_files() {
+    let file_currents = "\n[currents]\nsource = \"file\"\npaths = [\"totals.nc\"]\n";
+    error_of(&(minimal() + file_currents), &["region.centre_lat_deg", "on the Earth"]);
+    let placed =
+        minimal().replace("height_km = 30.0", "height_km = 30.0\ncentre_lat_deg = 39.0\ncentre_lon_deg = -73.0");
+    ScenarioSpec::from_toml_str(&(placed.clone() + file_currents), FILE).unwrap();
+    error_of(&(placed.clone() + &file_currents.replace("totals.nc", "totals.grib")), &["currents.paths[0]", ".nc"]);
+    error_of(
+        &(placed.clone() + &file_currents.replace("totals.nc", "radials.ruv") + "model = \"grid\"\n"),
+        &["currents.paths[0]", "network"],
+    );
+    error_of(&(placed.clone() + file_currents + "start_time = \"yesterday\"\n"), &["currents.start_time", "ISO 8601"]);
+    error_of(&(placed.clone() + file_currents + "hidden = 0\n"), &["currents.hidden"]);
+    error_of(&placed.replace("centre_lat_deg = 39.0", "centre_lat_deg = 95.0"), &["region.centre_lat_deg"]);
+    error_of(&placed.replace("centre_lat_deg = 39.0\n", ""), &["`region`", "both"]);
+}
+
+#[test]
+fn a_missing_or_corrupt_data_file_is_named_when_the_world_is_built() {
+    let dir = std::env::temp_dir().join(format!("silentrun-bad-data-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let corrupt = dir.join("corrupt.nc");
+    std::fs::write(&corrupt, b"CDF\x01 this is not really netcdf").unwrap();
+    for (path, needle) in [(dir.join("absent.nc"), "absent.nc"), (corrupt.clone(), "corrupt.nc")] {
+        let text = minimal()
+            .replace("height_km = 30.0", "height_km = 30.0\ncentre_lat_deg = 39.0\ncentre_lon_deg = -73.0")
+            + &format!("\n[currents]\nsource = \"file\"\npaths = [\"{}\"]\n", path.display());
+        let spec = ScenarioSpec::from_toml_str(&text, FILE).unwrap();
+        let explicit = resolve_named(&spec, 0, FILE).unwrap();
+        let err = silentrun::sim::World::build(&explicit).unwrap_err().to_string();
+        assert!(err.contains(needle), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -264,13 +264,21 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
         return Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) });
     }
 
-    let loaded = load(paths, *qc)?;
+    let mut loaded = load(paths, *qc)?;
+    if loaded.grids.len() > 1 {
+        // Several grid files are one time series: sorted, duplicate times dropped.
+        let (joined, _) = join_time_series(std::mem::take(&mut loaded.grids)).map_err(data_error)?;
+        loaded.grids = vec![joined];
+    }
     let first = earliest(&loaded);
     // Simulation time t corresponds to data time t0_unix + t.
     let t0_unix = start.or(first).unwrap_or(0.0) - t_start;
     match model {
         CurrentModelKind::Grid => {
-            let (grid, dropped) = join_time_series(loaded.grids).map_err(data_error)?;
+            let grid = loaded.grids.pop().ok_or_else(|| Error::Data {
+                file: paths.join(", "),
+                message: "model = \"grid\" needs NetCDF grid files".into(),
+            })?;
             let grid = grid.subset(&bbox);
             let (field, report) = GridField::new(&grid, &frame, region, *grid_spacing_m, t0_unix, sim);
             let mut notes = vec![format!(
@@ -280,9 +288,6 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
                 grid_spacing_m,
                 100.0 * report.coverage
             )];
-            if dropped > 0 {
-                notes.push(format!("currents: {dropped} duplicate time slices dropped"));
-            }
             notes.extend(report.warnings);
             Ok(BuiltCurrent { field: Arc::new(field), notes, network: None })
         }

@@ -96,6 +96,8 @@ pub struct CompareReport {
     pub vehicle_steps: u64,
     /// Per strategy, in [`Strategy::ALL`] order.
     pub summary: Vec<StrategySummary>,
+    /// What building the current field found (coverage, fit, warnings).
+    pub currents: Vec<String>,
     /// Every run.
     pub per_run: Vec<CompareRun>,
     /// The explicit scenario each run drew, in run order (written as TOML beside the report).
@@ -107,8 +109,11 @@ pub struct CompareReport {
 /// each run, from run `r`'s own stream) on the current rayon pool.
 /// `progress` is called once per finished (run, strategy) pair.
 pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<CompareReport> {
-    let worlds: Vec<World> =
-        (0..runs as u64).map(|r| resolve_named(spec, r, file).and_then(|e| World::build(&e))).collect::<Result<_>>()?;
+    // The current field does not change between runs: build (and fit) it once.
+    let current = crate::currents::build::build_current(spec, file, &mut |_| {})?;
+    let worlds: Vec<World> = (0..runs as u64)
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_with(&e, current.field.clone())))
+        .collect::<Result<_>>()?;
     let jobs: Vec<(usize, Strategy)> = (0..runs).flat_map(|r| Strategy::ALL.into_iter().map(move |s| (r, s))).collect();
     let outcomes: Vec<RunOutcome> = jobs
         .par_iter()
@@ -150,7 +155,7 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
         })
         .collect();
     let scenarios = worlds.into_iter().map(|w| w.spec).collect();
-    Ok(CompareReport { seed: spec.seed, runs, vehicle_steps, summary, per_run, scenarios })
+    Ok(CompareReport { seed: spec.seed, runs, vehicle_steps, summary, currents: current.notes, per_run, scenarios })
 }
 
 impl CompareReport {

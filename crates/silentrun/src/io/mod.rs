@@ -29,7 +29,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Header of trajectories.csv.
-pub const TRAJECTORY_HEADER: &str = "t_s,vehicle,x_m,y_m,course_deg,ground_speed_mps,vx_mps,vy_mps,current_u_mps,current_v_mps,e_tot,e_noisy,detection,escaping,known_obstacles,moving";
+pub const TRAJECTORY_HEADER: &str = "t_s,vehicle,x_m,y_m,course_deg,ground_speed_mps,vx_mps,vy_mps,current_u_mps,current_v_mps,e_tot,e_noisy,detection,escaping,known_obstacles,moving,rpm,rudder_deg,u_mps,v_mps,r_deg_s";
 
 /// trajectories.csv: one row per vehicle and planner step (long format).
 pub fn trajectories_csv(rows: &[TrajectoryRow]) -> String {
@@ -39,9 +39,13 @@ pub fn trajectories_csv(rows: &[TrajectoryRow]) -> String {
     use std::fmt::Write as _;
     for r in rows {
         let noisy = if r.e_noisy.is_nan() { String::new() } else { format!("{:.6e}", r.e_noisy) };
+        let dynamics = r.telemetry.map_or_else(
+            || ",,,,".to_string(),
+            |d| format!("{:.1},{:.3},{:.4},{:.4},{:.3}", d.rpm, d.rudder_deg, d.u_mps, d.v_mps, d.r_deg_s),
+        );
         let _ = writeln!(
             s,
-            "{},{},{:.3},{:.3},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{:.6e},{},{},{},{},{}",
+            "{},{},{:.3},{:.3},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{:.6e},{},{},{},{},{},{}",
             r.t,
             r.vehicle,
             r.position.x,
@@ -57,7 +61,8 @@ pub fn trajectories_csv(rows: &[TrajectoryRow]) -> String {
             r.detection as u8,
             r.escaping as u8,
             r.known_obstacles,
-            r.moving as u8
+            r.moving as u8,
+            dynamics
         );
     }
     s

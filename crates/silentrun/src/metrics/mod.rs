@@ -69,6 +69,9 @@ pub struct VehicleMetrics {
     pub local_minimum_escapes: usize,
     /// Whether it used up its escapes and stayed stuck.
     pub gave_up_escaping: bool,
+    /// Time with the propeller at its limit (dynamic models; the commanded
+    /// ground speed was out of reach), s.
+    pub propeller_saturated_s: f64,
 }
 
 /// Fleet totals of one run.

@@ -228,10 +228,27 @@ pub struct RandomObstaclesSpec {
     pub clearance_km: f64,
 }
 
+/// Which equations move the vehicles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VehicleKind {
+    /// Constant speed over ground, turn-rate-limited course (the engine's model).
+    #[default]
+    Kinematic,
+    /// Prestero's REMUS 100 dynamics with speed-over-ground and heading autopilots.
+    Remus100,
+}
+
 /// The fleet: defaults for every vehicle, explicit vehicles, a random block.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehiclesSpec {
+    /// The vehicle model of the whole fleet.
+    #[serde(default)]
+    pub vehicle: VehicleKind,
+    /// Integration sub-step of dynamic models (RK4; autopilots at this rate), s.
+    #[serde(default = "default_sub_step")]
+    pub sub_step_s: f64,
     /// Speed over ground, m/s (paper: 2.0).
     #[serde(default = "default_speed")]
     pub speed_mps: f64,
@@ -432,6 +449,9 @@ fn one() -> f64 {
 }
 fn one_u64() -> u64 {
     1
+}
+fn default_sub_step() -> f64 {
+    0.05
 }
 fn default_grid_spacing() -> f64 {
     1000.0

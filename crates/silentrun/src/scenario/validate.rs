@@ -212,6 +212,14 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     positive("vehicles.speed_mps", v.speed_mps)?;
     positive("vehicles.max_turn_rate_deg_s", v.max_turn_rate_deg_s)?;
     positive("vehicles.goal_tolerance_m", v.goal_tolerance_m)?;
+    positive("vehicles.sub_step_s", v.sub_step_s)?;
+    if v.sub_step_s > s.time.step_s {
+        return Err(FieldError::new(
+            "vehicles.sub_step_s",
+            "the sub-step is longer than the planner step",
+            "give sub_step_s <= time.step_s",
+        ));
+    }
     non_negative("vehicles.collision_distance_m", v.collision_distance_m)?;
     if s.fleet_size() == 0 {
         return Err(FieldError::new(

@@ -30,6 +30,8 @@ pub struct TrajectoryRow {
     pub known_obstacles: usize,
     /// Whether a step follows (false on the vehicle's last row).
     pub moving: bool,
+    /// Actuators and body velocities at t_k, for dynamic vehicle models.
+    pub telemetry: Option<crate::vehicle::Telemetry>,
 }
 
 /// Receives every row as the simulation produces it.

@@ -58,6 +58,7 @@ struct Track<S> {
     current: Vec2,
     detected_now: bool,
     escaping: bool,
+    saturated_s: f64,
 }
 
 /// Runs `strategy` on `world` with one vehicle model per vehicle.
@@ -104,6 +105,7 @@ pub fn simulate_with<M: VehicleModel>(
             current: Vec2::zeros(),
             detected_now: false,
             escaping: false,
+            saturated_s: 0.0,
         })
         .collect();
     for (j, tr) in tracks.iter_mut().enumerate() {
@@ -174,8 +176,12 @@ pub fn simulate_with<M: VehicleModel>(
             }
             let q0 = positions[j];
             let heading0 = models[j].heading(&tr.state);
+            let telemetry = models[j].telemetry(&tr.state);
             let cmd = Command { heading: tr.command, ground_speed: world.vehicles[j].speed };
             models[j].step(&mut tr.state, cmd, world.current.as_ref(), t, dt);
+            if let Some(after) = models[j].telemetry(&tr.state) {
+                tr.saturated_s += after.saturated_s;
+            }
             let q1 = models[j].position(&tr.state);
             let dq = q1 - q0;
             let ds = dq.norm();
@@ -196,6 +202,7 @@ pub fn simulate_with<M: VehicleModel>(
                 escaping: tr.escaping,
                 known_obstacles: tr.known.len(),
                 moving: true,
+                telemetry,
             });
             for (i, o) in world.obstacles.iter().enumerate() {
                 let entered =
@@ -240,7 +247,8 @@ pub fn simulate_with<M: VehicleModel>(
                 if (positions[j] - g).norm() <= world.goal_tolerance {
                     tr.active = false;
                     tr.arrival_time = Some(t1);
-                    final_row(world, recorder, j, t1, positions[j], models[j].heading(&tr.state), tr.known.len());
+                    let last = (positions[j], models[j].heading(&tr.state), models[j].telemetry(&tr.state));
+                    final_row(world, recorder, j, t1, last, tr.known.len());
                 }
             }
         }
@@ -248,15 +256,8 @@ pub fn simulate_with<M: VehicleModel>(
     let tf = world.t_final();
     for (j, tr) in tracks.iter().enumerate() {
         if tr.active {
-            final_row(
-                world,
-                recorder,
-                j,
-                tf,
-                models[j].position(&tr.state),
-                models[j].heading(&tr.state),
-                tr.known.len(),
-            );
+            let last = (models[j].position(&tr.state), models[j].heading(&tr.state), models[j].telemetry(&tr.state));
+            final_row(world, recorder, j, tf, last, tr.known.len());
         }
     }
 
@@ -301,6 +302,7 @@ pub fn simulate_with<M: VehicleModel>(
                 boundary_exits: tr.boundary_exits,
                 local_minimum_escapes: tr.monitor.escapes,
                 gave_up_escaping: tr.monitor.gave_up,
+                propeller_saturated_s: tr.saturated_s,
             }
         })
         .collect();
@@ -318,7 +320,11 @@ fn observe_clearance<S>(world: &World, tr: &mut Track<S>, q: Vec2) {
     }
 }
 
-fn final_row(world: &World, recorder: &mut dyn Recorder, j: usize, t: f64, q: Vec2, heading: f64, known: usize) {
+/// A vehicle's last row: position, heading and telemetry at its final time.
+type LastState = (Vec2, f64, Option<crate::vehicle::Telemetry>);
+
+fn final_row(world: &World, recorder: &mut dyn Recorder, j: usize, t: f64, last: LastState, known: usize) {
+    let (q, heading, telemetry) = last;
     let e = world.network.snapshot(t).total_energy(q);
     recorder.record(&TrajectoryRow {
         t,
@@ -333,5 +339,6 @@ fn final_row(world: &World, recorder: &mut dyn Recorder, j: usize, t: f64, q: Ve
         escaping: false,
         known_obstacles: known,
         moving: false,
+        telemetry,
     });
 }

@@ -15,6 +15,7 @@ use std::time::Instant;
 
 mod bench;
 mod currents_cmd;
+mod vehicle_cmd;
 
 #[derive(Parser)]
 #[command(
@@ -86,6 +87,22 @@ enum Command {
     Currents {
         #[command(subcommand)]
         command: currents_cmd::CurrentsCommand,
+    },
+    /// Standard manoeuvres of the REMUS 100 model: speed law, turning circle, step response, currents.
+    #[command(after_help = "Example:\n  silentrun vehicle --rpm 1500 --rudder 10")]
+    Vehicle {
+        /// Propeller speed of the turning circle, rpm.
+        #[arg(long, default_value_t = 1500.0)]
+        rpm: f64,
+        /// Rudder angle of the turning circle, degrees (positive turns to port).
+        #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+        rudder: f64,
+        /// Ground speed of the closed-loop runs, m/s.
+        #[arg(long, default_value_t = 2.0)]
+        speed: f64,
+        /// RK4 sub-step, s.
+        #[arg(long, default_value_t = 0.05)]
+        sub_step: f64,
     },
     /// Time the default `compare` (vehicle-steps per second) and the current models.
     #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5\n  silentrun bench --suite currents")]
@@ -314,6 +331,12 @@ fn main() -> ExitCode {
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Bench { suite, runs, repeat, jobs } => cmd_bench(suite, *runs, *repeat, *jobs),
         Command::Currents { command } => currents_cmd::run(command),
+        Command::Vehicle { rpm, rudder, speed, sub_step } => vehicle_cmd::run(&vehicle_cmd::Manoeuvres {
+            rpm: *rpm,
+            rudder_deg: *rudder,
+            speed: *speed,
+            sub_step_s: *sub_step,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,8 @@ use crate::metrics::{FleetMetrics, Outcome, VehicleMetrics};
 use crate::planner::{LocalMinimumMonitor, Planner, Strategy};
 use crate::potential::Situation;
 use crate::rng::{Purpose, stream};
+use crate::scenario::VehicleKind;
+use crate::vehicle::remus100::{Remus100, Remus100Params};
 use crate::vehicle::{Command, KinematicVehicle, VehicleModel};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -22,12 +24,22 @@ pub struct RunOutcome {
     pub fleet: FleetMetrics,
 }
 
-/// Runs `strategy` on `world` with the kinematic vehicle model; `run` selects
-/// the random streams of the sensor noise and of the escapes.
+/// Runs `strategy` on `world` with the scenario's vehicle model; `run`
+/// selects the random streams of the sensor noise and of the escapes.
 pub fn simulate(world: &World, strategy: Strategy, run: u64, recorder: &mut dyn Recorder) -> RunOutcome {
-    let models: Vec<KinematicVehicle> =
-        world.vehicles.iter().map(|v| KinematicVehicle { max_turn_rate: v.max_turn_rate }).collect();
-    simulate_with(world, &models, strategy, run, recorder)
+    match world.vehicle_kind {
+        VehicleKind::Kinematic => {
+            let models: Vec<KinematicVehicle> =
+                world.vehicles.iter().map(|v| KinematicVehicle { max_turn_rate: v.max_turn_rate }).collect();
+            simulate_with(world, &models, strategy, run, recorder)
+        }
+        VehicleKind::Remus100 => {
+            // The turn rate comes from the dynamics; max_turn_rate_deg_s does not apply.
+            let params = Remus100Params { sub_step_s: world.sub_step, ..Remus100Params::default() };
+            let models = vec![Remus100::new(params); world.vehicles.len()];
+            simulate_with(world, &models, strategy, run, recorder)
+        }
+    }
 }
 
 /// Per-vehicle bookkeeping during a run.

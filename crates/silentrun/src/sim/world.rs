@@ -56,6 +56,10 @@ pub struct World {
     pub goal_tolerance: f64,
     /// Collision distance, m.
     pub collision_distance: f64,
+    /// The fleet's vehicle model.
+    pub vehicle_kind: crate::scenario::VehicleKind,
+    /// Integration sub-step of dynamic models, s.
+    pub sub_step: f64,
 }
 
 fn km(p: [f64; 2]) -> Vec2 {
@@ -147,6 +151,8 @@ impl World {
             exposure_cap: s.detection.exposure_cap,
             goal_tolerance: s.vehicles.goal_tolerance_m,
             collision_distance: s.vehicles.collision_distance_m,
+            vehicle_kind: s.vehicles.vehicle,
+            sub_step: s.vehicles.sub_step_s,
         })
     }
 

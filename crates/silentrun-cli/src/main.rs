@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use silentrun::experiment::{CompareReport, compare};
 use silentrun::io::{obstacles_csv, sensors_csv, trajectories_csv, write_atomic};
 use silentrun::planner::Strategy;
-use silentrun::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, ScenarioSpec, resolve_named};
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, ScenarioSpec, VehicleKind, resolve_named};
 use silentrun::sim::{TrajectoryLog, World, simulate};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -107,7 +107,7 @@ enum Command {
     /// Time the default `compare` (vehicle-steps per second) and the current models.
     #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5\n  silentrun bench --suite currents")]
     Bench {
-        /// What to time: compare, currents or all.
+        /// What to time: compare, remus (compare with REMUS 100 vehicles), currents or all.
         #[arg(long, default_value = "all")]
         suite: String,
         /// Runs per compare.
@@ -287,15 +287,19 @@ fn cmd_scenario(out: Option<&Path>, force: bool) -> Result<()> {
 
 fn cmd_bench(suite: &str, runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
     match suite {
-        "compare" => bench_compare(runs, repeat, jobs),
+        "compare" => bench_compare(runs, repeat, jobs, VehicleKind::Kinematic),
+        "remus" => bench_compare(runs, repeat, jobs, VehicleKind::Remus100),
         "currents" => bench::currents(),
-        "all" => bench_compare(runs, repeat, jobs).and_then(|_| bench::currents()),
-        other => anyhow::bail!("--suite {other}: use compare, currents or all"),
+        "all" => bench_compare(runs, repeat, jobs, VehicleKind::Kinematic)
+            .and_then(|_| bench_compare(runs, repeat, jobs, VehicleKind::Remus100))
+            .and_then(|_| bench::currents()),
+        other => anyhow::bail!("--suite {other}: use compare, remus, currents or all"),
     }
 }
 
-fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
-    let spec = ScenarioSpec::paper_default();
+fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: VehicleKind) -> Result<()> {
+    let mut spec = ScenarioSpec::paper_default();
+    spec.vehicles.vehicle = vehicle;
     let mut times = Vec::new();
     let mut steps = 0;
     for _ in 0..repeat.max(1) {
@@ -308,7 +312,7 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> 
     let best = times[0];
     let median = times[times.len() / 2];
     let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    println!("silentrun bench: default compare --runs {runs}, {threads} threads, {} repeats", times.len());
+    println!("silentrun bench: default compare --runs {runs} ({vehicle:?} vehicles), {threads} threads, {} repeats", times.len());
     println!("  vehicle-steps per compare: {steps}");
     println!("  wall time: best {best:.3} s, median {median:.3} s");
     println!(

@@ -312,7 +312,10 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: Vehic
     let best = times[0];
     let median = times[times.len() / 2];
     let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    println!("silentrun bench: default compare --runs {runs} ({vehicle:?} vehicles), {threads} threads, {} repeats", times.len());
+    println!(
+        "silentrun bench: default compare --runs {runs} ({vehicle:?} vehicles), {threads} threads, {} repeats",
+        times.len()
+    );
     println!("  vehicle-steps per compare: {steps}");
     println!("  wall time: best {best:.3} s, median {median:.3} s");
     println!(

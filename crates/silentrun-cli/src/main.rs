@@ -42,6 +42,9 @@ enum Command {
         /// Strategy: potential-field, minimum-energy or obstacle-avoidance (default: the scenario's).
         #[arg(long)]
         strategy: Option<Strategy>,
+        /// Vehicle model: kinematic or remus100 (default: the scenario's).
+        #[arg(long)]
+        vehicle: Option<VehicleKind>,
         /// Seed of every random draw (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -63,6 +66,9 @@ enum Command {
         /// Number of random scenarios R (the paper: 5).
         #[arg(long, default_value_t = 5)]
         runs: usize,
+        /// Vehicle model: kinematic or remus100 (default: the scenario's).
+        #[arg(long)]
+        vehicle: Option<VehicleKind>,
         /// Seed of every random draw (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -142,20 +148,29 @@ fn create_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))
 }
 
-fn cmd_run(
-    scenario: Option<&Path>,
-    strategy: Option<Strategy>,
+/// What `run` and `compare` may override in a scenario.
+struct Overrides {
     seed: Option<u64>,
-    out: &Path,
-    run_index: u64,
-) -> Result<()> {
+    strategy: Option<Strategy>,
+    vehicle: Option<VehicleKind>,
+}
+
+fn load_with(scenario: Option<&Path>, o: &Overrides) -> Result<(ScenarioSpec, String)> {
     let (mut spec, file) = load(scenario)?;
-    if let Some(s) = seed {
+    if let Some(s) = o.seed {
         spec.seed = s;
     }
-    if let Some(s) = strategy {
+    if let Some(s) = o.strategy {
         spec.planner.strategy = s;
     }
+    if let Some(v) = o.vehicle {
+        spec.vehicles.vehicle = v;
+    }
+    Ok((spec, file))
+}
+
+fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -> Result<()> {
+    let (spec, file) = load_with(scenario, o)?;
     let explicit = resolve_named(&spec, run_index, &file)?;
     let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
     let world = World::build_with(&explicit, current.field.clone())?;
@@ -249,11 +264,8 @@ fn run_compare(
     Ok(report)
 }
 
-fn cmd_compare(scenario: Option<&Path>, runs: usize, seed: Option<u64>, jobs: Option<usize>, out: &Path) -> Result<()> {
-    let (mut spec, file) = load(scenario)?;
-    if let Some(s) = seed {
-        spec.seed = s;
-    }
+fn cmd_compare(scenario: Option<&Path>, runs: usize, o: &Overrides, jobs: Option<usize>, out: &Path) -> Result<()> {
+    let (spec, file) = load_with(scenario, o)?;
     let report = run_compare(&spec, &file, runs, jobs, true)?;
     create_dir(out)?;
     write_atomic(&out.join("compare.json"), (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
@@ -329,11 +341,13 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: Vehic
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, strategy, seed, out, run_index } => {
-            cmd_run(scenario.as_deref(), *strategy, *seed, out, *run_index)
+        Command::Run { scenario, strategy, vehicle, seed, out, run_index } => {
+            let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
+            cmd_run(scenario.as_deref(), &o, out, *run_index)
         }
-        Command::Compare { scenario, runs, seed, jobs, out } => {
-            cmd_compare(scenario.as_deref(), *runs, *seed, *jobs, out)
+        Command::Compare { scenario, runs, vehicle, seed, jobs, out } => {
+            let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };
+            cmd_compare(scenario.as_deref(), *runs, &o, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Bench { suite, runs, repeat, jobs } => cmd_bench(suite, *runs, *repeat, *jobs),

@@ -239,6 +239,17 @@ pub enum VehicleKind {
     Remus100,
 }
 
+impl std::str::FromStr for VehicleKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "kinematic" => Ok(VehicleKind::Kinematic),
+            "remus100" => Ok(VehicleKind::Remus100),
+            _ => Err(format!("unknown vehicle `{s}`; use kinematic or remus100")),
+        }
+    }
+}
+
 /// The fleet: defaults for every vehicle, explicit vehicles, a random block.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -45,6 +45,7 @@ pub mod frames;
 pub mod geometry;
 pub mod io;
 pub mod metrics;
+pub mod optimal;
 pub mod planner;
 pub mod potential;
 pub mod rng;

@@ -1,0 +1,1 @@
+//! Static eikonal solvers (being written).

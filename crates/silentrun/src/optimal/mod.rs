@@ -1,0 +1,9 @@
+//! Globally optimal minimum-exposure paths: the reference every strategy is
+//! measured against. Plain data in (a cost grid or a cost function), plain
+//! data out (values and paths).
+
+pub mod fmm;
+mod grid;
+pub mod spacetime;
+
+pub use grid::{Arrival, CostGrid};

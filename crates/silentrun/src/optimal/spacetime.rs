@@ -1,0 +1,1 @@
+//! Space-time optimal paths (being written).

@@ -2,6 +2,7 @@
 //! measured against. Plain data in (a cost grid or a cost function), plain
 //! data out (values and paths).
 
+pub mod breach;
 pub mod fmm;
 mod grid;
 pub mod spacetime;

@@ -1,0 +1,165 @@
+//! Breach analysis for network designers: the worst-case coverage of a
+//! sensor field from one side of S to the opposite side.
+//!
+//! - *Least exposure crossing*: the least ∫ E_tot ds over all paths from one
+//!   side to the other (fast marching from every node of the first side).
+//! - *Maximal breach path* (Meguerdichian et al., INFOCOM 2001): the path
+//!   that keeps the greatest minimum distance to every sensor; its breach
+//!   distance is that minimum. Solved exactly on the grid as a bottleneck
+//!   (widest-path) search: a node's label is the best minimum distance of any
+//!   path reaching it, settled in decreasing order.
+
+use super::CostGrid;
+use crate::geometry::Vec2;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A side of the rectangle S.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// x = 0.
+    West,
+    /// x = width.
+    East,
+    /// y = 0.
+    South,
+    /// y = height.
+    North,
+}
+
+impl std::str::FromStr for Side {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "west" => Ok(Side::West),
+            "east" => Ok(Side::East),
+            "south" => Ok(Side::South),
+            "north" => Ok(Side::North),
+            _ => Err(format!("unknown side `{s}`; use west, east, south or north")),
+        }
+    }
+}
+
+impl Side {
+    /// The nodes of a grid on this side.
+    pub fn nodes(self, nx: usize, ny: usize) -> Vec<(usize, usize)> {
+        match self {
+            Side::West => (0..ny).map(|j| (0, j)).collect(),
+            Side::East => (0..ny).map(|j| (nx - 1, j)).collect(),
+            Side::South => (0..nx).map(|i| (i, 0)).collect(),
+            Side::North => (0..nx).map(|i| (i, ny - 1)).collect(),
+        }
+    }
+}
+
+#[derive(PartialEq)]
+struct Widest(f64, usize);
+impl Eq for Widest {}
+impl PartialOrd for Widest {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Widest {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// The maximal breach path across a field whose "clearance" at each node is
+/// `clearance.cost` (e.g. distance to the nearest sensor; INFINITY-free,
+/// impassable nodes marked by a negative value): the 8-connected node path
+/// from `from` to `to` maximising its smallest clearance. Returns the breach
+/// distance and the path (node positions), or None when no path exists.
+pub fn maximal_breach(clearance: &CostGrid, from: Side, to: Side) -> Option<(f64, Vec<Vec2>)> {
+    let (nx, ny) = (clearance.nx, clearance.ny);
+    let n = nx * ny;
+    let mut best = vec![f64::NEG_INFINITY; n];
+    let mut parent = vec![usize::MAX; n];
+    let mut done = vec![false; n];
+    let mut heap = BinaryHeap::new();
+    for (i, j) in from.nodes(nx, ny) {
+        let k = clearance.index(i, j);
+        if clearance.cost[k] >= 0.0 {
+            best[k] = clearance.cost[k];
+            heap.push(Widest(best[k], k));
+        }
+    }
+    let target: Vec<bool> = {
+        let mut t = vec![false; n];
+        for (i, j) in to.nodes(nx, ny) {
+            t[clearance.index(i, j)] = true;
+        }
+        t
+    };
+    while let Some(Widest(w, k)) = heap.pop() {
+        if done[k] {
+            continue;
+        }
+        done[k] = true;
+        if target[k] {
+            let mut path = Vec::new();
+            let mut c = k;
+            while c != usize::MAX {
+                path.push(clearance.node(c % nx, c / nx));
+                c = parent[c];
+            }
+            path.reverse();
+            return Some((w, path));
+        }
+        let (i, j) = ((k % nx) as isize, (k / nx) as isize);
+        for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx as isize || b >= ny as isize {
+                continue;
+            }
+            let m = b as usize * nx + a as usize;
+            if done[m] || clearance.cost[m] < 0.0 {
+                continue;
+            }
+            let cand = w.min(clearance.cost[m]);
+            if cand > best[m] {
+                best[m] = cand;
+                parent[m] = k;
+                heap.push(Widest(cand, m));
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn breach_threads_between_two_sensors() {
+        // Two sensors at (5, 3) and (5, 7) on a 10 × 10 field: between them a
+        // west–east path keeps only 2 from each; along an edge it keeps 3.
+        let sensors = [Vec2::new(5.0, 3.0), Vec2::new(5.0, 7.0)];
+        let g = CostGrid::from_fn(101, 101, 0.1, Vec2::zeros(), |q| {
+            sensors.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min)
+        });
+        let (d, path) = maximal_breach(&g, Side::West, Side::East).unwrap();
+        // The field's edges let a path pass at distance 3 north or south of both sensors.
+        assert!((d - 3.0).abs() < 1e-9, "{d}");
+        assert!(path.first().unwrap().x == 0.0 && (path.last().unwrap().x - 10.0).abs() < 1e-9);
+        for p in &path {
+            assert!(sensors.iter().all(|s| (p - s).norm() >= d - 1e-9));
+        }
+        // Sensors on both edges and in the middle leave two gaps of half-width 2.5.
+        let sensors = [Vec2::new(5.0, 0.0), Vec2::new(5.0, 5.0), Vec2::new(5.0, 10.0)];
+        let g = CostGrid::from_fn(101, 101, 0.1, Vec2::zeros(), |q| {
+            sensors.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min)
+        });
+        let (d, _) = maximal_breach(&g, Side::West, Side::East).unwrap();
+        assert!((d - 2.5).abs() < 0.01, "{d}");
+    }
+
+    #[test]
+    fn walls_block_the_breach() {
+        let g = CostGrid::from_fn(11, 11, 1.0, Vec2::zeros(), |q| if q.x == 5.0 { -1.0 } else { 1.0 });
+        assert!(maximal_breach(&g, Side::West, Side::East).is_none());
+    }
+}

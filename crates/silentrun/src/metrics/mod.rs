@@ -69,8 +69,8 @@ pub struct VehicleMetrics {
     pub local_minimum_escapes: usize,
     /// Whether it used up its escapes and stayed stuck.
     pub gave_up_escaping: bool,
-    /// Time with the propeller at its limit (dynamic models; the commanded
-    /// ground speed was out of reach), s.
+    /// Time during which the commanded ground speed was out of reach (dynamic
+    /// models: the needed water speed exceeds the top speed), s.
     pub propeller_saturated_s: f64,
 }
 

@@ -53,6 +53,7 @@ pub struct Telemetry {
     pub v_mps: f64,
     /// Yaw rate, degrees per second (positive clockwise seen from above, i.e. towards starboard).
     pub r_deg_s: f64,
-    /// Seconds of the last planner step during which the propeller was at its limit.
+    /// Seconds of the last planner step during which the commanded ground speed was out of reach
+    /// (the water speed it needs, in the local current, exceeds the top speed).
     pub saturated_s: f64,
 }

@@ -521,7 +521,10 @@ impl Remus100 {
         let n_raw = n_ff + p.speed_kp * e_speed + p.speed_ki * st.speed_integral - p.speed_kd * d_meas;
         let n_max = p.max_rpm;
         let rpm = n_raw.clamp(0.0, n_max);
-        let saturated = n_raw >= n_max;
+        // "Saturated" means the commanded ground speed is out of reach in this
+        // current (the water speed it needs exceeds the top speed), not the
+        // brief propeller peaks of a sharp turn.
+        let saturated = n_ff >= n_max;
         // Conditional integration: integrate only when it does not push further into a limit.
         if (n_raw < n_max || e_speed < 0.0) && (n_raw > 0.0 || e_speed > 0.0) {
             st.speed_integral += e_speed * h;

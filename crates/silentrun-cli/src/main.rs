@@ -15,6 +15,7 @@ use std::time::Instant;
 
 mod bench;
 mod currents_cmd;
+mod optimal_cmd;
 mod vehicle_cmd;
 
 #[derive(Parser)]
@@ -77,6 +78,32 @@ enum Command {
         jobs: Option<usize>,
         /// Output folder.
         #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+    },
+    /// Each vehicle's globally optimal minimum-exposure path beside every strategy's exposure.
+    #[command(
+        after_help = "Example:\n  silentrun optimal --seed 1 --out out/optimal\n\n        Writes DIR/optimal.json and optimal_paths.csv (vehicle, t_s, x_m, y_m)."
+    )]
+    Optimal {
+        /// Scenario file (TOML); the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Only this vehicle.
+        #[arg(long)]
+        vehicle: Option<usize>,
+        /// Seed of every random draw (default: the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Index of the random streams (a compare run).
+        #[arg(long, default_value_t = 0)]
+        run_index: u64,
+        /// Grid spacing of the space-time solver, m.
+        #[arg(long, default_value_t = 500.0)]
+        resolution_m: f64,
+        /// Local refinement sweeps of the optimal path on the continuous field.
+        #[arg(long, default_value_t = 0)]
+        refine: usize,
+        /// Output folder.
+        #[arg(long, default_value = "out/optimal")]
         out: PathBuf,
     },
     /// Write the built-in default scenario as commented TOML, to edit.
@@ -285,6 +312,24 @@ fn cmd_compare(scenario: Option<&Path>, runs: usize, o: &Overrides, jobs: Option
     Ok(())
 }
 
+fn cmd_optimal(
+    scenario: Option<&Path>,
+    vehicle: Option<usize>,
+    seed: Option<u64>,
+    run_index: u64,
+    resolution_m: f64,
+    refine: usize,
+    out: &Path,
+) -> Result<()> {
+    anyhow::ensure!(resolution_m > 0.0 && resolution_m.is_finite(), "--resolution-m must be positive");
+    let (spec, file) = load_with(scenario, &Overrides { seed, strategy: None, vehicle: None })?;
+    let explicit = resolve_named(&spec, run_index, &file)?;
+    let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
+    let world = World::build_with(&explicit, current.field)?;
+    let options = silentrun::optimal::reference::ReferenceOptions { h: resolution_m, refine_sweeps: refine };
+    optimal_cmd::run(&world, run_index, vehicle, options, out)
+}
+
 fn cmd_scenario(out: Option<&Path>, force: bool) -> Result<()> {
     match out {
         None => print!("{DEFAULT_SCENARIO_TOML}"),
@@ -350,6 +395,9 @@ fn main() -> ExitCode {
             cmd_compare(scenario.as_deref(), *runs, &o, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
+        Command::Optimal { scenario, vehicle, seed, run_index, resolution_m, refine, out } => {
+            cmd_optimal(scenario.as_deref(), *vehicle, *seed, *run_index, *resolution_m, *refine, out)
+        }
         Command::Bench { suite, runs, repeat, jobs } => cmd_bench(suite, *runs, *repeat, *jobs),
         Command::Currents { command } => currents_cmd::run(command),
         Command::Vehicle { rpm, rudder, speed, sub_step } => vehicle_cmd::run(&vehicle_cmd::Manoeuvres {

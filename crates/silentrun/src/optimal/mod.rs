@@ -5,6 +5,7 @@
 pub mod breach;
 pub mod fmm;
 mod grid;
+pub mod reference;
 pub mod spacetime;
 
 pub use grid::{Arrival, CostGrid};

@@ -1,1 +1,1152 @@
-//! Space-time optimal paths (being written).
+//! Globally optimal paths through a **time-dependent** cost field at constant
+//! speed: the reference for mobile sensor networks.
+//!
+//! # Problem
+//!
+//! A vehicle moves at constant ground speed `v` (it can neither stop nor wait)
+//! from `start` to `goal`, leaving at `t0` and arriving at any time
+//! `≤ t_max`. A path `q(s)` parametrised by arc length is flown at
+//! `t(s) = t0 + s/v`; its cost is
+//!
+//! ```text
+//! J = ∫ c(q(s), t0 + s/v) ds  [+ ∫ w_p·‖v·τ(s) − υ(q(s), t(s))‖² / v ds]
+//! ```
+//!
+//! with `c ≥ 0` a cost per unit length (e.g. `w·E_tot(q, t)` from moving
+//! sensors), `τ` the unit direction and `υ` an optional current field (the
+//! power term `w_p·‖q̇ − υ‖²` per unit time, rewritten per unit length). Blocked
+//! points (obstacles) must be avoided. The only way to spend time is to fly a
+//! longer path.
+//!
+//! # Discretisation
+//!
+//! * **Space:** the nodes of a regular grid of spacing `h`; moves go to the 16
+//!   neighbours (4 axial, 4 diagonal, 8 knight moves) along straight segments
+//!   of exact length `ℓ ∈ {h, √2·h, √5·h}`. A move is allowed when both nodes
+//!   and the segment midpoint are not blocked. `start` and `goal` may lie off
+//!   the nodes: `start` is joined to its nearest non-blocked node (whose
+//!   connecting segment's midpoint is free) by a straight segment; the path
+//!   ends at any node within `goal_tolerance` of `goal`, or at the node nearest
+//!   to the goal followed by a straight segment to the goal itself.
+//! * **Time:** labels carry the *exact* time `t0 + (path length)/v`; nothing
+//!   is rounded. Time slots of `Δt = h/(v·m)` (`m = time_refinement`) are only
+//!   used to order the label-setting dynamic programme (every move lasts at
+//!   least `h/v = m·Δt`, so processing slots in increasing order settles every
+//!   label before it is expanded) and to merge labels: of several labels that
+//!   reach the same node within the same slot, only the cheapest is kept (with
+//!   its own exact time).
+//! * **Quadrature:** each segment's cost is Simpson's rule on the integrand at
+//!   the two ends and the midpoint, at the times the vehicle passes them.
+//!
+//! The result is the global minimum over all graph paths modulo the slot
+//! merge, found by a label-setting sweep in time order; nothing is local.
+//!
+//! # Discretisation error
+//!
+//! The returned path is itself a feasible continuous path (constant speed,
+//! exact times, obstacle-free at nodes and midpoints), so its continuous cost
+//! is at least the continuous optimum `J*`; the reported [`SpaceTimePath::cost`]
+//! differs from that continuous cost only by the Simpson error
+//! `Σ ℓ⁵/2880·|f⁗|` (`f(s) = c(q(s), t(s))` along each segment; recompute it
+//! with [`timed_path_cost`]). From above, a graph path can follow any
+//! continuous path with a length ratio of at most
+//! [`MAX_LENGTH_RATIO`] `= sec(½·atan ½) = √(2√5/(√5+2)) ≈ 1.02749` (the worst
+//! direction bisects an axial and a knight move; the mean over directions is
+//! about 1.014), plus at most `h/√2` for each off-node end connection. For a
+//! static field with `c` Lipschitz this gives
+//!
+//! ```text
+//! J* − ε_Simpson ≤ J_h ≤ 1.0275·J* + O(h)
+//! ```
+//!
+//! The metrication part (≤ 2.75 %, typically ≈ 1 % on curved optimal paths)
+//! does not vanish as `h → 0` with a fixed neighbourhood: refining converges
+//! to the optimum of the 16-neighbour metric. In a time-dependent field the
+//! longer graph path also arrives slightly later, and the slot merge can lose
+//! at most what a time shift of `Δt = h/(v·m)` costs downstream; both are
+//! `O(h)` for fields smooth in time (with a moving sensor and a binding
+//! `t_max` the merge loss measured ≈ 0.1 % at `m = 4`, vanishing as `m`
+//! grows). [`refine_path`] polishes the graph optimum on the continuous field
+//! and removes most of the metrication error (fixed-sensor test: 0.76 % →
+//! 0.10 % at h = 0.1, 0.011 % at h = 0.025). The tests report the
+//! convergence tables.
+//!
+//! # Complexity
+//!
+//! Labels: at most (nodes) × (slots), slots `= (t_max − t0)/Δt`; in practice
+//! far fewer, since a label at `q` and time `t` is dropped unless
+//! `t + (|q − goal| − goal_tolerance)/v ≤ t_max` (the reachable set is the
+//! ellipse with foci start and goal) and unless its cost is below the best
+//! goal cost found so far (costs are non-negative). Each label costs one
+//! evaluation of the integrand at its node plus two per outgoing move. Labels
+//! of one slot are expanded in parallel (rayon) and merged in a fixed order,
+//! so the result does not depend on the number of threads.
+
+use crate::geometry::Vec2;
+use rayon::prelude::*;
+
+/// Recommended [`SpaceTimeProblem::time_refinement`]: 4 slots per `h/v`.
+pub const DEFAULT_TIME_REFINEMENT: usize = 4;
+
+/// Worst-case ratio between the shortest 16-neighbour grid path and the
+/// straight segment between two nodes: `sec(½·atan ½) = √(2√5/(√5+2))`.
+pub const MAX_LENGTH_RATIO: f64 = 1.027_486_296_746_015_7;
+
+/// A time-dependent minimum-cost path problem at constant speed.
+pub struct SpaceTimeProblem<'a> {
+    /// Nodes along x (≥ 2).
+    pub nx: usize,
+    /// Nodes along y (≥ 2).
+    pub ny: usize,
+    /// Node spacing, metres (> 0).
+    pub h: f64,
+    /// Position of node (0, 0); node (i, j) sits at `origin + (i·h, j·h)`.
+    pub origin: Vec2,
+    /// Obstacle predicate: `true` where a point is blocked. Evaluated at the
+    /// nodes and at the midpoint of every move.
+    pub blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
+    /// Cost `c(q, t)` per unit length, `≥ 0` (an infinite or NaN value makes
+    /// the segment impassable).
+    pub cost: &'a (dyn Fn(Vec2, f64) -> f64 + Sync),
+    /// Optional power term `w_p·‖q̇ − υ(q, t)‖²` per unit time.
+    pub power: Option<PowerTerm<'a>>,
+    /// Constant ground speed `v`, m/s (> 0).
+    pub speed: f64,
+    /// Departure time, s.
+    pub t0: f64,
+    /// Latest arrival time, s (≥ `t0`).
+    pub t_max: f64,
+    /// Start position.
+    pub start: Vec2,
+    /// Goal position.
+    pub goal: Vec2,
+    /// The goal counts as reached at any node within this distance (≥ 0).
+    pub goal_tolerance: f64,
+    /// Time slots per `h/v` (`m ≥ 1`); [`DEFAULT_TIME_REFINEMENT`] is the
+    /// recommended value. Larger values merge fewer labels (more accurate in
+    /// time, more labels).
+    pub time_refinement: usize,
+}
+
+/// The power term `w_p·‖q̇ − υ(q, t)‖²` per unit time.
+pub struct PowerTerm<'a> {
+    /// Weight `w_p` (≥ 0).
+    pub weight: f64,
+    /// Current field `υ(q, t)`, m/s.
+    pub current: &'a (dyn Fn(Vec2, f64) -> Vec2 + Sync),
+}
+
+/// An optimal timed path.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SpaceTimePath {
+    /// `(t, q)` from the start to the goal; serialised as `[t, x, y]` triples.
+    #[serde(serialize_with = "serialize_points")]
+    pub points: Vec<(f64, Vec2)>,
+    /// Cost on the discretisation (Simpson's rule on every segment, including
+    /// the power term when present).
+    pub cost: f64,
+    /// Arrival time at the end of the path, s.
+    pub arrival_time: f64,
+    /// Path length, metres (`= speed · (arrival_time − t0)`).
+    pub length: f64,
+    /// Number of labels (node, time-slot states) expanded.
+    pub nodes_expanded: usize,
+}
+
+fn serialize_points<S: serde::Serializer>(points: &[(f64, Vec2)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(points.len()))?;
+    for (t, q) in points {
+        seq.serialize_element(&[*t, q.x, q.y])?;
+    }
+    seq.end()
+}
+
+/// Why [`solve`] found no path.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpaceTimeError {
+    /// A parameter is out of range.
+    #[error("invalid space-time problem: {0}")]
+    InvalidParameters(String),
+    /// The start lies outside the grid.
+    #[error("start ({x}, {y}) lies outside the grid")]
+    StartOutsideGrid {
+        /// Start x.
+        x: f64,
+        /// Start y.
+        y: f64,
+    },
+    /// The goal lies outside the grid.
+    #[error("goal ({x}, {y}) lies outside the grid")]
+    GoalOutsideGrid {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+    },
+    /// The start is blocked, or no free node can be joined to it.
+    #[error("start ({x}, {y}) is blocked or cannot be joined to a free node")]
+    StartBlocked {
+        /// Start x.
+        x: f64,
+        /// Start y.
+        y: f64,
+    },
+    /// The goal is blocked, or no free node can be joined to it.
+    #[error("goal ({x}, {y}) is blocked or cannot be joined to a free node")]
+    GoalBlocked {
+        /// Goal x.
+        x: f64,
+        /// Goal y.
+        y: f64,
+    },
+    /// No grid path reaches the goal by `t_max`.
+    #[error(
+        "no path reaches the goal within t_max: the straight line alone takes {straight_line_time:.1} s \
+         against a horizon of {horizon:.1} s (obstacles or the 16-neighbour detour may make it longer)"
+    )]
+    NoPathWithinHorizon {
+        /// Straight-line flight time to within `goal_tolerance` of the goal, s.
+        straight_line_time: f64,
+        /// `t_max − t0`, s.
+        horizon: f64,
+    },
+}
+
+/// The 16 moves (di, dj).
+const MOVES: [(i32, i32); 16] = [
+    (1, 0),
+    (0, 1),
+    (-1, 0),
+    (0, -1),
+    (1, 1),
+    (-1, 1),
+    (-1, -1),
+    (1, -1),
+    (2, 1),
+    (1, 2),
+    (-1, 2),
+    (-2, 1),
+    (-2, -1),
+    (-1, -2),
+    (1, -2),
+    (2, -1),
+];
+
+const NONE: u32 = u32::MAX;
+
+/// The integrand per unit length: cost plus optional power term.
+struct Field<'p, 'a> {
+    cost: &'p (dyn Fn(Vec2, f64) -> f64 + Sync),
+    power: Option<&'p PowerTerm<'a>>,
+    speed: f64,
+}
+
+impl Field<'_, '_> {
+    /// Cost and current (zero without a power term) at `(q, t)`.
+    #[inline]
+    fn sample(&self, q: Vec2, t: f64) -> (f64, Vec2) {
+        let c = (self.cost)(q, t);
+        let u = match self.power {
+            Some(p) => (p.current)(q, t),
+            None => Vec2::zeros(),
+        };
+        (c, u)
+    }
+
+    /// Integrand per unit length from a sample, flying along unit `tau`.
+    #[inline]
+    fn integrand(&self, sample: (f64, Vec2), tau: Vec2) -> f64 {
+        match self.power {
+            Some(p) => sample.0 + p.weight * (tau * self.speed - sample.1).norm_squared() / self.speed,
+            None => sample.0,
+        }
+    }
+
+    /// Simpson cost of the segment `a → b` flown from time `ta`.
+    fn segment(&self, a: Vec2, ta: f64, b: Vec2) -> f64 {
+        let l = (b - a).norm();
+        if l == 0.0 {
+            return 0.0;
+        }
+        let tau = (b - a) / l;
+        let dt = l / self.speed;
+        let f0 = self.integrand(self.sample(a, ta), tau);
+        let fm = self.integrand(self.sample((a + b) * 0.5, ta + 0.5 * dt), tau);
+        let f1 = self.integrand(self.sample(b, ta + dt), tau);
+        l / 6.0 * (f0 + 4.0 * fm + f1)
+    }
+}
+
+/// A label waiting in a time slot.
+#[derive(Clone, Copy, Debug)]
+struct Label {
+    node: u32,
+    /// Arena index of the predecessor, or [`NONE`].
+    parent: u32,
+    time: f64,
+    cost: f64,
+}
+
+/// A settled label, kept for path reconstruction.
+#[derive(Clone, Copy, Debug)]
+struct Settled {
+    node: u32,
+    parent: u32,
+    time: f64,
+}
+
+/// How the best path found so far ends.
+#[derive(Clone, Copy, Debug)]
+struct Best {
+    cost: f64,
+    time: f64,
+    /// Arena index of the last node.
+    last: u32,
+    /// Whether a final segment to the goal follows the last node.
+    segment: bool,
+}
+
+/// The grid geometry.
+#[derive(Clone, Copy)]
+struct Grid {
+    nx: usize,
+    ny: usize,
+    h: f64,
+    origin: Vec2,
+}
+
+impl Grid {
+    #[inline]
+    fn pos(&self, idx: usize) -> Vec2 {
+        let i = idx % self.nx;
+        let j = idx / self.nx;
+        self.origin + Vec2::new(i as f64 * self.h, j as f64 * self.h)
+    }
+
+    fn contains(&self, q: Vec2) -> bool {
+        let eps = 1e-9 * self.h;
+        let d = q - self.origin;
+        let wx = (self.nx - 1) as f64 * self.h;
+        let wy = (self.ny - 1) as f64 * self.h;
+        d.x >= -eps && d.y >= -eps && d.x <= wx + eps && d.y <= wy + eps
+    }
+}
+
+fn validate(p: &SpaceTimeProblem<'_>) -> Result<(), SpaceTimeError> {
+    let bad = |m: &str| Err(SpaceTimeError::InvalidParameters(m.to_string()));
+    if p.nx < 2 || p.ny < 2 {
+        return bad("the grid needs at least 2 × 2 nodes");
+    }
+    if p.nx.checked_mul(p.ny).is_none_or(|n| n >= NONE as usize) {
+        return bad("too many grid nodes");
+    }
+    if !(p.h.is_finite() && p.h > 0.0) {
+        return bad("h must be finite and positive");
+    }
+    if !(p.origin.x.is_finite() && p.origin.y.is_finite()) {
+        return bad("origin must be finite");
+    }
+    if !(p.speed.is_finite() && p.speed > 0.0) {
+        return bad("speed must be finite and positive");
+    }
+    if !(p.t0.is_finite() && p.t_max.is_finite() && p.t_max >= p.t0) {
+        return bad("t0 and t_max must be finite with t_max ≥ t0");
+    }
+    if !(p.goal_tolerance.is_finite() && p.goal_tolerance >= 0.0) {
+        return bad("goal_tolerance must be finite and non-negative");
+    }
+    if p.time_refinement == 0 || p.time_refinement > 1024 {
+        return bad("time_refinement must be in 1..=1024");
+    }
+    if let Some(pw) = &p.power
+        && !(pw.weight.is_finite() && pw.weight >= 0.0)
+    {
+        return bad("power weight must be finite and non-negative");
+    }
+    let slots = (p.t_max - p.t0) * p.speed * p.time_refinement as f64 / p.h;
+    if slots > 1e12 {
+        return bad("too many time slots ((t_max − t0)·v·m/h > 1e12)");
+    }
+    for q in [p.start, p.goal] {
+        if !(q.x.is_finite() && q.y.is_finite()) {
+            return bad("start and goal must be finite");
+        }
+    }
+    Ok(())
+}
+
+/// The nearest free node to `q` whose connecting segment has a free midpoint
+/// (ties: lowest index).
+fn nearest_free(grid: &Grid, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool + Sync), q: Vec2) -> Option<usize> {
+    let mut cands: Vec<(f64, usize)> =
+        (0..free.len()).filter(|&k| free[k]).map(|k| ((grid.pos(k) - q).norm_squared(), k)).collect();
+    let ok = |k: usize| {
+        let p = grid.pos(k);
+        (p - q).norm() <= 1e-12 * grid.h || !blocked((p + q) * 0.5)
+    };
+    let first = cands.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
+    if ok(first.1) {
+        return Some(first.1);
+    }
+    cands.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    cands.into_iter().map(|c| c.1).find(|&k| ok(k))
+}
+
+/// Solves the problem: the minimum-cost timed path on the space–time
+/// discretisation (see the module documentation for the scheme and its
+/// error). The arrival time is free within `[t0, t_max]`.
+pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
+    validate(problem)?;
+    let p = problem;
+    let grid = Grid { nx: p.nx, ny: p.ny, h: p.h, origin: p.origin };
+    let (nx, ny, h, v) = (p.nx, p.ny, p.h, p.speed);
+    let n_nodes = nx * ny;
+    if !grid.contains(p.start) {
+        return Err(SpaceTimeError::StartOutsideGrid { x: p.start.x, y: p.start.y });
+    }
+    if !grid.contains(p.goal) {
+        return Err(SpaceTimeError::GoalOutsideGrid { x: p.goal.x, y: p.goal.y });
+    }
+    if (p.blocked)(p.start) {
+        return Err(SpaceTimeError::StartBlocked { x: p.start.x, y: p.start.y });
+    }
+    if (p.blocked)(p.goal) {
+        return Err(SpaceTimeError::GoalBlocked { x: p.goal.x, y: p.goal.y });
+    }
+    let tol = p.goal_tolerance;
+    let no_path = || SpaceTimeError::NoPathWithinHorizon {
+        straight_line_time: ((p.goal - p.start).norm() - tol).max(0.0) / v,
+        horizon: p.t_max - p.t0,
+    };
+    if (p.goal - p.start).norm() <= tol {
+        return Ok(SpaceTimePath {
+            points: vec![(p.t0, p.start)],
+            cost: 0.0,
+            arrival_time: p.t0,
+            length: 0.0,
+            nodes_expanded: 0,
+        });
+    }
+
+    // Free nodes and allowed moves (bit d of `moves[k]`), in parallel by row.
+    let free: Vec<bool> = (0..n_nodes).into_par_iter().map(|k| !(p.blocked)(grid.pos(k))).collect();
+    let moves: Vec<u16> = (0..n_nodes)
+        .into_par_iter()
+        .map(|k| {
+            if !free[k] {
+                return 0;
+            }
+            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+            let q = grid.pos(k);
+            let mut mask = 0u16;
+            for (d, &(di, dj)) in MOVES.iter().enumerate() {
+                let (i1, j1) = (i + di as i64, j + dj as i64);
+                if i1 < 0 || j1 < 0 || i1 >= nx as i64 || j1 >= ny as i64 {
+                    continue;
+                }
+                let k1 = j1 as usize * nx + i1 as usize;
+                if !free[k1] {
+                    continue;
+                }
+                let mid = q + Vec2::new(di as f64, dj as f64) * (0.5 * h);
+                if !(p.blocked)(mid) {
+                    mask |= 1 << d;
+                }
+            }
+            mask
+        })
+        .collect();
+
+    let start_node = nearest_free(&grid, &free, p.blocked, p.start)
+        .ok_or(SpaceTimeError::StartBlocked { x: p.start.x, y: p.start.y })?;
+    let goal_node = nearest_free(&grid, &free, p.blocked, p.goal)
+        .ok_or(SpaceTimeError::GoalBlocked { x: p.goal.x, y: p.goal.y })?;
+
+    let field = Field { cost: p.cost, power: p.power.as_ref(), speed: v };
+    let m = p.time_refinement;
+    let dt_slot = h / (v * m as f64);
+    let width = (5f64.sqrt() * m as f64).ceil() as usize + 3;
+    let slot_of = |t: f64| ((t - p.t0) / dt_slot).floor().max(0.0) as usize;
+    let t_max = p.t_max;
+    let goal = p.goal;
+    // Lower bound on the time still needed from q.
+    let remaining = move |q: Vec2| ((q - goal).norm() - tol).max(0.0) / v;
+    let at_goal = |k: usize| (grid.pos(k) - goal).norm() <= tol;
+
+    let offsets: Vec<(isize, Vec2, f64, Vec2)> = MOVES
+        .iter()
+        .map(|&(di, dj)| {
+            let off = Vec2::new(di as f64, dj as f64);
+            let len = off.norm() * h;
+            (dj as isize * nx as isize + di as isize, off * h, len, off / off.norm())
+        })
+        .collect();
+
+    // Ring of pending slots: labels per slot, and the position of each node's
+    // label in its slot (dense, NONE when absent).
+    let mut ring: Vec<Vec<Label>> = vec![Vec::new(); width];
+    let mut slot_pos: Vec<u32> = vec![NONE; width * n_nodes];
+    let mut pending = 0usize;
+    let mut arena: Vec<Settled> = Vec::new();
+    let mut best: Option<Best> = None;
+    let mut expanded = 0usize;
+
+    // The start label.
+    let q_start = grid.pos(start_node);
+    let l_start = (q_start - p.start).norm();
+    let t_start = p.t0 + l_start / v;
+    let c_start = field.segment(p.start, p.t0, q_start);
+    if t_start + remaining(q_start) <= t_max && c_start.is_finite() {
+        let s = slot_of(t_start);
+        ring[s % width].push(Label { node: start_node as u32, parent: NONE, time: t_start, cost: c_start });
+        slot_pos[(s % width) * n_nodes + start_node] = 0;
+        pending = 1;
+    }
+    let mut k = slot_of(t_start);
+    let mut to_expand: Vec<(Label, u32)> = Vec::new();
+
+    while pending > 0 {
+        let w = k % width;
+        let mut list = std::mem::take(&mut ring[w]);
+        pending -= list.len();
+        for l in &list {
+            slot_pos[w * n_nodes + l.node as usize] = NONE;
+        }
+        list.sort_unstable_by_key(|l| l.node);
+        to_expand.clear();
+        for l in &list {
+            let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
+            if l.cost >= best_cost {
+                continue;
+            }
+            let a = u32::try_from(arena.len())
+                .ok()
+                .filter(|&a| a != NONE)
+                .ok_or_else(|| SpaceTimeError::InvalidParameters("state space too large".into()))?;
+            arena.push(Settled { node: l.node, parent: l.parent, time: l.time });
+            let node = l.node as usize;
+            if at_goal(node) {
+                // Reached: stop here (a continuation cannot be cheaper).
+                best = Some(Best { cost: l.cost, time: l.time, last: a, segment: false });
+                continue;
+            }
+            if node == goal_node {
+                let q = grid.pos(node);
+                let tg = l.time + (goal - q).norm() / v;
+                let cg = l.cost + field.segment(q, l.time, goal);
+                if tg <= t_max && cg < best_cost {
+                    best = Some(Best { cost: cg, time: tg, last: a, segment: true });
+                }
+            }
+            to_expand.push((*l, a));
+        }
+        list.clear();
+        ring[w] = list;
+        expanded += to_expand.len();
+
+        let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
+        let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>| {
+            let node = l.node as usize;
+            let q0 = grid.pos(node);
+            let s0 = field.sample(q0, l.time);
+            let mask = moves[node];
+            for (d, &(doff, off, len, tau)) in offsets.iter().enumerate() {
+                if mask & (1 << d) == 0 {
+                    continue;
+                }
+                let q1 = q0 + off;
+                let t1 = l.time + len / v;
+                if t1 > t_max || t1 + remaining(q1) > t_max {
+                    continue;
+                }
+                let sm = field.sample(q0 + off * 0.5, l.time + 0.5 * len / v);
+                let s1 = field.sample(q1, t1);
+                let e =
+                    len / 6.0 * (field.integrand(s0, tau) + 4.0 * field.integrand(sm, tau) + field.integrand(s1, tau));
+                let c = l.cost + e;
+                if c.is_nan() || c >= best_cost {
+                    continue;
+                }
+                out.push(Label { node: (node as isize + doff) as u32, parent: *a, time: t1, cost: c });
+            }
+        };
+        let cands: Vec<Vec<Label>> = if to_expand.len() >= 64 {
+            to_expand
+                .par_chunks(32)
+                .map(|chunk| {
+                    let mut out = Vec::with_capacity(chunk.len() * 16);
+                    for x in chunk {
+                        expand(x, &mut out);
+                    }
+                    out
+                })
+                .collect()
+        } else {
+            let mut out = Vec::with_capacity(to_expand.len() * 16);
+            for x in &to_expand {
+                expand(x, &mut out);
+            }
+            vec![out]
+        };
+        for c in cands.into_iter().flatten() {
+            let s = slot_of(c.time).clamp(k + 1, k + width - 1);
+            let w1 = s % width;
+            let pos = &mut slot_pos[w1 * n_nodes + c.node as usize];
+            if *pos == NONE {
+                *pos = ring[w1].len() as u32;
+                ring[w1].push(c);
+                pending += 1;
+            } else if c.cost < ring[w1][*pos as usize].cost {
+                ring[w1][*pos as usize] = c;
+            }
+        }
+        k += 1;
+    }
+
+    let best = best.ok_or_else(no_path)?;
+    let mut rev = Vec::new();
+    let mut a = best.last;
+    while a != NONE {
+        let s = arena[a as usize];
+        rev.push((s.time, grid.pos(s.node as usize)));
+        a = s.parent;
+    }
+    let mut points = Vec::with_capacity(rev.len() + 2);
+    if l_start > 1e-12 * h {
+        points.push((p.t0, p.start));
+    }
+    points.extend(rev.into_iter().rev());
+    if best.segment && (grid.pos(goal_node) - goal).norm() > 1e-12 * h {
+        points.push((best.time, goal));
+    }
+    let length = points.windows(2).map(|w| (w[1].1 - w[0].1).norm()).sum();
+    Ok(SpaceTimePath { points, cost: best.cost, arrival_time: best.time, length, nodes_expanded: expanded })
+}
+
+/// Cost `∫ c ds` of any timed path, recomputed on the continuous field: each
+/// segment between consecutive `(t, q)` points is cut into equal pieces no
+/// longer than `max_piece` (one piece when `max_piece` is not positive), the
+/// time is interpolated linearly along the segment, and every piece is
+/// integrated with Simpson's rule. For an honest comparison of a discrete
+/// optimum with the simulator.
+pub fn timed_path_cost(points: &[(f64, Vec2)], max_piece: f64, cost: &dyn Fn(Vec2, f64) -> f64) -> f64 {
+    let mut total = 0.0;
+    for w in points.windows(2) {
+        let (ta, a) = w[0];
+        let (tb, b) = w[1];
+        let len = (b - a).norm();
+        if len == 0.0 {
+            continue;
+        }
+        let n = if max_piece > 0.0 && max_piece.is_finite() { (len / max_piece).ceil().max(1.0) as usize } else { 1 };
+        let at = |f: f64| (a + (b - a) * f, ta + (tb - ta) * f);
+        let piece = len / n as f64;
+        let (q, t) = at(0.0);
+        let mut f0 = cost(q, t);
+        for i in 0..n {
+            let (qm, tm) = at((i as f64 + 0.5) / n as f64);
+            let (q1, t1) = at((i + 1) as f64 / n as f64);
+            let fm = cost(qm, tm);
+            let f1 = cost(q1, t1);
+            total += piece / 6.0 * (f0 + 4.0 * fm + f1);
+            f0 = f1;
+        }
+    }
+    total
+}
+
+/// Polishes a path from [`solve`] on the continuous field, removing most of
+/// the 16-neighbour metrication error (which does not vanish with `h`).
+///
+/// The first and last points stay fixed; the interior vertices are moved by a
+/// deterministic hierarchical pattern search: at stride `s` (powers of two,
+/// coarse to fine, two passes) a vertex moves by ±step along x or y together
+/// with its neighbours within `s` (hat-shaped weights), steps start at `h/4`
+/// and halve whenever a sweep brings no improvement, down to `h/1024`, with at
+/// most `max_sweeps` sweeps per stride.
+/// Times follow from the constant speed (`t0 + length/v`). A move is kept
+/// only when it lowers the continuous cost (cost and power term, Simpson on
+/// pieces ≤ `h/2`), keeps the vertex inside the grid, keeps the vertex and
+/// points every ≤ `h/2` along its two segments unblocked, and keeps the
+/// arrival within `t_max`. The result is therefore never worse than the input
+/// path on the continuous field; it is a local improvement of the global
+/// graph optimum. The returned `cost` is that continuous cost; `nodes_expanded`
+/// is copied. Invalid problems or paths with fewer than 3 points are
+/// returned unchanged. Cost: every trial move re-integrates the path
+/// downstream of the vertex (later times shift), so a sweep costs `O(n²)`
+/// segment integrations for `n` vertices; polishing a 40 km path takes
+/// about 0.1 s at h = 1000 m and a few seconds at h = 250 m (release).
+pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_sweeps: usize) -> SpaceTimePath {
+    let p = problem;
+    let n = path.points.len();
+    if n < 3 || validate(p).is_err() {
+        return path.clone();
+    }
+    let grid = Grid { nx: p.nx, ny: p.ny, h: p.h, origin: p.origin };
+    let field = Field { cost: p.cost, power: p.power.as_ref(), speed: p.speed };
+    let v = p.speed;
+    let piece = 0.5 * p.h;
+    let seg = |a: Vec2, ta: f64, b: Vec2| -> f64 {
+        let l = (b - a).norm();
+        let k = (l / piece).ceil().max(1.0) as usize;
+        (0..k)
+            .map(|i| {
+                let (f0, f1) = (i as f64 / k as f64, (i + 1) as f64 / k as f64);
+                field.segment(a + (b - a) * f0, ta + l * f0 / v, a + (b - a) * f1)
+            })
+            .sum()
+    };
+    let free_segment = |a: Vec2, b: Vec2| -> bool {
+        let k = ((b - a).norm() / piece).ceil().max(1.0) as usize * 2;
+        (1..k).all(|i| !(p.blocked)(a + (b - a) * (i as f64 / k as f64)))
+    };
+    // Prefix times and costs at the vertices, recomputed from vertex `from`.
+    let eval_from = |q: &[Vec2], time: &mut [f64], cost: &mut [f64], from: usize| {
+        for i in from..n - 1 {
+            cost[i + 1] = cost[i] + seg(q[i], time[i], q[i + 1]);
+            time[i + 1] = time[i] + (q[i + 1] - q[i]).norm() / v;
+        }
+    };
+    let mut q: Vec<Vec2> = path.points.iter().map(|x| x.1).collect();
+    let mut time = vec![path.points[0].0; n];
+    let mut cost = vec![0.0; n];
+    eval_from(&q, &mut time, &mut cost, 0);
+    let (mut tt, mut cc) = (time.clone(), cost.clone());
+    let dirs = [Vec2::new(1.0, 0.0), Vec2::new(-1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(0.0, -1.0)];
+    let mut trial = q.clone();
+    // Hierarchical pattern search: at stride s, vertex i moves with its
+    // neighbours within s (hat-shaped displacement), coarse to fine, twice.
+    let mut top = 1usize;
+    while top * 8 < n {
+        top *= 2;
+    }
+    let mut strides = Vec::new();
+    for _ in 0..2 {
+        let mut s = top;
+        while s >= 1 {
+            strides.push(s);
+            s /= 2;
+        }
+    }
+    for s in strides {
+        let mut step = 0.25 * p.h;
+        for _ in 0..max_sweeps {
+            let mut improved = false;
+            for i in (s..n - 1).step_by(s) {
+                let (lo, hi) = (i + 1 - s, (i + s - 1).min(n - 2));
+                for d in dirs {
+                    let mut ok = true;
+                    for j in lo..=hi {
+                        let w = 1.0 - (j as f64 - i as f64).abs() / s as f64;
+                        let c = q[j] + d * (step * w);
+                        trial[j] = c;
+                        if !grid.contains(c) || (p.blocked)(c) {
+                            ok = false;
+                            break;
+                        }
+                    }
+                    if !ok || (lo..=hi + 1).any(|j| !free_segment(trial[j - 1], trial[j])) {
+                        trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
+                        continue;
+                    }
+                    tt[lo - 1] = time[lo - 1];
+                    cc[lo - 1] = cost[lo - 1];
+                    eval_from(&trial, &mut tt, &mut cc, lo - 1);
+                    let better = cc[n - 1] < cost[n - 1] - 1e-13 * cost[n - 1].abs();
+                    if better && cc[n - 1].is_finite() && tt[n - 1] <= p.t_max {
+                        q[lo..=hi].copy_from_slice(&trial[lo..=hi]);
+                        time[lo..].copy_from_slice(&tt[lo..]);
+                        cost[lo..].copy_from_slice(&cc[lo..]);
+                        improved = true;
+                    } else {
+                        trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
+                    }
+                }
+            }
+            if !improved {
+                step *= 0.5;
+                if step < p.h / 1024.0 {
+                    break;
+                }
+            }
+        }
+    }
+    let points: Vec<(f64, Vec2)> = time.iter().copied().zip(q.iter().copied()).collect();
+    let length = q.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    SpaceTimePath { points, cost: cost[n - 1], arrival_time: time[n - 1], length, nodes_expanded: path.nodes_expanded }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::vec2;
+
+    fn never(_: Vec2) -> bool {
+        false
+    }
+
+    fn unit_cost(_: Vec2, _: f64) -> f64 {
+        1.0
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn problem<'a>(
+        nx: usize,
+        ny: usize,
+        h: f64,
+        origin: Vec2,
+        blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
+        cost: &'a (dyn Fn(Vec2, f64) -> f64 + Sync),
+        speed: f64,
+        t_max: f64,
+        start: Vec2,
+        goal: Vec2,
+    ) -> SpaceTimeProblem<'a> {
+        SpaceTimeProblem {
+            nx,
+            ny,
+            h,
+            origin,
+            blocked,
+            cost,
+            power: None,
+            speed,
+            t0: 0.0,
+            t_max,
+            start,
+            goal,
+            goal_tolerance: 1e-6,
+            time_refinement: DEFAULT_TIME_REFINEMENT,
+        }
+    }
+
+    #[test]
+    fn length_ratio_bound() {
+        let r = 1.0 / (0.5f64.atan() / 2.0).cos();
+        assert!((r - MAX_LENGTH_RATIO).abs() < 1e-15, "{r}");
+        let r2 = (2.0 * 5f64.sqrt() / (5f64.sqrt() + 2.0)).sqrt();
+        assert!((r2 - MAX_LENGTH_RATIO).abs() < 1e-15, "{r2}");
+        // Brute force over directions: the best two-leg combination of the
+        // 16 moves spanning each direction.
+        let mut worst: f64 = 1.0;
+        for k in 0..=4500 {
+            let th = (k as f64 / 4500.0) * std::f64::consts::FRAC_PI_4;
+            let d = vec2(th.cos(), th.sin());
+            let mut bestr = f64::INFINITY;
+            for a in MOVES {
+                for b in MOVES {
+                    let (u, w) = (vec2(a.0 as f64, a.1 as f64), vec2(b.0 as f64, b.1 as f64));
+                    let det = u.x * w.y - u.y * w.x;
+                    if det.abs() < 1e-12 {
+                        continue;
+                    }
+                    let x = (d.x * w.y - d.y * w.x) / det;
+                    let y = (u.x * d.y - u.y * d.x) / det;
+                    if x >= -1e-12 && y >= -1e-12 {
+                        bestr = bestr.min(x * u.norm() + y * w.norm());
+                    }
+                }
+            }
+            worst = worst.max(bestr);
+        }
+        assert!((worst - MAX_LENGTH_RATIO).abs() < 1e-6, "worst {worst}");
+    }
+
+    /// Test 1: constant cost, no obstacles: the cost is the 16-neighbour
+    /// shortest length, within MAX_LENGTH_RATIO of the straight distance.
+    #[test]
+    fn uniform_cost_is_straight_within_bound() {
+        let v = 2.0;
+        let mut worst: f64 = 1.0;
+        for goal in [vec2(40.0, 0.0), vec2(40.0, 20.0), vec2(40.0, 10.0), vec2(40.0, 40.0), vec2(13.0, 37.0)] {
+            let d = goal.norm();
+            let pb = problem(
+                41,
+                41,
+                1.0,
+                vec2(0.0, 0.0),
+                &never,
+                &unit_cost,
+                v,
+                1.1 * MAX_LENGTH_RATIO * d / v,
+                vec2(0.0, 0.0),
+                goal,
+            );
+            let path = solve(&pb).unwrap();
+            let ratio = path.cost / d;
+            worst = worst.max(ratio);
+            println!("goal {:?}: cost {:.4}, straight {:.4}, ratio {:.5}", (goal.x, goal.y), path.cost, d, ratio);
+            assert!((1.0 - 1e-12..=MAX_LENGTH_RATIO + 1e-12).contains(&ratio), "ratio {ratio}");
+            assert!((path.cost - path.length).abs() < 1e-9 * d);
+            assert!((path.arrival_time - path.length / v).abs() < 1e-9 * d);
+            assert_eq!(path.points.first().unwrap(), &(0.0, vec2(0.0, 0.0)));
+            assert_eq!(path.points.last().unwrap().1, goal);
+            for w in path.points.windows(2) {
+                let dt = w[1].0 - w[0].0;
+                assert!((dt * v - (w[1].1 - w[0].1).norm()).abs() < 1e-9);
+            }
+        }
+        // (40, 20) is a knight direction: exact; (40, 10) is near the worst case.
+        println!("worst ratio {worst:.5} (bound {MAX_LENGTH_RATIO:.5})");
+        assert!(worst > 1.02);
+        // Off-node start and goal: joined to the nearest nodes.
+        let pb = problem(41, 41, 1.0, vec2(0.0, 0.0), &never, &unit_cost, v, 100.0, vec2(0.3, 0.2), vec2(39.6, 0.1));
+        let path = solve(&pb).unwrap();
+        assert_eq!(path.points[0], (0.0, vec2(0.3, 0.2)));
+        assert_eq!(path.points[1].1, vec2(0.0, 0.0));
+        assert_eq!(path.points.last().unwrap().1, vec2(39.6, 0.1));
+        assert_eq!(path.points[path.points.len() - 2].1, vec2(40.0, 0.0));
+        assert!((path.cost - path.length).abs() < 1e-9);
+        assert!((path.length - ((0.3f64.powi(2) + 0.04).sqrt() + 40.0 + 0.17f64.sqrt())).abs() < 1e-9);
+        let json = serde_json::to_string(&path).unwrap();
+        assert!(json.starts_with("{\"points\":[[0.0,0.3,0.2],"), "{json}");
+    }
+
+    fn sensor_problem_cost(h: f64) -> (f64, f64, f64) {
+        let k = 10.0;
+        let cost = move |q: Vec2, _t: f64| k / q.norm_squared();
+        let nx = (4.0 / h).round() as usize + 1;
+        let ny = (2.0 / h).round() as usize + 1;
+        let pb = SpaceTimeProblem {
+            time_refinement: 1,
+            ..problem(nx, ny, h, vec2(-2.0, 0.5), &never, &cost, 1.0, 3.6, vec2(-1.0, 1.0), vec2(1.0, 1.0))
+        };
+        let path = solve(&pb).unwrap();
+        let cont = timed_path_cost(&path.points, h / 20.0, &cost);
+        // The arc through (0, 2).
+        assert!(path.points.iter().all(|(_, q)| q.y >= 1.0 - 1e-9));
+        let top = path.points.iter().map(|(_, q)| q.y).fold(0.0, f64::max);
+        assert!((top - 2.0).abs() < 0.1 + h, "top {top}");
+        let refined = refine_path(&pb, &path, 500);
+        assert!(refined.cost <= cont);
+        (path.cost, cont, refined.cost)
+    }
+
+    /// Test 2: fixed sensor c = K/|q|², analytic minimum K|P−Q|/(|P||Q|) = 10
+    /// along the circle through the sensor, P and Q.
+    #[test]
+    fn fixed_sensor_matches_analytic() {
+        let exact = 10.0 * 2.0 / (2f64.sqrt() * 2f64.sqrt());
+        let mut errs = Vec::new();
+        let mut refined_errs = Vec::new();
+        for h in [0.1, 0.05, 0.025] {
+            let (c, cont, refined) = sensor_problem_cost(h);
+            let err = (c - exact) / exact;
+            let rerr = (refined - exact) / exact;
+            println!(
+                "h = {h}: cost {c:.5} (continuous {cont:.5}), exact {exact:.5}, rel. error {:.3} %; \
+                 refined {refined:.5}, rel. error {:.4} %",
+                100.0 * err,
+                100.0 * rerr
+            );
+            assert!(err > -1e-3 && err < 0.03, "err {err}");
+            assert!(((cont - c) / c).abs() < 1e-3);
+            assert!(rerr > -1e-3 && rerr < err);
+            errs.push(err);
+            refined_errs.push(rerr);
+        }
+        assert!(errs[2] < errs[0], "{errs:?}");
+        assert!(refined_errs[2] < refined_errs[0], "{refined_errs:?}");
+    }
+
+    /// A sensor crossing the straight line start–goal at t = 2500 s, when a
+    /// straight-flying vehicle passes.
+    fn moving_cost(q: Vec2, t: f64) -> f64 {
+        let s = vec2(5000.0, -2500.0 + 1.0 * t);
+        let d_km2 = (q - s).norm_squared() * 1e-6;
+        1e-3 * (0.1 + 10.0 / (d_km2 + 0.05))
+    }
+
+    fn moving_problem(h: f64) -> SpaceTimeProblem<'static> {
+        let nx = (14000.0 / h).round() as usize + 1;
+        let ny = (12000.0 / h).round() as usize + 1;
+        problem(
+            nx,
+            ny,
+            h,
+            vec2(-2000.0, -6000.0),
+            &never,
+            &moving_cost,
+            2.0,
+            7500.0,
+            vec2(0.0, 0.0),
+            vec2(10000.0, 0.0),
+        )
+    }
+
+    /// Test 3: the optimal path avoids the mobile sensor, and its cost
+    /// recomputed on the continuous field agrees with the discrete cost.
+    #[test]
+    fn mobile_sensor_is_avoided() {
+        let straight = timed_path_cost(&[(0.0, vec2(0.0, 0.0)), (5000.0, vec2(10000.0, 0.0))], 5.0, &moving_cost);
+        let path = solve(&moving_problem(500.0)).unwrap();
+        let cont = timed_path_cost(&path.points, 5.0, &moving_cost);
+        let closest = path
+            .points
+            .windows(2)
+            .flat_map(|w| {
+                (0..=20).map(move |i| {
+                    let f = i as f64 / 20.0;
+                    let t = w[0].0 + (w[1].0 - w[0].0) * f;
+                    let q = w[0].1 + (w[1].1 - w[0].1) * f;
+                    (q - vec2(5000.0, -2500.0 + t)).norm()
+                })
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "straight {straight:.4}, optimal {:.4} (continuous {cont:.4}), arrival {:.0} s, length {:.0} m, \
+             closest approach {closest:.0} m, {} labels",
+            path.cost, path.arrival_time, path.length, path.nodes_expanded
+        );
+        assert!(path.cost < 0.3 * straight);
+        assert!(((cont - path.cost) / cont).abs() < 0.03);
+        assert!(closest > 1000.0);
+        assert!(path.arrival_time <= 7500.0);
+    }
+
+    /// Test 5: refinement h, h/2, h/4 on the mobile-sensor case.
+    #[test]
+    fn mobile_sensor_converges() {
+        let mut rows = Vec::new();
+        for h in [1000.0, 500.0, 250.0, 125.0] {
+            let path = solve(&moving_problem(h)).unwrap();
+            let cont = timed_path_cost(&path.points, 5.0, &moving_cost);
+            let refined = refine_path(&moving_problem(h), &path, 200);
+            assert!(refined.cost <= cont * (1.0 + 1e-9));
+            println!(
+                "h = {h:>6}: discrete {:.5}, continuous {cont:.5}, refined {:.5}, arrival {:.0} s, {} labels",
+                path.cost, refined.cost, path.arrival_time, path.nodes_expanded
+            );
+            rows.push((path.cost, cont));
+        }
+        let d: Vec<f64> = rows.windows(2).map(|w| (w[1].0 - w[0].0).abs()).collect();
+        println!("successive differences {d:?}");
+        assert!(d[2] < d[0], "{d:?}");
+        assert!(d[2] / rows[3].0 < 0.02);
+    }
+
+    /// Test 4: an obstacle on the straight line; too short a horizon.
+    #[test]
+    fn obstacle_is_avoided_and_horizon_enforced() {
+        let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
+        let mk = |t_max: f64| {
+            problem(51, 41, 1.0, vec2(-5.0, -20.0), &square, &unit_cost, 1.0, t_max, vec2(0.0, 0.0), vec2(40.0, 0.0))
+        };
+        let path = solve(&mk(60.0)).unwrap();
+        println!("detour length {:.3} (straight 40), cost {:.3}", path.length, path.cost);
+        for (_, q) in &path.points {
+            assert!(!square(*q));
+        }
+        for w in path.points.windows(2) {
+            assert!(!square((w[0].1 + w[1].1) * 0.5));
+        }
+        // Around the corner (15, ±5)-(25, ±5): at least 2·√(15² + 5²) + 10.
+        let lower = 2.0 * (15f64.powi(2) + 25.0).sqrt() + 10.0;
+        assert!(path.length >= lower - 1e-9 && path.length <= lower * MAX_LENGTH_RATIO + 2.0, "{}", path.length);
+        // Enough for the straight line, not for the detour.
+        let err = solve(&mk(41.0)).unwrap_err();
+        assert_eq!(err, SpaceTimeError::NoPathWithinHorizon { straight_line_time: 40.0 - 1e-6, horizon: 41.0 });
+        assert!(err.to_string().contains("within t_max"), "{err}");
+        // Shorter than the straight line.
+        let err = solve(&mk(30.0)).unwrap_err();
+        println!("{err}");
+        assert!(matches!(err, SpaceTimeError::NoPathWithinHorizon { horizon: 30.0, .. }));
+        // Blocked goal, outside start, bad parameters.
+        let pb = SpaceTimeProblem { goal: vec2(20.0, 0.0), ..mk(60.0) };
+        assert!(matches!(solve(&pb), Err(SpaceTimeError::GoalBlocked { .. })));
+        let pb = SpaceTimeProblem { start: vec2(-6.0, 0.0), ..mk(60.0) };
+        assert!(matches!(solve(&pb), Err(SpaceTimeError::StartOutsideGrid { .. })));
+        let pb = SpaceTimeProblem { time_refinement: 0, ..mk(60.0) };
+        assert!(matches!(solve(&pb), Err(SpaceTimeError::InvalidParameters(_))));
+        let pb = SpaceTimeProblem { speed: 0.0, ..mk(60.0) };
+        assert!(matches!(solve(&pb), Err(SpaceTimeError::InvalidParameters(_))));
+    }
+
+    /// Power term: flying with a current is cheaper than against it.
+    #[test]
+    fn power_term_prefers_the_current() {
+        // Current +x in the upper half, −x in the lower half.
+        let current = |q: Vec2, _t: f64| vec2(if q.y > 0.0 { 1.5 } else { -1.5 }, 0.0);
+        let zero = |_: Vec2, _: f64| 0.0;
+        let pb = SpaceTimeProblem {
+            power: Some(PowerTerm { weight: 1.0, current: &current }),
+            ..problem(41, 21, 1.0, vec2(0.0, -10.0), &never, &zero, 2.0, 40.0, vec2(0.0, -0.5), vec2(40.0, -0.5))
+        };
+        let path = solve(&pb).unwrap();
+        // Along +x in the upper half: ‖2 − 1.5‖²/2 = 0.125 per unit length.
+        let upper = path.points.iter().filter(|(_, q)| q.y > 0.0).count();
+        println!("power cost {:.3}, {upper} of {} points in the favourable half", path.cost, path.points.len());
+        assert!(upper > path.points.len() / 2);
+        assert!(path.cost < 0.2 * 40.0 * 3.5f64.powi(2) / 2.0);
+    }
+
+    /// Test 6: the same result twice and on 1 thread vs the default pool.
+    #[test]
+    fn deterministic_across_threads() {
+        let pb = moving_problem(250.0);
+        let a = solve(&pb).unwrap();
+        let b = solve(&pb).unwrap();
+        assert_eq!(a, b);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let c = one.install(|| solve(&pb)).unwrap();
+        assert_eq!(a, c);
+        let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        let d = four.install(|| solve(&pb)).unwrap();
+        assert_eq!(a, d);
+    }
+
+    /// Timing of a default-like problem (run with `--release -- --ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn timing_default_like() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (wx, wy) = (90_000.0, 82_510.0);
+        let sensors: Vec<(Vec2, Vec2)> = (0..12)
+            .map(|_| {
+                let p = vec2(rng.random_range(0.0..wx), rng.random_range(0.0..wy));
+                let speed = rng.random_range(0.1..0.5);
+                let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                (p, vec2(a.cos(), a.sin()) * speed)
+            })
+            .collect();
+        let cost = move |q: Vec2, t: f64| {
+            let mut e = 0.0;
+            for (p, u) in &sensors {
+                let d2 = (q - (p + u * t)).norm_squared() * 1e-6;
+                e += 10.0 / d2.max(1e-6);
+            }
+            // 1000·E per km, E capped at 1.5.
+            e.min(1.5)
+        };
+        for (h, sep) in
+            [(1000.0, 40_000.0), (500.0, 40_000.0), (250.0, 40_000.0), (1000.0, 20_000.0), (500.0, 20_000.0)]
+        {
+            let nx = (wx / h).floor() as usize + 1;
+            let ny = (wy / h).floor() as usize + 1;
+            let start = vec2(45_000.0 - sep / 2.0, 41_000.0);
+            let goal = vec2(45_000.0 + sep / 2.0, 41_000.0);
+            let pb = SpaceTimeProblem {
+                goal_tolerance: 100.0,
+                ..problem(nx, ny, h, vec2(0.0, 0.0), &never, &cost, 2.0, 6.0 * 3600.0, start, goal)
+            };
+            let t = std::time::Instant::now();
+            let path = solve(&pb).unwrap();
+            let el = t.elapsed().as_secs_f64();
+            let cont = timed_path_cost(&path.points, 50.0, &cost);
+            let t = std::time::Instant::now();
+            let refined = refine_path(&pb, &path, 200);
+            println!("    refine_path: {:.3} s, cost {:.1}", t.elapsed().as_secs_f64(), refined.cost);
+            println!(
+                "h = {h:>5} m, start–goal {:>3} km, {nx}×{ny} nodes: {el:.3} s, {} labels expanded, cost {:.1} \
+                 (continuous {cont:.1}), arrival {:.0} s, length {:.0} m",
+                sep / 1000.0,
+                path.nodes_expanded,
+                path.cost,
+                path.arrival_time,
+                path.length
+            );
+        }
+    }
+}

@@ -39,6 +39,14 @@ impl SensorNetwork {
     }
 }
 
+impl SensorNetwork {
+    /// Noise-free E_tot(q, t) without building a snapshot (for solvers that
+    /// evaluate the field at arbitrary times).
+    pub fn total_energy_at(&self, q: Vec2, t: f64) -> f64 {
+        self.sensors.iter().map(|s| s.model.energy(q - s.trajectory.position(t))).sum()
+    }
+}
+
 impl SensorSnapshot<'_> {
     /// Sensor positions at the snapshot's time.
     pub fn positions(&self) -> &[Vec2] {

@@ -78,3 +78,23 @@ pub fn currents() -> Result<()> {
     );
     Ok(())
 }
+
+/// Times the static eikonal solve (second-order fast marching, one thread) on
+/// the analytic single-sensor case at n × n nodes; compare with
+/// `python3 scripts/bench_skfmm.py --n N` (scikit-fmm) on the same machine.
+pub fn eikonal(n: usize) -> Result<()> {
+    use silentrun::optimal::fmm::{Order, analytic_benchmark_case, fast_marching};
+    let (grid, p, q, exact) = analytic_benchmark_case(n);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let mut best = f64::INFINITY;
+    let mut err = 0.0;
+    for _ in 0..3 {
+        let start = Instant::now();
+        let arrival = pool.install(|| fast_marching(&grid, &[p], Order::Second));
+        best = best.min(start.elapsed().as_secs_f64());
+        err = (arrival.value_at(q) - exact).abs() / exact;
+    }
+    println!("silentrun bench: eikonal, second-order fast marching, {n}² nodes, 1 thread");
+    println!("  wall time (best of 3): {best:.3} s; relative error of T(Q) on the analytic case: {err:.2e}");
+    Ok(())
+}

@@ -106,6 +106,32 @@ enum Command {
         #[arg(long, default_value = "out/optimal")]
         out: PathBuf,
     },
+    /// The network's worst-case coverage: least-exposure crossing and maximal breach path.
+    #[command(
+        after_help = "Example:\n  silentrun breach --from west --to east --at 7200 --out out/breach\n\n        Writes DIR/breach.json and breach_paths.csv (path, x_m, y_m)."
+    )]
+    Breach {
+        /// Scenario file (TOML); the built-in default when omitted.
+        scenario: Option<PathBuf>,
+        /// Side the crossing starts from: west, east, south or north.
+        #[arg(long, default_value = "west")]
+        from: silentrun::optimal::breach::Side,
+        /// Opposite side it must reach.
+        #[arg(long, default_value = "east")]
+        to: silentrun::optimal::breach::Side,
+        /// Time of the sensor positions, s (default t0).
+        #[arg(long)]
+        at: Option<f64>,
+        /// Seed of every random draw (default: the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Grid spacing, m.
+        #[arg(long, default_value_t = 250.0)]
+        resolution_m: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out/breach")]
+        out: PathBuf,
+    },
     /// Write the built-in default scenario as commented TOML, to edit.
     #[command(after_help = "Example:\n  silentrun scenario --out my.toml && silentrun run my.toml")]
     Scenario {
@@ -140,7 +166,7 @@ enum Command {
     /// Time the default `compare` (vehicle-steps per second) and the current models.
     #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5\n  silentrun bench --suite currents")]
     Bench {
-        /// What to time: compare, remus (compare with REMUS 100 vehicles), currents or all.
+        /// What to time: compare, remus (compare with REMUS 100 vehicles), currents, eikonal or all.
         #[arg(long, default_value = "all")]
         suite: String,
         /// Runs per compare.
@@ -330,6 +356,48 @@ fn cmd_optimal(
     optimal_cmd::run(&world, run_index, vehicle, options, out)
 }
 
+fn cmd_breach(
+    scenario: Option<&Path>,
+    from: silentrun::optimal::breach::Side,
+    to: silentrun::optimal::breach::Side,
+    at: Option<f64>,
+    seed: Option<u64>,
+    resolution_m: f64,
+    out: &Path,
+) -> Result<()> {
+    anyhow::ensure!(from != to, "--from and --to must be different sides");
+    anyhow::ensure!(resolution_m > 0.0 && resolution_m.is_finite(), "--resolution-m must be positive");
+    let (spec, file) = load_with(scenario, &Overrides { seed, strategy: None, vehicle: None })?;
+    let explicit = resolve_named(&spec, 0, &file)?;
+    // Breach analysis needs no currents: a still field keeps it cheap.
+    let world = World::build_with(&explicit, std::sync::Arc::new(silentrun::currents::NoCurrent))?;
+    let at = at.unwrap_or(world.t0);
+    let r = silentrun::optimal::breach::analyse(&world, from, to, at, resolution_m)
+        .with_context(|| format!("no crossing from {from:?} to {to:?} avoids the obstacles"))?;
+    println!("silentrun breach: {file}, sensors frozen at t = {at} s, grid {resolution_m} m, {from:?} → {to:?}");
+    println!(
+        "  least exposure of any crossing: {:.1} E·m (grid value {:.1}), path {:.1} km",
+        r.least_exposure_e_m,
+        r.least_exposure_grid_e_m,
+        silentrun::optimal::fmm::path_length(&r.least_exposure_path) / 1000.0
+    );
+    println!(
+        "  maximal breach: every crossing comes within {:.0} m of a sensor; the best path keeps that distance",
+        r.breach_distance_m
+    );
+    create_dir(out)?;
+    write_atomic(&out.join("breach.json"), (serde_json::to_string_pretty(&r)? + "\n").as_bytes())?;
+    let mut csv = String::from("path,x_m,y_m\n");
+    for (name, p) in [("least-exposure", &r.least_exposure_path), ("maximal-breach", &r.breach_path)] {
+        for q in p {
+            csv.push_str(&format!("{name},{:.3},{:.3}\n", q.x, q.y));
+        }
+    }
+    write_atomic(&out.join("breach_paths.csv"), csv.as_bytes())?;
+    println!("  outputs in {}", out.display());
+    Ok(())
+}
+
 fn cmd_scenario(out: Option<&Path>, force: bool) -> Result<()> {
     match out {
         None => print!("{DEFAULT_SCENARIO_TOML}"),
@@ -347,10 +415,12 @@ fn cmd_bench(suite: &str, runs: usize, repeat: usize, jobs: Option<usize>) -> Re
         "compare" => bench_compare(runs, repeat, jobs, VehicleKind::Kinematic),
         "remus" => bench_compare(runs, repeat, jobs, VehicleKind::Remus100),
         "currents" => bench::currents(),
+        "eikonal" => bench::eikonal(2048),
         "all" => bench_compare(runs, repeat, jobs, VehicleKind::Kinematic)
             .and_then(|_| bench_compare(runs, repeat, jobs, VehicleKind::Remus100))
-            .and_then(|_| bench::currents()),
-        other => anyhow::bail!("--suite {other}: use compare, remus, currents or all"),
+            .and_then(|_| bench::currents())
+            .and_then(|_| bench::eikonal(2048)),
+        other => anyhow::bail!("--suite {other}: use compare, remus, currents, eikonal or all"),
     }
 }
 
@@ -395,6 +465,9 @@ fn main() -> ExitCode {
             cmd_compare(scenario.as_deref(), *runs, &o, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
+        Command::Breach { scenario, from, to, at, seed, resolution_m, out } => {
+            cmd_breach(scenario.as_deref(), *from, *to, *at, *seed, *resolution_m, out)
+        }
         Command::Optimal { scenario, vehicle, seed, run_index, resolution_m, refine, out } => {
             cmd_optimal(scenario.as_deref(), *vehicle, *seed, *run_index, *resolution_m, *refine, out)
         }

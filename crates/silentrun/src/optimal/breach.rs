@@ -163,3 +163,76 @@ mod tests {
         assert!(maximal_breach(&g, Side::West, Side::East).is_none());
     }
 }
+
+/// The result of a breach analysis at one time.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BreachReport {
+    /// Side the paths start from.
+    pub from: Side,
+    /// Side they reach.
+    pub to: Side,
+    /// Time of the (frozen) sensor positions, s.
+    pub at_s: f64,
+    /// Grid spacing, m.
+    pub h: f64,
+    /// Least exposure of any crossing, on the grid (fast marching), E·m.
+    pub least_exposure_grid_e_m: f64,
+    /// The same along the extracted path, recomputed on the continuous field, E·m.
+    pub least_exposure_e_m: f64,
+    /// The least-exposure path (m).
+    #[serde(skip)]
+    pub least_exposure_path: Vec<Vec2>,
+    /// Breach distance: the greatest minimum distance to every sensor any crossing keeps, m.
+    pub breach_distance_m: f64,
+    /// The maximal-breach path (m).
+    #[serde(skip)]
+    pub breach_path: Vec<Vec2>,
+}
+
+/// Breach analysis of `world`'s sensor field frozen at time `at`: least
+/// exposure (E_tot capped as in the exposure metric) and maximal breach from
+/// side `from` to side `to`, on a grid of spacing `h` over S; obstacles are impassable.
+pub fn analyse(world: &crate::sim::World, from: Side, to: Side, at: f64, h: f64) -> Option<BreachReport> {
+    use super::fmm::{Order, descend, fast_marching_from_nodes, path_integral};
+    let r = world.region;
+    let (nx, ny) = ((r.width / h).floor() as usize + 1, (r.height / h).floor() as usize + 1);
+    let snapshot = world.network.snapshot(at);
+    let cap = world.exposure_cap;
+    let blocked = |q: Vec2| world.obstacles.iter().any(|b| b.contains(q));
+    let exposure = |q: Vec2| snapshot.total_energy(q).min(cap);
+    let cost = CostGrid::from_fn(nx, ny, h, Vec2::zeros(), |q| if blocked(q) { f64::INFINITY } else { exposure(q) });
+    let seeds: Vec<(usize, usize, f64)> = from
+        .nodes(nx, ny)
+        .into_iter()
+        .filter(|&(i, j)| cost.cost[cost.index(i, j)].is_finite())
+        .map(|(i, j)| (i, j, 0.0))
+        .collect();
+    let arrival = fast_marching_from_nodes(&cost, &seeds, Order::Second);
+    let (bi, bj) = to
+        .nodes(nx, ny)
+        .into_iter()
+        .min_by(|a, b| arrival.t[cost.index(a.0, a.1)].total_cmp(&arrival.t[cost.index(b.0, b.1)]))?;
+    let best = arrival.t[cost.index(bi, bj)];
+    if !best.is_finite() {
+        return None;
+    }
+    let mut path = descend(&arrival, &cost, cost.node(bi, bj), None, h / 4.0)?;
+    path.reverse(); // from the `from` side to the `to` side
+    let least = path_integral(&path, h / 4.0, exposure);
+    let positions = snapshot.positions().to_vec();
+    let clearance = CostGrid::from_fn(nx, ny, h, Vec2::zeros(), |q| {
+        if blocked(q) { -1.0 } else { positions.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min).min(1e12) }
+    });
+    let (breach, breach_path) = maximal_breach(&clearance, from, to)?;
+    Some(BreachReport {
+        from,
+        to,
+        at_s: at,
+        h,
+        least_exposure_grid_e_m: best,
+        least_exposure_e_m: least,
+        least_exposure_path: path,
+        breach_distance_m: breach,
+        breach_path,
+    })
+}

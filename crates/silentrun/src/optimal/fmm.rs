@@ -1,1 +1,1164 @@
-//! Static eikonal solvers (being written).
+//! Static eikonal solvers on a [`CostGrid`]: the minimal exposure
+//! `T(x) = min ∫ c(q) ds` from a set of sources solves `|∇T| = c`.
+//!
+//! * [`fast_marching`] / [`fast_marching_from_nodes`]: Sethian's fast marching
+//!   method, first or second order ([`Order`]), with a binary heap and lazy
+//!   deletion. Single threaded.
+//! * [`dijkstra`]: shortest paths on the 8- or 16-connected node graph, a
+//!   cross-check with a known metrication bias.
+//! * [`descend`]: the minimum-exposure path itself, by steepest descent on the
+//!   interpolated arrival values.
+//! * [`path_integral`] / [`path_length`]: re-evaluate a path against the
+//!   continuous cost.
+//! * [`analytic_benchmark_case`]: a case with a closed-form answer (one sensor,
+//!   `c = K/|q|²`), shared by the tests and the benchmark CLI.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::{Arrival, CostGrid};
+use crate::geometry::Vec2;
+
+/// Accuracy of the fast-marching update.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Order {
+    /// First-order upwind differences (the classic scheme).
+    First,
+    /// The standard second-order upwind scheme (Sethian; as scikit-fmm with
+    /// `order=2`): along an axis, the second-order one-sided difference
+    /// `(3T − 4T₁ + T₂)/(2h)` is used where both upwind neighbours are accepted
+    /// and the far one is consistent (`T₂ ≤ T₁`), otherwise first order.
+    Second,
+}
+
+/// Neighbourhood of the node graph used by [`dijkstra`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Connectivity {
+    /// The 4 axis and 4 diagonal neighbours (worst-case metrication error ≈ 8 %).
+    Eight,
+    /// [`Connectivity::Eight`] plus the 8 knight moves `(±1, ±2)`, `(±2, ±1)`
+    /// (worst-case metrication error ≈ 2.7 %).
+    Sixteen,
+}
+
+/// Point-source initialisation (see [`fast_marching`]): the disk initialised
+/// directly has radius `ρ = γ·c/|∇c|` (cost variation ≈ 10 % across it),
+/// clamped to `[SOURCE_MIN_CELLS·h, SOURCE_MAX_CELLS·h]`.
+const SOURCE_GAMMA: f64 = 0.1;
+/// Smallest radius of the initialised disk, in node spacings.
+const SOURCE_MIN_CELLS: f64 = 4.0;
+/// Largest radius of the initialised disk, in node spacings.
+const SOURCE_MAX_CELLS: f64 = 32.0;
+
+// Node states of the marcher.
+const FAR: u8 = 0;
+const TRIAL: u8 = 1;
+const ACCEPTED: u8 = 2;
+const BLOCKED: u8 = 3;
+
+/// Blocked border around the padded working grid: two layers, so that the
+/// second-order stencil never needs a bounds check.
+const PAD: usize = 2;
+
+/// Heap entry ordered so that `BinaryHeap` (a max-heap) pops the smallest
+/// `t`. The order is a total one on a precomputed integer key (IEEE total
+/// order of `t`), which is cheaper to compare than `f64::total_cmp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct HeapItem {
+    key: u64,
+    idx: u32,
+}
+
+impl HeapItem {
+    #[inline(always)]
+    fn new(t: f64, idx: usize) -> Self {
+        let b = t.to_bits();
+        // Flip all bits of negatives and the sign bit of positives: unsigned
+        // integer order = IEEE total order.
+        let key = if b >> 63 == 1 { !b } else { b | (1 << 63) };
+        Self { key, idx: idx as u32 }
+    }
+
+    #[inline(always)]
+    fn t(self) -> f64 {
+        let b = if self.key >> 63 == 1 { self.key & !(1 << 63) } else { !self.key };
+        f64::from_bits(b)
+    }
+}
+
+impl PartialOrd for HeapItem {
+    #[inline(always)]
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for HeapItem {
+    #[inline(always)]
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.key.cmp(&self.key)
+    }
+}
+
+/// The fast-marching state on a padded copy of the grid.
+struct Marcher {
+    nx: usize,
+    ny: usize,
+    /// Padded row length.
+    w: usize,
+    /// `c·h` per padded node (`INFINITY` for impassable and padding nodes).
+    ch: Vec<f64>,
+    t: Vec<f64>,
+    status: Vec<u8>,
+    heap: BinaryHeap<HeapItem>,
+    second: bool,
+}
+
+impl Marcher {
+    fn new(grid: &CostGrid, order: Order) -> Self {
+        let (nx, ny) = (grid.nx, grid.ny);
+        assert_eq!(grid.cost.len(), nx * ny, "CostGrid: cost has {} values for {nx}×{ny} nodes", grid.cost.len());
+        let w = nx + 2 * PAD;
+        let hgt = ny + 2 * PAD;
+        let len = w * hgt;
+        assert!(len < u32::MAX as usize, "grid too large for u32 node indices");
+        let mut ch = vec![f64::INFINITY; len];
+        let mut status = vec![BLOCKED; len];
+        for j in 0..ny {
+            let src = &grid.cost[j * nx..(j + 1) * nx];
+            let row = (j + PAD) * w + PAD;
+            for (i, &c) in src.iter().enumerate() {
+                // NaN and non-positive costs are treated as impassable / invalid:
+                // only finite, non-negative costs are marched over.
+                if c.is_finite() && c >= 0.0 {
+                    ch[row + i] = c * grid.h;
+                    status[row + i] = FAR;
+                }
+            }
+        }
+        let heap = BinaryHeap::with_capacity(8 * (nx + ny) + 16);
+        Self { nx, ny, w, ch, t: vec![f64::INFINITY; len], status, heap, second: order == Order::Second }
+    }
+
+    #[inline]
+    fn pidx(&self, i: usize, j: usize) -> usize {
+        (j + PAD) * self.w + i + PAD
+    }
+
+    /// Upwind term along one axis (stride `s`): `(α², v)` such that the
+    /// one-sided difference is `α (T − v)/h`; `α² = 0` when no neighbour along
+    /// the axis is accepted.
+    #[inline(always)]
+    fn axis(&self, k: usize, s: usize) -> (f64, f64) {
+        let st = &self.status;
+        let t = &self.t;
+        let l = k - s;
+        let r = k + s;
+        let la = st[l] == ACCEPTED;
+        let ra = st[r] == ACCEPTED;
+        let (n1, left) = match (la, ra) {
+            (true, true) => {
+                if t[l] <= t[r] {
+                    (l, true)
+                } else {
+                    (r, false)
+                }
+            }
+            (true, false) => (l, true),
+            (false, true) => (r, false),
+            (false, false) => return (0.0, f64::INFINITY),
+        };
+        let t1 = t[n1];
+        if self.second {
+            let n2 = if left { n1 - s } else { n1 + s };
+            if st[n2] == ACCEPTED {
+                let t2 = t[n2];
+                if t2 <= t1 {
+                    return (2.25, (4.0 * t1 - t2) / 3.0);
+                }
+            }
+        }
+        (1.0, t1)
+    }
+
+    /// The upwind eikonal update of node `k` from its accepted neighbours.
+    #[inline(always)]
+    fn solve(&self, k: usize) -> f64 {
+        let f = self.ch[k];
+        let (ax, vx) = self.axis(k, 1);
+        let (ay, vy) = self.axis(k, self.w);
+        if ax > 0.0 && ay > 0.0 {
+            let a = ax + ay;
+            let d = vx - vy;
+            let disc = a * f * f - ax * ay * d * d;
+            if disc >= 0.0 {
+                let t = (ax * vx + ay * vy + disc.sqrt()) / a;
+                if t >= vx.max(vy) {
+                    return t;
+                }
+            }
+            // The two-sided solution is not upwind: the better one-sided one.
+            (vx + f / ax.sqrt()).min(vy + f / ay.sqrt())
+        } else if ax > 0.0 {
+            vx + f / ax.sqrt()
+        } else if ay > 0.0 {
+            vy + f / ay.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Re-solve the four neighbours of the (just accepted) node `k`.
+    #[inline(always)]
+    fn relax_neighbours(&mut self, k: usize) {
+        let w = self.w;
+        for nb in [k - 1, k + 1, k - w, k + w] {
+            if self.status[nb] <= TRIAL {
+                let nt = self.solve(nb);
+                if nt < self.t[nb] {
+                    self.t[nb] = nt;
+                    self.status[nb] = TRIAL;
+                    self.heap.push(HeapItem::new(nt, nb));
+                }
+            }
+        }
+    }
+
+    fn march(&mut self) {
+        while let Some(item) = self.heap.pop() {
+            let k = item.idx as usize;
+            // Lazy deletion: a node is pushed again whenever its value drops;
+            // only the first (smallest) entry counts.
+            if self.status[k] == ACCEPTED {
+                continue;
+            }
+            self.status[k] = ACCEPTED;
+            self.relax_neighbours(k);
+        }
+    }
+
+    fn into_arrival(self, grid: &CostGrid) -> Arrival {
+        let mut t = Vec::with_capacity(self.nx * self.ny);
+        for j in 0..self.ny {
+            let row = self.pidx(0, j);
+            t.extend_from_slice(&self.t[row..row + self.nx]);
+        }
+        Arrival { nx: grid.nx, ny: grid.ny, h: grid.h, origin: grid.origin, t }
+    }
+}
+
+/// Bilinear interpolation of node values `v` (layout of [`CostGrid`]) at `p`.
+/// Corners with zero weight are ignored; `INFINITY` if `p` is outside the grid
+/// or any corner with non-zero weight is infinite.
+fn bilinear(nx: usize, ny: usize, h: f64, origin: Vec2, v: &[f64], p: Vec2) -> f64 {
+    match cell_weights(nx, ny, h, origin, p) {
+        None => f64::INFINITY,
+        Some(corners) => {
+            let mut acc = 0.0;
+            for (k, wgt) in corners {
+                if wgt > 0.0 {
+                    let x = v[k];
+                    if !x.is_finite() {
+                        return f64::INFINITY;
+                    }
+                    acc += wgt * x;
+                }
+            }
+            acc
+        }
+    }
+}
+
+/// The cell containing `p`: its four corner indices with bilinear weights
+/// (corners beyond a 1-node-wide grid get weight 0 and index of a valid node).
+fn cell_weights(nx: usize, ny: usize, h: f64, origin: Vec2, p: Vec2) -> Option<[(usize, f64); 4]> {
+    let (i0, fx) = axis_cell((p.x - origin.x) / h, nx)?;
+    let (j0, fy) = axis_cell((p.y - origin.y) / h, ny)?;
+    let i1 = (i0 + 1).min(nx - 1);
+    let j1 = (j0 + 1).min(ny - 1);
+    Some([
+        (j0 * nx + i0, (1.0 - fx) * (1.0 - fy)),
+        (j0 * nx + i1, fx * (1.0 - fy)),
+        (j1 * nx + i0, (1.0 - fx) * fy),
+        (j1 * nx + i1, fx * fy),
+    ])
+}
+
+/// Cell index and fraction along one axis of `n` nodes, for a coordinate in
+/// node units; `None` outside `[0, n − 1]` (with a round-off tolerance).
+fn axis_cell(x: f64, n: usize) -> Option<(usize, f64)> {
+    const TOL: f64 = 1e-9;
+    if n == 0 || !x.is_finite() {
+        return None;
+    }
+    let max = (n - 1) as f64;
+    if x < -TOL || x > max + TOL {
+        return None;
+    }
+    let x = x.clamp(0.0, max);
+    if n == 1 {
+        return Some((0, 0.0));
+    }
+    let i0 = (x.floor() as usize).min(n - 2);
+    Some((i0, x - i0 as f64))
+}
+
+/// Bilinear interpolation of the cost at `p` (`INFINITY` near impassable nodes).
+fn cost_at(grid: &CostGrid, p: Vec2) -> f64 {
+    bilinear(grid.nx, grid.ny, grid.h, grid.origin, &grid.cost, p)
+}
+
+#[inline]
+fn passable(c: f64) -> bool {
+    c.is_finite() && c >= 0.0
+}
+
+/// Nearest node `(i, j)` to `p`, if `p` lies within the grid rectangle.
+fn nearest_node(nx: usize, ny: usize, h: f64, origin: Vec2, p: Vec2) -> Option<(usize, usize)> {
+    let (i0, fx) = axis_cell((p.x - origin.x) / h, nx)?;
+    let (j0, fy) = axis_cell((p.y - origin.y) / h, ny)?;
+    let i = if fx > 0.5 { i0 + 1 } else { i0 };
+    let j = if fy > 0.5 { j0 + 1 } else { j0 };
+    Some((i.min(nx - 1), j.min(ny - 1)))
+}
+
+/// Relative cost gradient `|∇c|/c` at the node nearest `p` (central
+/// differences, one-sided next to impassable nodes or the border).
+fn relative_cost_gradient(grid: &CostGrid, i: usize, j: usize) -> f64 {
+    let c0 = grid.cost[grid.index(i, j)];
+    let get = |a: Option<usize>, b: Option<usize>| -> Option<f64> {
+        let c = grid.cost[grid.index(a?, b?)];
+        passable(c).then_some(c)
+    };
+    let d = |lo: Option<f64>, hi: Option<f64>| -> f64 {
+        match (lo, hi) {
+            (Some(l), Some(r)) => (r - l) / (2.0 * grid.h),
+            (Some(l), None) => (c0 - l) / grid.h,
+            (None, Some(r)) => (r - c0) / grid.h,
+            (None, None) => 0.0,
+        }
+    };
+    let (nx, ny) = (grid.nx, grid.ny);
+    let gx = d(get(i.checked_sub(1), Some(j)), get((i + 1 < nx).then_some(i + 1), Some(j)));
+    let gy = d(get(Some(i), j.checked_sub(1)), get(Some(i), (j + 1 < ny).then_some(j + 1)));
+    if c0 > 0.0 { gx.hypot(gy) / c0 } else { 0.0 }
+}
+
+/// Radius of the directly initialised disk around a point source (see
+/// [`fast_marching`]).
+fn source_radius(grid: &CostGrid, i: usize, j: usize) -> f64 {
+    let g = relative_cost_gradient(grid, i, j);
+    let rho = if g > 0.0 { SOURCE_GAMMA / g } else { f64::INFINITY };
+    rho.clamp(SOURCE_MIN_CELLS * grid.h, SOURCE_MAX_CELLS * grid.h)
+}
+
+/// Straight-line exposure estimate from source `s` to node `(i, j)`, `None`
+/// where the segment passes an impassable node (see [`fast_marching`]).
+fn straight_exposure(grid: &CostGrid, s: Vec2, c_s: f64, i: usize, j: usize, in_cell: bool) -> Option<f64> {
+    let node = grid.node(i, j);
+    let c_n = grid.cost[grid.index(i, j)];
+    if !passable(c_n) {
+        return None;
+    }
+    let d = (node - s).norm();
+    if d == 0.0 {
+        return Some(0.0);
+    }
+    if !in_cell {
+        // Composite Simpson (pieces ≤ h, samples every h/2) along the segment
+        // on the bilinear cost; an impassable node next to it makes it infinite.
+        let e = path_integral(&[s, node], grid.h, |q| cost_at(grid, q));
+        return e.is_finite().then_some(e);
+    }
+    let c_m = cost_at(grid, 0.5 * (node + s));
+    if c_s.is_finite() && c_m.is_finite() {
+        return Some(d * (c_s + 4.0 * c_m + c_n) / 6.0);
+    }
+    // A corner of a cell next to an obstacle: mean of the finite costs.
+    let (mut sum, mut wsum) = (c_n, 1.0);
+    if c_s.is_finite() {
+        sum += c_s;
+        wsum += 1.0;
+    }
+    if c_m.is_finite() {
+        sum += 4.0 * c_m;
+        wsum += 4.0;
+    }
+    Some(d * sum / wsum)
+}
+
+/// Initial values around point sources: `(node index, T)`. See
+/// [`fast_marching`] for the rule.
+fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
+    let (nx, ny, h) = (grid.nx, grid.ny, grid.h);
+    // (node, estimate, inside this source's disk or cell)
+    let mut cand: Vec<(usize, f64, bool)> = Vec::new();
+    for &s in sources {
+        let Some((ni, nj)) = nearest_node(nx, ny, h, grid.origin, s) else { continue };
+        if !passable(grid.cost[grid.index(ni, nj)]) {
+            continue;
+        }
+        let Some((i0, _)) = axis_cell((s.x - grid.origin.x) / h, nx) else { continue };
+        let Some((j0, _)) = axis_cell((s.y - grid.origin.y) / h, ny) else { continue };
+        let c_s = cost_at(grid, s);
+        let rho = source_radius(grid, ni, nj);
+        // With several sources, estimates out to 2ρ, so that a node in another
+        // source's disk gets the minimum over every source that could reach it
+        // first.
+        let reach_len = if sources.len() > 1 { 2.0 * rho } else { rho };
+        let reach = reach_len / h;
+        let rx = (s.x - grid.origin.x) / h;
+        let ry = (s.y - grid.origin.y) / h;
+        let ilo = (rx - reach).floor().max(0.0) as usize;
+        let ihi = ((rx + reach).ceil().max(0.0) as usize).min(nx - 1);
+        let jlo = (ry - reach).floor().max(0.0) as usize;
+        let jhi = ((ry + reach).ceil().max(0.0) as usize).min(ny - 1);
+        for j in jlo..=jhi {
+            for i in ilo..=ihi {
+                let in_cell = (i == i0 || i == i0 + 1) && (j == j0 || j == j0 + 1);
+                let d = (grid.node(i, j) - s).norm();
+                if !in_cell && d > reach_len {
+                    continue;
+                }
+                if let Some(e) = straight_exposure(grid, s, c_s, i, j, in_cell) {
+                    cand.push((grid.index(i, j), e, in_cell || d <= rho));
+                }
+            }
+        }
+    }
+    cand.sort_by_key(|e| e.0);
+    let mut out = Vec::new();
+    for group in cand.chunk_by(|a, b| a.0 == b.0) {
+        if group.iter().any(|e| e.2) {
+            out.push((group[0].0, group.iter().map(|e| e.1).fold(f64::INFINITY, f64::min)));
+        }
+    }
+    out
+}
+
+/// Fast marching from point sources (positions in the frame of
+/// `grid.origin`).
+///
+/// Initialisation: around each source `s`, every passable node of the cell
+/// containing it and every passable node within a radius `ρ` of it gets the
+/// straight-line exposure from `s` — Simpson's rule on the bilinearly
+/// interpolated cost (composite, pieces ≤ h, beyond the cell). `ρ = 0.1·c/|∇c|`
+/// at the source's nearest node (so the cost varies by ≈ 10 % across the disk
+/// and the straight line is close to the geodesic), clamped to `[4h, 32h]`:
+/// e.g. 32h for a constant cost. A node whose segment passes an impassable
+/// node is left to the march (next to obstacles, the cell's own corners use
+/// the mean of the finite costs instead). These values are frozen (accepted);
+/// with several sources a node gets the minimum over every source within
+/// `2ρ`. A larger initialised disk shrinks the O(h/ρ) error that the source
+/// singularity otherwise leaves even in the second-order scheme.
+///
+/// A source outside the grid rectangle, or whose nearest node is impassable,
+/// is ignored, so with only such sources (or none) every value is `INFINITY`
+/// (no error is raised). Impassable nodes (infinite, NaN or negative cost)
+/// are never accepted (their T stays `INFINITY`) and never enter an update;
+/// regions cut off from every source stay `INFINITY`. Single threaded,
+/// O(N log N) with a binary heap and lazy deletion.
+pub fn fast_marching(grid: &CostGrid, sources: &[Vec2], order: Order) -> Arrival {
+    let mut m = Marcher::new(grid, order);
+    let init = point_source_init(grid, sources);
+    let nx = grid.nx;
+    let mut frozen = Vec::with_capacity(init.len());
+    for &(k, t) in &init {
+        let pk = m.pidx(k % nx, k / nx);
+        m.t[pk] = t;
+        m.status[pk] = ACCEPTED;
+        frozen.push(pk);
+    }
+    for pk in frozen {
+        m.relax_neighbours(pk);
+    }
+    m.march();
+    m.into_arrival(grid)
+}
+
+/// Fast marching from seed nodes `(i, j, T₀)`, e.g. every node of column 0
+/// with `T₀ = 0` for "from the west edge". The result is the minimum over
+/// seeds of `T₀ + exposure`: seeds enter the heap as trial values (not
+/// frozen), so a seed reached more cheaply from another one is lowered.
+/// Seeds outside the grid, on impassable nodes or with a non-finite `T₀` are
+/// ignored.
+pub fn fast_marching_from_nodes(grid: &CostGrid, seeds: &[(usize, usize, f64)], order: Order) -> Arrival {
+    let mut m = Marcher::new(grid, order);
+    for &(i, j, t0) in seeds {
+        if i >= grid.nx || j >= grid.ny || !t0.is_finite() {
+            continue;
+        }
+        let pk = m.pidx(i, j);
+        if m.status[pk] == BLOCKED || t0 >= m.t[pk] {
+            continue;
+        }
+        m.t[pk] = t0;
+        m.status[pk] = TRIAL;
+        m.heap.push(HeapItem::new(t0, pk));
+    }
+    m.march();
+    m.into_arrival(grid)
+}
+
+/// Dijkstra on the node graph, a cross-check for [`fast_marching`].
+///
+/// Edge cost = length × mean of the two end costs. An edge is blocked if
+/// either end is impassable; a diagonal edge also if both nodes beside it are
+/// impassable (no squeezing through a diagonal wall); a knight move
+/// ([`Connectivity::Sixteen`]) also if either of the two nodes it passes
+/// between is impassable. Sources are initialised as in [`fast_marching`]
+/// (but as tentative values, not frozen).
+pub fn dijkstra(grid: &CostGrid, sources: &[Vec2], connectivity: Connectivity) -> Arrival {
+    let (nx, ny, h) = (grid.nx, grid.ny, grid.h);
+    assert_eq!(grid.cost.len(), nx * ny, "CostGrid: cost has {} values for {nx}×{ny} nodes", grid.cost.len());
+    let n = nx * ny;
+    let cost = &grid.cost;
+    let mut t = vec![f64::INFINITY; n];
+    let mut done = vec![false; n];
+    let mut heap = BinaryHeap::new();
+    for (k, t0) in point_source_init(grid, sources) {
+        if t0 < t[k] {
+            t[k] = t0;
+            heap.push(HeapItem::new(t0, k));
+        }
+    }
+    // (di, dj, length in units of h)
+    let mut moves: Vec<(isize, isize, f64)> = vec![(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0)];
+    let s2 = std::f64::consts::SQRT_2;
+    moves.extend([(1, 1, s2), (1, -1, s2), (-1, 1, s2), (-1, -1, s2)]);
+    if connectivity == Connectivity::Sixteen {
+        let s5 = 5f64.sqrt();
+        for (a, b) in [(1, 2), (2, 1)] {
+            for (sa, sb) in [(1, 1), (1, -1), (-1, 1), (-1, -1)] {
+                moves.push((sa * a, sb * b, s5));
+            }
+        }
+    }
+    let blocked = |i: isize, j: isize| -> bool { !passable(cost[j as usize * nx + i as usize]) };
+    while let Some(item) = heap.pop() {
+        let (tk, k) = (item.t(), item.idx as usize);
+        if done[k] {
+            continue;
+        }
+        done[k] = true;
+        let (i, j) = ((k % nx) as isize, (k / nx) as isize);
+        let ck = cost[k];
+        for &(di, dj, len) in &moves {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx as isize || b >= ny as isize {
+                continue;
+            }
+            let kb = b as usize * nx + a as usize;
+            if done[kb] || !passable(cost[kb]) {
+                continue;
+            }
+            if di.abs() == 1 && dj.abs() == 1 {
+                if blocked(i + di, j) && blocked(i, j + dj) {
+                    continue;
+                }
+            } else if dj.abs() == 2 {
+                if blocked(i, j + dj / 2) || blocked(i + di, j + dj / 2) {
+                    continue;
+                }
+            } else if di.abs() == 2 && (blocked(i + di / 2, j) || blocked(i + di / 2, j + dj)) {
+                continue;
+            }
+            let nt = tk + len * h * 0.5 * (ck + cost[kb]);
+            if nt < t[kb] {
+                t[kb] = nt;
+                heap.push(HeapItem::new(nt, kb));
+            }
+        }
+    }
+    Arrival { nx, ny, h, origin: grid.origin, t }
+}
+
+impl Arrival {
+    /// T at an arbitrary point by bilinear interpolation of the node values.
+    /// `INFINITY` outside the grid or if any cell corner with non-zero weight
+    /// is unreachable (at a node or on a cell edge, only the nodes it touches
+    /// count).
+    pub fn value_at(&self, p: Vec2) -> f64 {
+        bilinear(self.nx, self.ny, self.h, self.origin, &self.t, p)
+    }
+
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.t[j * self.nx + i]
+    }
+
+    /// Gradient of T at node (i, j): central differences, one-sided where a
+    /// neighbour is missing or unreachable, 0 along an axis with neither.
+    fn node_gradient(&self, i: usize, j: usize) -> Option<Vec2> {
+        let t0 = self.at(i, j);
+        if !t0.is_finite() {
+            return None;
+        }
+        let d = |lo: Option<f64>, hi: Option<f64>| -> f64 {
+            let lo = lo.filter(|v| v.is_finite());
+            let hi = hi.filter(|v| v.is_finite());
+            match (lo, hi) {
+                (Some(a), Some(b)) => (b - a) / (2.0 * self.h),
+                (Some(a), None) => (t0 - a) / self.h,
+                (None, Some(b)) => (b - t0) / self.h,
+                (None, None) => 0.0,
+            }
+        };
+        let gx = d((i > 0).then(|| self.at(i - 1, j)), (i + 1 < self.nx).then(|| self.at(i + 1, j)));
+        let gy = d((j > 0).then(|| self.at(i, j - 1)), (j + 1 < self.ny).then(|| self.at(i, j + 1)));
+        Some(Vec2::new(gx, gy))
+    }
+
+    /// Gradient at `p`: bilinear interpolation of the node gradients.
+    fn gradient_at(&self, p: Vec2) -> Option<Vec2> {
+        let corners = cell_weights(self.nx, self.ny, self.h, self.origin, p)?;
+        let mut g = Vec2::zeros();
+        for (k, wgt) in corners {
+            if wgt > 0.0 {
+                g += wgt * self.node_gradient(k % self.nx, k / self.nx)?;
+            }
+        }
+        Some(g)
+    }
+}
+
+/// Path of steepest descent on T from `from` to the source(s).
+///
+/// Midpoint (RK2) steps of length `step` (e.g. `h/4`; a non-positive or
+/// non-finite `step` means `h/4`) along `−∇T`, with ∇T the bilinear
+/// interpolation of node gradients from central differences (one-sided next
+/// to unreachable or impassable nodes). A step is taken only if T decreases
+/// and the new point and the step's midpoint have finite interpolated T and
+/// finite interpolated cost in `cost` (when `cost` has the arrival's shape), so
+/// no cell with an impassable corner is entered; otherwise the path moves
+/// discretely: to the lowest-T corner of the current cell, and from a node to
+/// its lowest-T neighbour (8 neighbours; a diagonal move needs both nodes
+/// beside it reachable) — T on the nodes is strictly decreasing towards the
+/// seeds, so this always progresses.
+///
+/// Stops, with `to` given, once within `2h` of `to` or once T falls to the
+/// largest T of the corners of the cell containing `to`, and then appends `to`
+/// itself (also if the descent stalls early). Without `to`, stops at the global
+/// minimum of T or when no further decrease is possible. Returns the points
+/// from `from` to the end; `None` if `from` is unreachable or outside the grid.
+pub fn descend(arrival: &Arrival, cost: &CostGrid, from: Vec2, to: Option<Vec2>, step: f64) -> Option<Vec<Vec2>> {
+    // T is INFINITY on impassable nodes already; the cost grid is checked too
+    // (when it matches the arrival grid) in case T came from elsewhere.
+    let same_grid = cost.nx == arrival.nx && cost.ny == arrival.ny && cost.cost.len() == arrival.t.len();
+    let free = |q: Vec2| arrival.value_at(q).is_finite() && (!same_grid || cost_at(cost, q).is_finite());
+    let h = arrival.h;
+    let step = if step.is_finite() && step > 0.0 { step } else { 0.25 * h };
+    let mut tp = arrival.value_at(from);
+    if !tp.is_finite() {
+        return None;
+    }
+    let (nx, ny) = (arrival.nx, arrival.ny);
+    let t_floor = arrival.t.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
+    let t_stop = to.and_then(|q| {
+        let corners = cell_weights(nx, ny, h, arrival.origin, q)?;
+        let m = corners.iter().map(|&(k, _)| arrival.t[k]).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        m.is_finite().then_some(m)
+    });
+    let mut path = vec![from];
+    let mut p = from;
+    let max_iter = 50 * (nx + ny) * ((h / step).ceil() as usize).max(1) + 10_000;
+    let dir = |q: Vec2| -> Option<Vec2> {
+        let g = arrival.gradient_at(q)?;
+        let n = g.norm();
+        (n > 0.0 && n.is_finite()).then(|| -g / n)
+    };
+    for _ in 0..max_iter {
+        if let Some(q) = to {
+            if (p - q).norm() <= 2.0 * h || t_stop.is_some_and(|ts| tp <= ts) {
+                break;
+            }
+        } else if tp <= t_floor {
+            break;
+        }
+        // Continuous RK2 step.
+        let cont = dir(p).and_then(|d1| {
+            let mid = p + 0.5 * step * d1;
+            let d2 = if arrival.value_at(mid).is_finite() { dir(mid).unwrap_or(d1) } else { d1 };
+            let q = p + step * d2;
+            let tq = arrival.value_at(q);
+            (tq < tp && free(q) && free(0.5 * (p + q))).then_some((q, tq))
+        });
+        if let Some((q, tq)) = cont {
+            p = q;
+            tp = tq;
+            path.push(p);
+            continue;
+        }
+        match discrete_move(arrival, p, tp) {
+            Some((q, tq)) => {
+                p = q;
+                tp = tq;
+                path.push(p);
+            }
+            None => break,
+        }
+    }
+    if let Some(q) = to {
+        if path.last() != Some(&q) {
+            path.push(q);
+        }
+    }
+    Some(path)
+}
+
+/// One discrete descent move (see [`descend`]): `None` if no lower node.
+fn discrete_move(a: &Arrival, p: Vec2, tp: f64) -> Option<(Vec2, f64)> {
+    let (nx, ny, h) = (a.nx, a.ny, a.h);
+    let (ni, nj) = nearest_node(nx, ny, h, a.origin, p)?;
+    let node = a.origin + Vec2::new(ni as f64 * h, nj as f64 * h);
+    if (p - node).norm() <= 1e-9 * h {
+        // At a node: the lowest reachable 8-neighbour.
+        let mut best: Option<(usize, usize, f64)> = None;
+        for dj in -1isize..=1 {
+            for di in -1isize..=1 {
+                if di == 0 && dj == 0 {
+                    continue;
+                }
+                let (i, j) = (ni as isize + di, nj as isize + dj);
+                if i < 0 || j < 0 || i >= nx as isize || j >= ny as isize {
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                let t = a.at(i, j);
+                if !t.is_finite() || t >= tp || best.is_some_and(|b| t >= b.2) {
+                    continue;
+                }
+                if di != 0 && dj != 0 && !(a.at(i, nj).is_finite() && a.at(ni, j).is_finite()) {
+                    continue;
+                }
+                best = Some((i, j, t));
+            }
+        }
+        best.map(|(i, j, t)| (a.origin + Vec2::new(i as f64 * h, j as f64 * h), t))
+    } else {
+        // Inside a cell: its lowest reachable corner.
+        let corners = cell_weights(nx, ny, h, a.origin, p)?;
+        let (k, t) = corners
+            .iter()
+            .map(|&(k, _)| (k, a.t[k]))
+            .filter(|&(_, t)| t.is_finite())
+            .min_by(|x, y| x.1.total_cmp(&y.1))?;
+        (t <= tp).then(|| (a.origin + Vec2::new((k % nx) as f64 * h, (k / nx) as f64 * h), t))
+    }
+}
+
+/// `∫ f(q) ds` along the polyline `path`: every segment is cut into equal
+/// pieces at most `max_piece` long and Simpson's rule applied to each piece
+/// (the continuous cost, not a grid sum). A non-positive `max_piece` means one
+/// piece per segment.
+pub fn path_integral(path: &[Vec2], max_piece: f64, f: impl Fn(Vec2) -> f64) -> f64 {
+    let mut total = 0.0;
+    for seg in path.windows(2) {
+        let (a, b) = (seg[0], seg[1]);
+        let len = (b - a).norm();
+        if len == 0.0 {
+            continue;
+        }
+        let m = if max_piece > 0.0 { (len / max_piece).ceil().max(1.0) as usize } else { 1 };
+        let piece = len / m as f64;
+        let d = (b - a) / m as f64;
+        let mut fa = f(a);
+        for k in 0..m {
+            let p0 = a + d * k as f64;
+            let p1 = if k + 1 == m { b } else { a + d * (k + 1) as f64 };
+            let fm = f(0.5 * (p0 + p1));
+            let fb = f(p1);
+            total += piece * (fa + 4.0 * fm + fb) / 6.0;
+            fa = fb;
+        }
+    }
+    total
+}
+
+/// Euclidean length of a polyline.
+pub fn path_length(path: &[Vec2]) -> f64 {
+    path.windows(2).map(|s| (s[1] - s[0]).norm()).sum()
+}
+
+/// Sensor strength of [`analytic_benchmark_case`].
+const ANALYTIC_K: f64 = 10.0;
+
+/// The analytic minimum-exposure case: one sensor at the origin with
+/// `c(q) = K/|q|²`, `K = 10`, on `n × n` nodes over `[−2, 2] × [0.2, 4.2]`
+/// (`h = 4/(n − 1)`; the sensor lies outside the grid). Between
+/// `P = (−1, 1)` and `Q = (1, 1)` the minimal exposure is
+/// `K·|P − Q|/(|P|·|Q|) = 10` (inversion `q ↦ q/|q|²` maps the metric `K/|q|²`
+/// to `K` times the Euclidean one), along the circle through P, Q and the
+/// sensor: the arc centred at (0, 1), radius 1, through (0, 2).
+///
+/// Returns `(grid, P, Q, analytic exposure)`. Panics if `n < 2`.
+pub fn analytic_benchmark_case(n: usize) -> (CostGrid, Vec2, Vec2, f64) {
+    assert!(n >= 2, "analytic_benchmark_case needs at least 2 nodes per side");
+    let h = 4.0 / (n - 1) as f64;
+    let grid = CostGrid::from_fn(n, n, h, Vec2::new(-2.0, 0.2), |q| ANALYTIC_K / q.norm_squared());
+    let p = Vec2::new(-1.0, 1.0);
+    let q = Vec2::new(1.0, 1.0);
+    let exact = ANALYTIC_K * (p - q).norm() / (p.norm() * q.norm());
+    (grid, p, q, exact)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_grid(n: usize) -> CostGrid {
+        let h = 1.0 / (n - 1) as f64;
+        CostGrid::from_fn(n, n, h, Vec2::zeros(), |_| 1.0)
+    }
+
+    fn max_rel_error_far(a: &Arrival, grid: &CostGrid, s: Vec2, rmin: f64) -> f64 {
+        let mut worst: f64 = 0.0;
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let d = (grid.node(i, j) - s).norm();
+                if d > rmin {
+                    worst = worst.max((a.t[grid.index(i, j)] - d).abs() / d);
+                }
+            }
+        }
+        worst
+    }
+
+    fn mean_rel_error_far(a: &Arrival, grid: &CostGrid, s: Vec2, rmin: f64) -> f64 {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let d = (grid.node(i, j) - s).norm();
+                if d > rmin {
+                    sum += (a.t[grid.index(i, j)] - d).abs() / d;
+                    n += 1;
+                }
+            }
+        }
+        sum / n as f64
+    }
+
+    #[test]
+    fn constant_cost_is_euclidean_distance() {
+        let grid = unit_grid(401);
+        let s = Vec2::new(0.3013, 0.4071);
+        for order in [Order::First, Order::Second] {
+            let a = fast_marching(&grid, &[s], order);
+            let e = max_rel_error_far(&a, &grid, s, 0.1);
+            println!("constant cost, {order:?}: max rel error (|x−s| > 0.1) = {e:.3e}");
+            for rmin in [0.2, 0.4] {
+                println!("    (|x−s| > {rmin}) = {:.3e}", max_rel_error_far(&a, &grid, s, rmin));
+            }
+            assert!(e < 0.005, "{order:?}: {e}");
+        }
+        // Dijkstra: the metrication error is up to 2.8 % (16) / 8.2 % (8) in the
+        // worst directions; on average about 1 % / 3 %.
+        let d16 = dijkstra(&grid, &[s], Connectivity::Sixteen);
+        let (e16, m16) = (max_rel_error_far(&d16, &grid, s, 0.1), mean_rel_error_far(&d16, &grid, s, 0.1));
+        println!("constant cost, Dijkstra-16: max rel error {e16:.3e}, mean {m16:.3e}");
+        assert!(e16 < 0.03 && m16 < 0.015, "{e16} {m16}");
+        let d8 = dijkstra(&grid, &[s], Connectivity::Eight);
+        let (e8, m8) = (max_rel_error_far(&d8, &grid, s, 0.1), mean_rel_error_far(&d8, &grid, s, 0.1));
+        println!("constant cost, Dijkstra-8: max rel error {e8:.3e}, mean {m8:.3e}");
+        assert!(e16 < e8 && m16 < m8 && e8 < 0.09);
+
+        let a = fast_marching(&grid, &[s], Order::Second);
+        let from = Vec2::new(0.95, 0.9);
+        let path = descend(&a, &grid, from, Some(s), grid.h / 4.0).expect("reachable");
+        assert_eq!(path[0], from);
+        assert_eq!(*path.last().unwrap(), s);
+        let len = path_length(&path);
+        let straight = (from - s).norm();
+        println!("constant cost path: length {len:.6} vs straight {straight:.6}");
+        assert!((len - straight).abs() / straight < 0.005, "{len} vs {straight}");
+        let ex = path_integral(&path, grid.h, |_| 1.0);
+        assert!((ex - len).abs() < 1e-12 * len);
+        // Average of T at the far point.
+        assert!((a.value_at(from) - straight).abs() / straight < 0.005);
+    }
+
+    #[test]
+    fn value_at_interpolates_and_rejects_outside() {
+        let grid = CostGrid::from_fn(3, 2, 1.0, Vec2::new(1.0, 2.0), |_| 1.0);
+        let a = Arrival { nx: 3, ny: 2, h: 1.0, origin: grid.origin, t: vec![0.0, 1.0, 2.0, 3.0, 4.0, f64::INFINITY] };
+        assert_eq!(a.value_at(Vec2::new(1.5, 2.5)), 2.0);
+        assert_eq!(a.value_at(Vec2::new(2.0, 2.0)), 1.0);
+        assert_eq!(a.value_at(Vec2::new(1.0, 3.0)), 3.0);
+        assert_eq!(a.value_at(Vec2::new(2.5, 2.0)), 1.5); // on an edge: the INF corner has weight 0
+        assert!(a.value_at(Vec2::new(2.5, 2.5)).is_infinite());
+        assert!(a.value_at(Vec2::new(0.9, 2.5)).is_infinite());
+        assert!(a.value_at(Vec2::new(1.5, 3.1)).is_infinite());
+    }
+
+    #[test]
+    fn path_integral_simpson_and_length() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0), Vec2::new(3.0, 4.0), Vec2::new(3.0, 6.0)];
+        assert!((path_length(&path) - 7.0).abs() < 1e-12);
+        // Simpson is exact for cubics along each segment.
+        let f = |q: Vec2| q.x * q.x * q.x + q.y;
+        let v = path_integral(&path, 10.0, f);
+        // Segment 1: q = t(3,4), t∈[0,1], ds = 5 dt: ∫ (27t³ + 4t)·5 dt = 5(27/4 + 2).
+        // Segment 2: x = 3, y from 4 to 6: ∫ (27 + y) dy = 54 + 10.
+        let exact = 5.0 * (27.0 / 4.0 + 2.0) + 64.0;
+        assert!((v - exact).abs() < 1e-9, "{v} vs {exact}");
+        assert!((path_integral(&path, 0.01, f) - exact).abs() < 1e-9);
+        assert_eq!(path_integral(&path[..1], 0.1, f), 0.0);
+    }
+
+    #[test]
+    fn wall_with_gap_forces_path_through_gap() {
+        let n = 201;
+        let h = 1.0 / (n - 1) as f64;
+        let in_wall = |q: Vec2| (0.5..=0.52).contains(&q.x) && !(0.75..=0.85).contains(&q.y);
+        let grid = CostGrid::from_fn(n, n, h, Vec2::zeros(), |q| if in_wall(q) { f64::INFINITY } else { 1.0 });
+        let s = Vec2::new(0.2, 0.3);
+        let target = Vec2::new(0.8, 0.3);
+        // Shortest path hugs the gap's lower corners.
+        let c1 = Vec2::new(0.5 - 0.5 * h, 0.75);
+        let c2 = Vec2::new(0.52 + 0.5 * h, 0.75);
+        let around = (c1 - s).norm() + (c2 - c1).norm() + (target - c2).norm();
+        for order in [Order::First, Order::Second] {
+            let a = fast_marching(&grid, &[s], order);
+            for (k, &c) in grid.cost.iter().enumerate() {
+                if c.is_infinite() {
+                    assert!(a.t[k].is_infinite());
+                }
+            }
+            let tt = a.value_at(target);
+            println!("wall {order:?}: T(target) = {tt:.5}, around = {around:.5}, straight = 0.6");
+            assert!(tt > 0.6 * 1.5);
+            assert!((tt - around).abs() / around < 0.02, "{tt} vs {around}");
+            let path = descend(&a, &grid, target, Some(s), h / 4.0).expect("reachable");
+            assert_eq!(*path.last().unwrap(), s);
+            let mut through_gap = false;
+            for seg in path.windows(2) {
+                for k in 0..=8 {
+                    let q = seg[0] + (seg[1] - seg[0]) * (k as f64 / 8.0);
+                    let (i, j) = nearest_node(n, n, h, grid.origin, q).unwrap();
+                    assert!(grid.cost[grid.index(i, j)].is_finite(), "path enters a masked node at {q:?}");
+                }
+                if (0.5..=0.52).contains(&seg[0].x) {
+                    assert!((0.75..=0.85).contains(&seg[0].y));
+                    through_gap = true;
+                }
+            }
+            assert!(through_gap);
+            let len = path_length(&path);
+            assert!(len >= around * (1.0 - 1e-3) && len < around * 1.02, "{len} vs {around}");
+            let d16 = dijkstra(&grid, &[s], Connectivity::Sixteen).value_at(target);
+            assert!((d16 - around).abs() / around < 0.03, "{d16} vs {around}");
+        }
+    }
+
+    #[test]
+    fn several_sources_take_the_minimum() {
+        let grid = unit_grid(201);
+        // Close enough for the initialised disks (32h) to overlap.
+        let srcs = [Vec2::new(0.3, 0.5), Vec2::new(0.37, 0.52), Vec2::new(0.8, 0.2)];
+        let a = fast_marching(&grid, &srcs, Order::Second);
+        let mut worst: f64 = 0.0;
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let x = grid.node(i, j);
+                let d = srcs.iter().map(|s| (x - s).norm()).fold(f64::INFINITY, f64::min);
+                worst = worst.max((a.t[grid.index(i, j)] - d).abs() / d.max(0.05));
+            }
+        }
+        assert!(worst < 0.01, "{worst}");
+    }
+
+    /// Exposure along the optimal arc, numerically: checks the closed form.
+    #[test]
+    fn analytic_formula_checks_out() {
+        let (grid, p, q, exact) = analytic_benchmark_case(3);
+        assert!((exact - 10.0).abs() < 1e-12);
+        let c = |x: Vec2| ANALYTIC_K / x.norm_squared();
+        let arc: Vec<Vec2> = (0..=20_000)
+            .map(|k| {
+                let th = std::f64::consts::PI * (1.0 - k as f64 / 20_000.0);
+                Vec2::new(th.cos(), 1.0 + th.sin())
+            })
+            .collect();
+        assert!((arc[0] - p).norm() < 1e-12 && (arc[20_000] - q).norm() < 1e-12);
+        let on_arc = path_integral(&arc, 1e-3, c);
+        assert!((on_arc - exact).abs() < 1e-6, "{on_arc}");
+        // The straight segment is worse (K·π/2), and so are other circles through P, Q.
+        let straight = path_integral(&[p, q], 1e-4, c);
+        assert!((straight - ANALYTIC_K * std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        for yc in [0.5f64, 1.5, 2.0] {
+            let r = (1.0 + (yc - 1.0) * (yc - 1.0)).sqrt();
+            let a0 = (1.0 - yc).atan2(-1.0);
+            let a1 = (1.0 - yc).atan2(1.0);
+            // Go over the top: from a0 decreasing to a1 through π/2.
+            let (a0, a1) = if a0 < a1 { (a0 + 2.0 * std::f64::consts::PI, a1) } else { (a0, a1) };
+            let pts: Vec<Vec2> = (0..=4000)
+                .map(|k| {
+                    let th = a0 + (a1 - a0) * k as f64 / 4000.0;
+                    Vec2::new(r * th.cos(), yc + r * th.sin())
+                })
+                .collect();
+            assert!(path_integral(&pts, 1e-3, c) > exact + 1e-3);
+        }
+        // The arc lies inside the benchmark domain.
+        let lo = grid.origin;
+        let hi = grid.node(grid.nx - 1, grid.ny - 1);
+        assert!(arc.iter().all(|x| x.x > lo.x && x.y > lo.y && x.x < hi.x && x.y < hi.y));
+    }
+
+    #[test]
+    fn analytic_convergence_first_vs_second_order() {
+        let sizes = [125usize, 250, 500, 1000, 2000];
+        let c = |x: Vec2| ANALYTIC_K / x.norm_squared();
+        for order in [Order::First, Order::Second] {
+            let mut errs = Vec::new();
+            println!("analytic case, {order:?} order: n, T(Q), rel error, observed order");
+            for &n in &sizes {
+                let (grid, p, q, exact) = analytic_benchmark_case(n);
+                let a = fast_marching(&grid, &[p], order);
+                let tq = a.value_at(q);
+                let e = (tq - exact).abs() / exact;
+                let ord = errs.last().map(|&prev: &f64| (prev / e).log2());
+                println!("  {n:5}  {tq:.6}  {e:.3e}  {}", ord.map_or("-".to_string(), |o| format!("{o:.2}")));
+                errs.push(e);
+                if n == 1000 {
+                    assert!(e < 0.01, "{order:?} at n=1000: {e}");
+                    let path = descend(&a, &grid, q, Some(p), grid.h / 4.0).expect("reachable");
+                    let ex = path_integral(&path, grid.h, c);
+                    let top = path.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+                    println!(
+                        "    descended path: exposure {ex:.6} (rel {:.3e}), top y = {top:.4}",
+                        (ex - exact) / exact
+                    );
+                    assert!((ex - exact).abs() / exact < 0.01, "{ex}");
+                    assert!(ex >= exact * (1.0 - 1e-4), "path beats the optimum: {ex}");
+                    assert!((top - 2.0).abs() < 0.02, "{top}");
+                }
+            }
+            for w in errs.windows(2) {
+                assert!(w[1] < w[0], "{order:?}: error does not fall with refinement: {errs:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn dijkstra_vs_fmm_on_analytic_case() {
+        let (grid, p, q, exact) = analytic_benchmark_case(500);
+        let rel = |a: &Arrival| (a.value_at(q) - exact) / exact;
+        let e8 = rel(&dijkstra(&grid, &[p], Connectivity::Eight));
+        let e16 = rel(&dijkstra(&grid, &[p], Connectivity::Sixteen));
+        let e1 = rel(&fast_marching(&grid, &[p], Order::First));
+        let e2 = rel(&fast_marching(&grid, &[p], Order::Second));
+        println!("n=500 rel errors: Dijkstra-8 {e8:.3e}, Dijkstra-16 {e16:.3e}, FMM-1 {e1:.3e}, FMM-2 {e2:.3e}");
+        for e in [e8, e16, e1, e2] {
+            assert!(e.abs() < 0.05);
+        }
+        assert!(e8 > 0.0 && e16 > 0.0, "graph paths cannot beat the continuum optimum");
+        assert!(e16 < e8);
+        assert!(e2.abs() < e16);
+    }
+
+    #[test]
+    fn edge_cases() {
+        // Source on an impassable node: ignored, everything unreachable.
+        let mut grid = unit_grid(21);
+        let k = grid.index(10, 10);
+        grid.cost[k] = f64::INFINITY;
+        let s = grid.node(10, 10);
+        for order in [Order::First, Order::Second] {
+            assert!(fast_marching(&grid, &[s], order).t.iter().all(|t| t.is_infinite()));
+        }
+        assert!(dijkstra(&grid, &[s], Connectivity::Sixteen).t.iter().all(|t| t.is_infinite()));
+        // No sources / sources outside the grid.
+        assert!(fast_marching(&grid, &[], Order::Second).t.iter().all(|t| t.is_infinite()));
+        assert!(fast_marching(&grid, &[Vec2::new(-1.0, 0.5)], Order::Second).t.iter().all(|t| t.is_infinite()));
+        let a = fast_marching(&grid, &[Vec2::new(0.1, 0.1)], Order::Second);
+        assert!(descend(&a, &grid, s, None, 0.0).is_none());
+        assert!(descend(&a, &grid, Vec2::new(2.0, 0.0), None, 0.0).is_none());
+
+        // An enclosed region stays unreachable.
+        let n = 41;
+        let h = 1.0 / (n - 1) as f64;
+        let ring = |i: usize, j: usize| {
+            (10..=30).contains(&i) && (10..=30).contains(&j) && (i == 10 || i == 30 || j == 10 || j == 30)
+        };
+        let mut grid = unit_grid(n);
+        for j in 0..n {
+            for i in 0..n {
+                if ring(i, j) {
+                    let k = grid.index(i, j);
+                    grid.cost[k] = f64::INFINITY;
+                }
+            }
+        }
+        let seeds: Vec<(usize, usize, f64)> = (0..n).map(|j| (0, j, 0.0)).collect();
+        for a in [
+            fast_marching(&grid, &[Vec2::new(0.05, 0.05)], Order::Second),
+            fast_marching_from_nodes(&grid, &seeds, Order::First),
+            dijkstra(&grid, &[Vec2::new(0.05, 0.05)], Connectivity::Eight),
+        ] {
+            for j in 0..n {
+                for i in 0..n {
+                    let inside = (11..30).contains(&i) && (11..30).contains(&j);
+                    let t = a.t[grid.index(i, j)];
+                    assert_eq!(t.is_infinite(), inside || ring(i, j), "({i}, {j}): {t}");
+                }
+            }
+        }
+        // From the west edge with constant cost, T = x exactly (first order) away from the ring.
+        let a = fast_marching_from_nodes(&grid, &seeds, Order::First);
+        for i in 0..n {
+            assert!((a.t[grid.index(i, 2)] - i as f64 * h).abs() < 1e-12);
+        }
+        let path = descend(&a, &grid, Vec2::new(0.9, 0.5), None, h / 4.0).unwrap();
+        let end = *path.last().unwrap();
+        assert!(end.x.abs() < 1e-9, "{end:?}");
+        assert!(path.iter().all(|q| a.value_at(*q).is_finite()));
+
+        // Degenerate shapes.
+        for (nx, ny) in [(1, 30), (30, 1), (1, 1), (2, 1)] {
+            let grid = CostGrid::from_fn(nx, ny, 0.1, Vec2::zeros(), |_| 2.0);
+            let s = Vec2::zeros();
+            for order in [Order::First, Order::Second] {
+                let a = fast_marching(&grid, &[s], order);
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let d = (grid.node(i, j) - s).norm();
+                        assert!((a.t[grid.index(i, j)] - 2.0 * d).abs() < 1e-9);
+                    }
+                }
+                let far = grid.node(nx - 1, ny - 1);
+                let path = descend(&a, &grid, far, Some(s), 0.025).unwrap();
+                assert_eq!(*path.last().unwrap(), s);
+                let _ = descend(&a, &grid, far, None, 0.025).unwrap();
+                let b = fast_marching_from_nodes(&grid, &[(0, 0, 1.0)], order);
+                assert!((b.t[grid.index(nx - 1, ny - 1)] - (1.0 + 2.0 * (far - s).norm())).abs() < 1e-9);
+            }
+            let d = dijkstra(&grid, &[s], Connectivity::Sixteen);
+            assert!((d.value_at(grid.node(nx - 1, ny - 1)) - 2.0 * grid.node(nx - 1, ny - 1).norm()).abs() < 1e-9);
+        }
+        let empty = CostGrid { nx: 0, ny: 0, h: 1.0, origin: Vec2::zeros(), cost: vec![] };
+        assert!(fast_marching(&empty, &[Vec2::zeros()], Order::Second).t.is_empty());
+        assert!(dijkstra(&empty, &[Vec2::zeros()], Connectivity::Eight).t.is_empty());
+    }
+
+    /// Timing of the eikonal solve against scikit-fmm (scripts/bench_skfmm.py):
+    /// `cargo test -p silentrun --release --lib optimal::fmm::tests::bench_2048 -- --ignored --nocapture`
+    #[test]
+    #[ignore]
+    fn bench_2048() {
+        let (grid, p, q, exact) = analytic_benchmark_case(2048);
+        for order in [Order::First, Order::Second] {
+            let mut best = f64::INFINITY;
+            let mut tq = 0.0;
+            for _ in 0..3 {
+                let t0 = std::time::Instant::now();
+                let a = fast_marching(&grid, &[p], order);
+                best = best.min(t0.elapsed().as_secs_f64());
+                tq = a.value_at(q);
+            }
+            println!(
+                "{{\"solver\": \"silentrun-fmm\", \"order\": \"{order:?}\", \"n\": 2048, \"best_s\": {best:.4}, \"T_Q\": {tq:.8}, \"rel_error\": {:.4e}}}",
+                (tq - exact).abs() / exact
+            );
+        }
+    }
+}

@@ -1,0 +1,79 @@
+//! Optimal references on scenarios: the space–time optimum and breach analysis.
+
+use silentrun::currents::NoCurrent;
+use silentrun::optimal::breach::{Side, analyse};
+use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum};
+use silentrun::optimal::spacetime::MAX_LENGTH_RATIO;
+use silentrun::planner::Strategy;
+use silentrun::scenario::{ScenarioSpec, resolve};
+use silentrun::sim::{NoRecording, World, simulate};
+use std::sync::Arc;
+
+fn world(spec: &ScenarioSpec) -> World {
+    World::build_with(&resolve(spec, 0).unwrap(), Arc::new(NoCurrent)).unwrap()
+}
+
+/// On the default scenario no vehicle that reached its goal did so with less
+/// exposure than the optimum over goal-reaching paths (a violation would be a bug).
+#[test]
+fn no_arriving_vehicle_beats_the_optimum() {
+    for seed in [1, 2] {
+        let mut spec = ScenarioSpec::paper_default();
+        spec.seed = seed;
+        let w = world(&spec);
+        let optima: Vec<_> =
+            (0..w.vehicles.len()).map(|j| vehicle_optimum(&w, j, ReferenceOptions::default()).unwrap()).collect();
+        let mut compared = 0;
+        for s in Strategy::ALL {
+            let out = simulate(&w, s, 0, &mut NoRecording);
+            for (v, o) in out.vehicles.iter().zip(&optima) {
+                assert!(
+                    o.arrival_time_s <= w.t_final() && o.length_m <= w.vehicles[v.vehicle].speed * w.t_final() + 1.0
+                );
+                if v.arrived {
+                    compared += 1;
+                    // The optimum is computed with 16-neighbour moves: it can exceed the continuous
+                    // optimum by the largest length ratio of such moves (2.75 %), its stated error.
+                    assert!(
+                        v.exposure_e_m >= o.exposure_e_m / MAX_LENGTH_RATIO,
+                        "seed {seed} {s} vehicle {}: {} < {}",
+                        v.vehicle,
+                        v.exposure_e_m,
+                        o.exposure_e_m
+                    );
+                }
+            }
+        }
+        assert!(compared >= 5, "seed {seed}: only {compared} arrivals to compare");
+    }
+}
+
+/// One fixed sensor in the middle of S: the maximal breach path keeps the
+/// distance to the nearer side, the least-exposure crossing runs along a far side.
+#[test]
+fn breach_of_a_single_sensor() {
+    let text = r#"
+        [region]
+        width_km = 40.0
+        height_km = 30.0
+        [time]
+        end_s = 3600.0
+        [[sensors.list]]
+        noise_sigma = 0.0
+        path = { kind = "fixed", at_km = [20.0, 12.0] }
+        [[vehicles.list]]
+        start_km = [2.0, 2.0]
+        goal_km = [4.0, 2.0]
+    "#;
+    let spec = ScenarioSpec::from_toml_str(text, "breach test").unwrap();
+    let w = world(&spec);
+    let r = analyse(&w, Side::West, Side::East, 0.0, 250.0).unwrap();
+    // Sensor 12 km from the south side, 18 km from the north side: the best crossing keeps 18 km.
+    assert!((r.breach_distance_m - 18_000.0).abs() <= 250.0, "{}", r.breach_distance_m);
+    // Along the north side: ∫ K / (d² + x²) dx over x ∈ [−20, 20] km with d = 18 km, K = 10, in E·m.
+    let d: f64 = 18.0;
+    let exact = 1000.0 * 10.0 / d * 2.0 * (20.0f64 / d).atan();
+    assert!((r.least_exposure_e_m - exact).abs() / exact < 0.01, "{} vs {exact}", r.least_exposure_e_m);
+    assert!((r.least_exposure_grid_e_m - r.least_exposure_e_m).abs() / exact < 0.01);
+    assert!(r.least_exposure_path.iter().all(|q| q.y > 29_000.0), "the crossing hugs the north side");
+}

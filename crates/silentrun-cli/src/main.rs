@@ -70,6 +70,9 @@ enum Command {
         /// Vehicle model: kinematic or remus100 (default: the scenario's).
         #[arg(long)]
         vehicle: Option<VehicleKind>,
+        /// Also compute each vehicle's optimal path and every strategy's gap to it.
+        #[arg(long)]
+        optimal: bool,
         /// Seed of every random draw (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -317,15 +320,32 @@ fn run_compare(
     Ok(report)
 }
 
-fn cmd_compare(scenario: Option<&Path>, runs: usize, o: &Overrides, jobs: Option<usize>, out: &Path) -> Result<()> {
+fn cmd_compare(
+    scenario: Option<&Path>,
+    runs: usize,
+    o: &Overrides,
+    optimal: bool,
+    jobs: Option<usize>,
+    out: &Path,
+) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
     let report = run_compare(&spec, &file, runs, jobs, true)?;
+    let optimum = if optimal {
+        let options = silentrun::optimal::reference::ReferenceOptions::default();
+        Some(pool(jobs)?.install(|| silentrun::experiment::optimal_gaps(&spec, &file, &report, options))?)
+    } else {
+        None
+    };
     create_dir(out)?;
     write_atomic(&out.join("compare.json"), (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
     for note in &report.currents {
         println!("{note}");
     }
-    let md = report.to_markdown();
+    let mut md = report.to_markdown();
+    if let Some(opt) = &optimum {
+        md += &opt.to_markdown();
+        write_atomic(&out.join("optimal.json"), (serde_json::to_string_pretty(opt)? + "\n").as_bytes())?;
+    }
     write_atomic(&out.join("compare.md"), md.as_bytes())?;
     write_atomic(&out.join("scenario.toml"), spec.to_toml().as_bytes())?;
     let runs_dir = out.join("scenarios");
@@ -460,9 +480,9 @@ fn main() -> ExitCode {
             let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
             cmd_run(scenario.as_deref(), &o, out, *run_index)
         }
-        Command::Compare { scenario, runs, vehicle, seed, jobs, out } => {
+        Command::Compare { scenario, runs, vehicle, optimal, seed, jobs, out } => {
             let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };
-            cmd_compare(scenario.as_deref(), *runs, &o, *jobs, out)
+            cmd_compare(scenario.as_deref(), *runs, &o, *optimal, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Breach { scenario, from, to, at, seed, resolution_m, out } => {

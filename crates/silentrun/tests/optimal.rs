@@ -77,3 +77,26 @@ fn breach_of_a_single_sensor() {
     assert!((r.least_exposure_grid_e_m - r.least_exposure_e_m).abs() / exact < 0.01);
     assert!(r.least_exposure_path.iter().all(|q| q.y > 29_000.0), "the crossing hugs the north side");
 }
+
+/// `compare --optimal`: gaps of arrived vehicles, never a violation.
+#[test]
+fn compare_gaps_to_the_optimum() {
+    let spec = ScenarioSpec::paper_default();
+    let report = silentrun::experiment::compare(&spec, "default", 3, &|| {}).unwrap();
+    let opt = silentrun::experiment::optimal_gaps(&spec, "default", &report, ReferenceOptions::default()).unwrap();
+    assert_eq!(opt.optimum_e_m.len(), 3);
+    assert!(opt.optimum_mean_e_m > 0.0);
+    for g in &opt.strategies {
+        assert_eq!(g.violations, 0, "{}", g.strategy);
+        let arrived: usize = report
+            .per_run
+            .iter()
+            .map(|r| r.outcomes.iter().find(|o| o.strategy == g.strategy).unwrap().fleet.arrivals)
+            .sum();
+        assert_eq!(g.arrived, arrived, "{}", g.strategy);
+        if let Some(m) = g.mean_gap_percent {
+            assert!(m > -2.75, "{}: {m}", g.strategy);
+        }
+    }
+    assert!(opt.to_markdown().contains("| minimum-energy |"));
+}

@@ -198,3 +198,119 @@ impl CompareReport {
         s
     }
 }
+
+/// The optimal reference of a compare: per run and vehicle the optimum over
+/// goal-reaching paths, and per strategy the gap of its arrived vehicles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimalSummary {
+    /// Grid spacing of the space–time solver, m.
+    pub h_m: f64,
+    /// Optimal exposure per run and vehicle, E·m (None: no path within tf).
+    pub optimum_e_m: Vec<Vec<Option<f64>>>,
+    /// Mean optimal exposure per vehicle over all runs, E·m.
+    pub optimum_mean_e_m: f64,
+    /// Per strategy, in [`Strategy::ALL`] order.
+    pub strategies: Vec<StrategyGap>,
+}
+
+/// One strategy's distance to the optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StrategyGap {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Vehicles that reached their goal (the paths the optimum ranges over).
+    pub arrived: usize,
+    /// Mean gap (exposure − optimum) / optimum of those vehicles, percent.
+    pub mean_gap_percent: Option<f64>,
+    /// Per run: mean gap of its arrived vehicles, percent.
+    pub gap_percent_per_run: Vec<Option<f64>>,
+    /// Arrived vehicles below the optimum by more than its stated
+    /// discretisation error (1/1.0275): each would be a bug.
+    pub violations: usize,
+}
+
+/// Computes the optimal reference of every run of `report` (the same draws:
+/// `spec`, `file` and the run indices) and the strategies' gaps.
+pub fn optimal_gaps(
+    spec: &ScenarioSpec,
+    file: &str,
+    report: &CompareReport,
+    options: crate::optimal::reference::ReferenceOptions,
+) -> Result<OptimalSummary> {
+    use crate::optimal::reference::vehicle_optimum;
+    use crate::optimal::spacetime::MAX_LENGTH_RATIO;
+    // Exposure does not depend on the currents: a still field keeps the worlds cheap.
+    let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
+    let worlds: Vec<World> = (0..report.runs as u64)
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_with(&e, still.clone())))
+        .collect::<Result<_>>()?;
+    let pairs: Vec<(usize, usize)> =
+        worlds.iter().enumerate().flat_map(|(r, w)| (0..w.vehicles.len()).map(move |j| (r, j))).collect();
+    let values: Vec<Option<f64>> =
+        pairs.par_iter().map(|&(r, j)| vehicle_optimum(&worlds[r], j, options).ok().map(|o| o.exposure_e_m)).collect();
+    let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
+    for (&(r, j), v) in pairs.iter().zip(values) {
+        optimum[r][j] = v;
+    }
+    let all: Vec<f64> = optimum.iter().flatten().flatten().copied().collect();
+    let strategies = Strategy::ALL
+        .iter()
+        .enumerate()
+        .map(|(si, &strategy)| {
+            let (mut arrived, mut violations, mut gaps) = (0, 0, Vec::new());
+            let per_run = report
+                .per_run
+                .iter()
+                .map(|run| {
+                    let mut g = Vec::new();
+                    for v in run.outcomes[si].vehicles.iter().filter(|v| v.arrived) {
+                        if let Some(o) = optimum[run.run as usize][v.vehicle] {
+                            arrived += 1;
+                            if v.exposure_e_m < o / MAX_LENGTH_RATIO {
+                                violations += 1;
+                            }
+                            g.push(100.0 * (v.exposure_e_m - o) / o);
+                        }
+                    }
+                    gaps.extend(&g);
+                    (!g.is_empty()).then(|| g.iter().sum::<f64>() / g.len() as f64)
+                })
+                .collect();
+            StrategyGap {
+                strategy,
+                arrived,
+                mean_gap_percent: (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64),
+                gap_percent_per_run: per_run,
+                violations,
+            }
+        })
+        .collect();
+    Ok(OptimalSummary {
+        h_m: options.h,
+        optimum_mean_e_m: all.iter().sum::<f64>() / all.len().max(1) as f64,
+        optimum_e_m: optimum,
+        strategies,
+    })
+}
+
+impl OptimalSummary {
+    /// The summary as Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!(
+            "\n## Optimal reference\n\nSpace–time optimum per vehicle (alone, obstacles known, grid {} m): mean {:.0} E·m per vehicle. \
+             Gaps are over the vehicles that reached their goal, the paths the optimum ranges over.\n\n\
+             | strategy | arrived vehicles | mean gap | violations |\n|---|---|---|---|\n",
+            self.h_m, self.optimum_mean_e_m
+        );
+        for g in &self.strategies {
+            s += &format!(
+                "| {} | {} | {} | {} |\n",
+                g.strategy,
+                g.arrived,
+                g.mean_gap_percent.map_or("-".into(), |x| format!("{x:+.1} %")),
+                g.violations
+            );
+        }
+        s
+    }
+}

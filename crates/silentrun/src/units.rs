@@ -16,6 +16,12 @@ pub fn km_to_m(km: f64) -> f64 {
     km * M_PER_KM
 }
 
+/// A point written in kilometres (scenario files) as a position in metres.
+#[inline]
+pub fn km_point(p: [f64; 2]) -> crate::geometry::Vec2 {
+    crate::geometry::Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
+}
+
 /// Converts metres to kilometres.
 #[inline]
 pub fn m_to_km(m: f64) -> f64 {

@@ -33,9 +33,7 @@ impl ExplicitScenario {
     }
 }
 
-fn km(p: [f64; 2]) -> Vec2 {
-    Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
-}
+use crate::units::km_point as km;
 
 fn to_km(p: Vec2) -> [f64; 2] {
     [m_to_km(p.x), m_to_km(p.y)]

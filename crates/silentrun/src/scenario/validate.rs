@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::error::FieldError;
-use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::geometry::{ConvexPolygon, Region};
 use crate::units::km_to_m;
 
 type Check = std::result::Result<(), FieldError>;
@@ -31,9 +31,7 @@ fn point(field: &str, p: [f64; 2]) -> Check {
     finite(&format!("{field}[1]"), p[1])
 }
 
-fn km(p: [f64; 2]) -> Vec2 {
-    Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
-}
+use crate::units::km_point as km;
 
 fn inside_region(field: &str, p: [f64; 2], region: &Region) -> Check {
     point(field, p)?;

@@ -62,9 +62,7 @@ pub struct World {
     pub sub_step: f64,
 }
 
-fn km(p: [f64; 2]) -> Vec2 {
-    Vec2::new(km_to_m(p[0]), km_to_m(p[1]))
-}
+use crate::units::km_point as km;
 
 /// The runtime sensor of a sensor spec (SI units).
 pub(crate) fn sensor_from_spec(sp: &SensorSpec) -> Sensor {

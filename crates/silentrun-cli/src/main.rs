@@ -103,7 +103,7 @@ enum Command {
         #[arg(long, default_value_t = 500.0)]
         resolution_m: f64,
         /// Local refinement sweeps of the optimal path on the continuous field.
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 5)]
         refine: usize,
         /// Output folder.
         #[arg(long, default_value = "out/optimal")]

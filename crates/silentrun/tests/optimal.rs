@@ -2,8 +2,7 @@
 
 use silentrun::currents::NoCurrent;
 use silentrun::optimal::breach::{Side, analyse};
-use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum};
-use silentrun::optimal::spacetime::MAX_LENGTH_RATIO;
+use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum_with_bound};
 use silentrun::planner::Strategy;
 use silentrun::scenario::{ScenarioSpec, resolve};
 use silentrun::sim::{NoRecording, World, simulate};
@@ -21,22 +20,26 @@ fn no_arriving_vehicle_beats_the_optimum() {
         let mut spec = ScenarioSpec::paper_default();
         spec.seed = seed;
         let w = world(&spec);
-        let optima: Vec<_> =
-            (0..w.vehicles.len()).map(|j| vehicle_optimum(&w, j, ReferenceOptions::default()).unwrap()).collect();
+        let optima: Vec<_> = (0..w.vehicles.len())
+            .map(|j| vehicle_optimum_with_bound(&w, j, ReferenceOptions::default()).unwrap())
+            .collect();
         let mut compared = 0;
         for s in Strategy::ALL {
             let out = simulate(&w, s, 0, &mut NoRecording);
-            for (v, o) in out.vehicles.iter().zip(&optima) {
+            for (v, (o, lower)) in out.vehicles.iter().zip(&optima) {
                 assert!(
                     o.arrival_time_s <= w.t_final() && o.length_m <= w.vehicles[v.vehicle].speed * w.t_final() + 1.0
                 );
+                // The bound is below the optimum and not vacuous (a vehicle whose arrival binds at tf
+                // converges slowest: its 1000 m solve is ~20 % above the 500 m one).
+                assert!(*lower <= o.exposure_e_m && *lower >= 0.7 * o.exposure_e_m, "{lower} vs {}", o.exposure_e_m);
                 if v.arrived {
                     compared += 1;
-                    // The optimum is computed with 16-neighbour moves: it can exceed the continuous
-                    // optimum by the largest length ratio of such moves (2.75 %), its stated error.
+                    // The optimum is an upper bound of the continuous one; the lower bound takes off its
+                    // error estimated at 2h and the 16-neighbour metrication (2.75 %).
                     assert!(
-                        v.exposure_e_m >= o.exposure_e_m / MAX_LENGTH_RATIO,
-                        "seed {seed} {s} vehicle {}: {} < {}",
+                        v.exposure_e_m >= *lower,
+                        "seed {seed} {s} vehicle {}: {} < {lower} (optimum {})",
                         v.vehicle,
                         v.exposure_e_m,
                         o.exposure_e_m
@@ -96,6 +99,10 @@ fn compare_gaps_to_the_optimum() {
         assert_eq!(g.arrived, arrived, "{}", g.strategy);
         if let Some(m) = g.mean_gap_percent {
             assert!(m > -2.75, "{}: {m}", g.strategy);
+        }
+        if g.strategy == Strategy::Guided {
+            // Following the reference gets within 10 % of it.
+            assert!(g.mean_gap_percent.is_some_and(|m| m < 10.0), "{g:?}");
         }
     }
     assert!(opt.to_markdown().contains("| minimum-energy |"));

@@ -194,3 +194,57 @@ fn power_uses_the_water_relative_velocity() {
     assert!((f.power_m2_per_s / (1.7f64.powi(2) * t) - 1.0).abs() < 0.01, "{}", f.power_m2_per_s);
     assert!((h.power_m2_per_s / (2.3f64.powi(2) * h.time_under_way_s) - 1.0).abs() < 0.01, "{}", h.power_m2_per_s);
 }
+
+/// The guided strategy detours around a sensor on the straight line, replans
+/// when it senses an obstacle in its way, and arrives without entering it.
+#[test]
+fn guided_goes_around_a_sensor_and_replans_around_a_sensed_obstacle() {
+    let toml = r#"
+        [region]
+        width_km = 40.0
+        height_km = 30.0
+        [time]
+        end_s = 21600.0
+        [detection]
+        exposure_cap = 1.5
+        [[sensors.list]]
+        noise_sigma = 0.0
+        path = { kind = "fixed", at_km = [12.0, 15.0] }
+        [obstacles]
+        sensing_range_km = 5.0
+        [[obstacles.list]]
+        vertices_km = [[26.0, 12.0], [30.0, 12.0], [30.0, 18.0], [26.0, 18.0]]
+        [[vehicles.list]]
+        start_km = [4.0, 15.0]
+        goal_km = [36.0, 15.0]
+        [planner]
+        strategy = "guided"
+    "#;
+    let w = world(toml);
+    let mut log = TrajectoryLog::default();
+    let guided = simulate(&w, Strategy::Guided, 0, &mut log);
+    let oa = simulate(&w, Strategy::ObstacleAvoidance, 0, &mut NoRecording);
+    let g = &guided.vehicles[0];
+    assert!(g.arrived, "{g:?}");
+    assert_eq!(g.obstacle_entries, 0);
+    assert!(!g.detected, "the straight line crosses the detection radius; the plan avoids it");
+    assert!(
+        g.exposure_e_m < 0.5 * oa.vehicles[0].exposure_e_m,
+        "{} vs {}",
+        g.exposure_e_m,
+        oa.vehicles[0].exposure_e_m
+    );
+    // The obstacle was unknown at the start (14 km away), sensed on the way.
+    let first = log.rows.first().unwrap();
+    let last = log.rows.iter().rev().find(|r| r.moving).unwrap();
+    assert_eq!(first.known_obstacles, 0);
+    assert_eq!(last.known_obstacles, 1);
+    // Passing the obstacle, the vehicle stays out of its 2 km planning clearance by most of it.
+    let closest = log
+        .rows
+        .iter()
+        .filter(|r| (26_000.0..=30_000.0).contains(&r.position.x))
+        .map(|r| (r.position.y - 15_000.0).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest > 3_000.0 + 1_000.0, "passes {closest} m from the obstacle's axis");
+}

@@ -20,6 +20,15 @@ fn potential_field_beats_the_baselines_as_in_table_one() {
     assert!(pf.detections.mean <= 0.5 * oa.detections.mean);
     assert!(pf.power_total_m2_per_s.mean <= 1.15 * me.power_total_m2_per_s.mean);
 
+    // The guided strategy (issue 5) reaches its goals on near-optimal paths: at least 25 % less
+    // exposure than either baseline, no more detections, at least as many arrivals.
+    let guided = by(Strategy::Guided);
+    for base in [me, oa] {
+        assert!(guided.exposure_mean_e_m.mean <= 0.75 * base.exposure_mean_e_m.mean, "{guided:?} vs {base:?}");
+        assert!(guided.detections.mean <= base.detections.mean, "{guided:?} vs {base:?}");
+        assert!(guided.arrivals.mean >= base.arrivals.mean, "{guided:?} vs {base:?}");
+    }
+
     for run in &report.per_run {
         for o in &run.outcomes {
             assert_eq!(o.fleet.collisions, 0, "run {} {}", run.run, o.strategy);

@@ -73,7 +73,7 @@ pub struct StrategySummary {
     /// Least obstacle clearance over all runs, m.
     pub min_obstacle_clearance_m: Option<f64>,
     /// Table I's values for this strategy (exposure, power, detections).
-    pub paper_table_i: [f64; 3],
+    pub paper_table_i: Option<[f64; 3]>,
 }
 
 /// One scenario draw with every strategy's outcome.
@@ -136,7 +136,7 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
         .map(|(si, &strategy)| {
             let fleets: Vec<&FleetMetrics> = per_run.iter().map(|r| &r.outcomes[si].fleet).collect();
             let stat = |f: &dyn Fn(&FleetMetrics) -> f64| Stat::of(&fleets.iter().map(|m| f(m)).collect::<Vec<_>>());
-            let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy).expect("every strategy is in Table I");
+            let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy);
             StrategySummary {
                 strategy,
                 exposure_mean_e_m: stat(&|m| m.exposure_mean_e_m),
@@ -150,7 +150,7 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
                 local_minimum_escapes_total: fleets.iter().map(|m| m.local_minimum_escapes).sum(),
                 min_separation_m: fleets.iter().filter_map(|m| m.min_separation_m).reduce(f64::min),
                 min_obstacle_clearance_m: fleets.iter().filter_map(|m| m.min_obstacle_clearance_m).reduce(f64::min),
-                paper_table_i: [paper.1, paper.2, paper.3],
+                paper_table_i: paper.map(|p| [p.1, p.2, p.3]),
             }
         })
         .collect();
@@ -171,20 +171,23 @@ impl CompareReport {
         s.push_str(" |\n|---|");
         s.push_str(&"---|".repeat(self.summary.len()));
         s.push('\n');
+        // The paper's value of metric `i` in brackets (guided is not in Table I).
+        let paper = |x: &StrategySummary, i: usize, digits: usize| {
+            x.paper_table_i.map_or(String::new(), |p| {
+                if i == 0 { format!(" [{:.1e}]", p[0]) } else { format!(" [{:.*}]", digits, p[i]) }
+            })
+        };
         let row = |name: &str, f: &dyn Fn(&StrategySummary) -> String| {
             format!("| {name} | {} |\n", self.summary.iter().map(f).collect::<Vec<_>>().join(" | "))
         };
         s += &row("exposure per vehicle (E·m)", &|x| {
-            format!("{:.0} ± {:.0} [{:.1e}]", x.exposure_mean_e_m.mean, x.exposure_mean_e_m.std, x.paper_table_i[0])
+            format!("{:.0} ± {:.0}{}", x.exposure_mean_e_m.mean, x.exposure_mean_e_m.std, paper(x, 0, 1))
         });
         s += &row("power required, fleet (km²/s)", &|x| {
-            format!(
-                "{:.3} ± {:.3} [{:.2}]",
-                x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, x.paper_table_i[1]
-            )
+            format!("{:.3} ± {:.3}{}", x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, paper(x, 1, 2))
         });
         s += &row("sensor detections per run", &|x| {
-            format!("{:.2} ± {:.2} [{:.1}]", x.detections.mean, x.detections.std, x.paper_table_i[2])
+            format!("{:.2} ± {:.2}{}", x.detections.mean, x.detections.std, paper(x, 2, 1))
         });
         s += &row("arrivals per run", &|x| format!("{:.2} ± {:.2}", x.arrivals.mean, x.arrivals.std));
         s += &row("collisions (all runs)", &|x| x.collisions_total.to_string());
@@ -207,6 +210,19 @@ pub struct OptimalSummary {
     pub h_m: f64,
     /// Optimal exposure per run and vehicle, E·m (None: no path within tf).
     pub optimum_e_m: Vec<Vec<Option<f64>>>,
+    /// Per run and vehicle, the least exposure the continuous optimum can
+    /// have: the optimum less its error estimated from the solve at 2h
+    /// (first order: J_h − (J_2h − J_h)), divided by the 16-neighbour
+    /// metrication bound 1.0275. A strategy below it would be a bug.
+    pub lower_bound_e_m: Vec<Vec<Option<f64>>>,
+    /// Grid spacing of the free-end solver, m.
+    pub free_end_h_m: f64,
+    /// Per run and vehicle, the least exposure of moving for the whole of
+    /// [t0, tf] from the start and ending anywhere, E·m: the reference of a
+    /// vehicle that did not arrive.
+    pub free_end_e_m: Vec<Vec<Option<f64>>>,
+    /// Its lower bound, built as [`Self::lower_bound_e_m`].
+    pub free_end_lower_bound_e_m: Vec<Vec<Option<f64>>>,
     /// Mean optimal exposure per vehicle over all runs, E·m.
     pub optimum_mean_e_m: f64,
     /// Per strategy, in [`Strategy::ALL`] order.
@@ -224,10 +240,20 @@ pub struct StrategyGap {
     pub mean_gap_percent: Option<f64>,
     /// Per run: mean gap of its arrived vehicles, percent.
     pub gap_percent_per_run: Vec<Option<f64>>,
-    /// Arrived vehicles below the optimum by more than its stated
-    /// discretisation error (1/1.0275): each would be a bug.
+    /// Vehicles that ran out of time (compared with the free-end reference).
+    pub not_arrived: usize,
+    /// Their mean gap (exposure − free-end optimum) / free-end optimum, percent.
+    pub free_end_gap_percent: Option<f64>,
+    /// Vehicles below their reference's lower bound (arrived: the optimum's,
+    /// [`OptimalSummary::lower_bound_e_m`]; not arrived: the free-end
+    /// optimum's): each would be a bug.
     pub violations: usize,
 }
+
+/// Grid spacing of the free-end reference, m (its backward table covers
+/// every node and time slot of S, so it runs coarser than the goal-reaching
+/// solve).
+pub const FREE_END_H_M: f64 = 1000.0;
 
 /// Computes the optimal reference of every run of `report` (the same draws:
 /// `spec`, `file` and the run indices) and the strategies' gaps.
@@ -237,8 +263,7 @@ pub fn optimal_gaps(
     report: &CompareReport,
     options: crate::optimal::reference::ReferenceOptions,
 ) -> Result<OptimalSummary> {
-    use crate::optimal::reference::vehicle_optimum;
-    use crate::optimal::spacetime::MAX_LENGTH_RATIO;
+    use crate::optimal::reference::{free_end_with_bound, vehicle_optimum_with_bound};
     // Exposure does not depend on the currents: a still field keeps the worlds cheap.
     let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
     let worlds: Vec<World> = (0..report.runs as u64)
@@ -246,27 +271,45 @@ pub fn optimal_gaps(
         .collect::<Result<_>>()?;
     let pairs: Vec<(usize, usize)> =
         worlds.iter().enumerate().flat_map(|(r, w)| (0..w.vehicles.len()).map(move |j| (r, j))).collect();
-    let values: Vec<Option<f64>> =
-        pairs.par_iter().map(|&(r, j)| vehicle_optimum(&worlds[r], j, options).ok().map(|o| o.exposure_e_m)).collect();
+    let values: Vec<Option<(f64, f64)>> = pairs
+        .par_iter()
+        .map(|&(r, j)| vehicle_optimum_with_bound(&worlds[r], j, options).ok().map(|(o, low)| (o.exposure_e_m, low)))
+        .collect();
     let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
+    let mut lower = optimum.clone();
     for (&(r, j), v) in pairs.iter().zip(values) {
-        optimum[r][j] = v;
+        optimum[r][j] = v.map(|v| v.0);
+        lower[r][j] = v.map(|v| v.1);
     }
+    let free_end: Vec<Vec<Option<(f64, f64)>>> =
+        worlds.par_iter().map(|w| free_end_with_bound(w, FREE_END_H_M)).collect();
     let all: Vec<f64> = optimum.iter().flatten().flatten().copied().collect();
     let strategies = Strategy::ALL
         .iter()
         .enumerate()
         .map(|(si, &strategy)| {
             let (mut arrived, mut violations, mut gaps) = (0, 0, Vec::new());
+            let mut free_gaps = Vec::new();
+            for run in &report.per_run {
+                for v in run.outcomes[si].vehicles.iter().filter(|v| !v.arrived) {
+                    if let Some((o, low)) = free_end[run.run as usize][v.vehicle] {
+                        if v.exposure_e_m < low {
+                            violations += 1;
+                        }
+                        free_gaps.push(100.0 * (v.exposure_e_m - o) / o);
+                    }
+                }
+            }
             let per_run = report
                 .per_run
                 .iter()
                 .map(|run| {
                     let mut g = Vec::new();
                     for v in run.outcomes[si].vehicles.iter().filter(|v| v.arrived) {
-                        if let Some(o) = optimum[run.run as usize][v.vehicle] {
+                        let (r, j) = (run.run as usize, v.vehicle);
+                        if let (Some(o), Some(low)) = (optimum[r][j], lower[r][j]) {
                             arrived += 1;
-                            if v.exposure_e_m < o / MAX_LENGTH_RATIO {
+                            if v.exposure_e_m < low {
                                 violations += 1;
                             }
                             g.push(100.0 * (v.exposure_e_m - o) / o);
@@ -281,6 +324,9 @@ pub fn optimal_gaps(
                 arrived,
                 mean_gap_percent: (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64),
                 gap_percent_per_run: per_run,
+                not_arrived: free_gaps.len(),
+                free_end_gap_percent: (!free_gaps.is_empty())
+                    .then(|| free_gaps.iter().sum::<f64>() / free_gaps.len() as f64),
                 violations,
             }
         })
@@ -289,6 +335,10 @@ pub fn optimal_gaps(
         h_m: options.h,
         optimum_mean_e_m: all.iter().sum::<f64>() / all.len().max(1) as f64,
         optimum_e_m: optimum,
+        lower_bound_e_m: lower,
+        free_end_h_m: FREE_END_H_M,
+        free_end_e_m: free_end.iter().map(|r| r.iter().map(|v| v.map(|v| v.0)).collect()).collect(),
+        free_end_lower_bound_e_m: free_end.iter().map(|r| r.iter().map(|v| v.map(|v| v.1)).collect()).collect(),
         strategies,
     })
 }
@@ -298,16 +348,22 @@ impl OptimalSummary {
     pub fn to_markdown(&self) -> String {
         let mut s = format!(
             "\n## Optimal reference\n\nSpace–time optimum per vehicle (alone, obstacles known, grid {} m): mean {:.0} E·m per vehicle. \
-             Gaps are over the vehicles that reached their goal, the paths the optimum ranges over.\n\n\
-             | strategy | arrived vehicles | mean gap | violations |\n|---|---|---|---|\n",
-            self.h_m, self.optimum_mean_e_m
+             Gaps are over the vehicles that reached their goal, the paths the optimum ranges over; \
+             a violation is an arrived vehicle below the lower bound (the optimum less its error estimated at 2h, over 1.0275).\n\n\
+             Vehicles that ran out of time are compared with the free-end optimum (moving from the start for the \
+             whole of tf, ending anywhere; grid {} m).\n\n\
+             | strategy | arrived vehicles | mean gap | not arrived | gap to free-end optimum | violations |\n\
+             |---|---|---|---|---|---|\n",
+            self.h_m, self.optimum_mean_e_m, self.free_end_h_m
         );
         for g in &self.strategies {
             s += &format!(
-                "| {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {} | {} |\n",
                 g.strategy,
                 g.arrived,
                 g.mean_gap_percent.map_or("-".into(), |x| format!("{x:+.1} %")),
+                g.not_arrived,
+                g.free_end_gap_percent.map_or("-".into(), |x| format!("{x:+.1} %")),
                 g.violations
             );
         }

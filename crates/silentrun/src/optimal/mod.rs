@@ -4,6 +4,7 @@
 
 pub mod breach;
 pub mod fmm;
+pub mod free_end;
 mod grid;
 pub mod reference;
 pub mod spacetime;

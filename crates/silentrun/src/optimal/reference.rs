@@ -36,7 +36,9 @@ pub struct ReferenceOptions {
 
 impl Default for ReferenceOptions {
     fn default() -> Self {
-        Self { h: 500.0, refine_sweeps: 0 }
+        // Five sweeps remove most of the grid's metrication error (≈ 1–2 % on
+        // the default scenario) for about the cost of the solve itself.
+        Self { h: 500.0, refine_sweeps: 5 }
     }
 }
 
@@ -77,4 +79,65 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
         length_m: path.length,
         path,
     })
+}
+
+/// The optimum of vehicle `j` with the least exposure the continuous optimum
+/// can have: the optimum less its discretisation error estimated from a
+/// second solve at 2h (first order: `J_h − (J_2h − J_h)`, none when the
+/// coarse value is lower or missing), divided by the 16-neighbour
+/// metrication bound [`super::spacetime::MAX_LENGTH_RATIO`]. A path of the
+/// vehicle's that reached its goal with less exposure than this bound would
+/// be a bug.
+pub fn vehicle_optimum_with_bound(
+    world: &World,
+    j: usize,
+    o: ReferenceOptions,
+) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
+    let fine = vehicle_optimum(world, j, o)?;
+    let coarse = vehicle_optimum(world, j, ReferenceOptions { h: 2.0 * o.h, ..o });
+    let error = coarse.map_or(0.0, |c| (c.exposure_e_m - fine.exposure_e_m).max(0.0));
+    let lower = (fine.exposure_e_m - error).max(0.0) / super::spacetime::MAX_LENGTH_RATIO;
+    Ok((fine, lower))
+}
+
+/// The free-end reference of every vehicle of `world`: the least exposure of
+/// moving at its speed from its start for the whole of `[t0, tf]`, ending
+/// anywhere (alone, obstacles known), and the lower bound of the continuous
+/// optimum (the same construction as [`vehicle_optimum_with_bound`]). The
+/// reference of vehicles that did not reach their goal. One backward solve
+/// per distinct speed serves every vehicle.
+pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
+    use super::free_end::{FreeEndProblem, solve_free_end};
+    let cap = world.exposure_cap;
+    let cost = |q: Vec2, t: f64| world.network.total_energy_at(q, t).min(cap);
+    let region = world.region;
+    let blocked = |q: Vec2| !region.contains(q) || world.obstacles.iter().any(|b| b.contains(q));
+    let table = |h: f64, speed: f64| {
+        solve_free_end(&FreeEndProblem {
+            nx: (region.width / h).floor() as usize + 1,
+            ny: (region.height / h).floor() as usize + 1,
+            h,
+            origin: Vec2::zeros(),
+            blocked: &blocked,
+            cost: &cost,
+            speed,
+            t0: world.t0,
+            t_end: world.t_final(),
+            time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
+        })
+    };
+    let mut speeds: Vec<f64> = world.vehicles.iter().map(|v| v.speed).collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let tables: Vec<_> = speeds.iter().map(|&s| (s, table(h, s), table(2.0 * h, s))).collect();
+    world
+        .vehicles
+        .iter()
+        .map(|v| {
+            let (_, fine, coarse) = tables.iter().find(|t| t.0 == v.speed).expect("a table per speed");
+            let value = fine.value_from(v.start)?;
+            let error = coarse.value_from(v.start).map_or(0.0, |c| (c - value).max(0.0));
+            Some((value, (value - error).max(0.0) / super::spacetime::MAX_LENGTH_RATIO))
+        })
+        .collect()
 }

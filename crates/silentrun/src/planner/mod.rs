@@ -4,6 +4,7 @@
 //! attraction (course keeping without a goal); they differ in what else
 //! enters the force. The force sets only the heading (paper Sec. IV).
 
+pub mod guided;
 mod local_minima;
 
 pub use local_minima::{EscapeState, LocalMinimumMonitor, MonitorVerdict};
@@ -27,11 +28,15 @@ pub enum Strategy {
     MinimumEnergy,
     /// Straight to the goal, deviating only around obstacles, vehicles and the boundary.
     ObstacleAvoidance,
+    /// Follows its space–time optimal path (replanned when it senses a new
+    /// obstacle) with a pull along the path and the same repulsion.
+    Guided,
 }
 
 impl Strategy {
     /// All strategies, in Table I order.
-    pub const ALL: [Strategy; 3] = [Strategy::PotentialField, Strategy::MinimumEnergy, Strategy::ObstacleAvoidance];
+    pub const ALL: [Strategy; 4] =
+        [Strategy::PotentialField, Strategy::MinimumEnergy, Strategy::ObstacleAvoidance, Strategy::Guided];
 
     /// The strategy's name as written in scenarios and on the command line.
     pub fn name(self) -> &'static str {
@@ -39,6 +44,7 @@ impl Strategy {
             Strategy::PotentialField => "potential-field",
             Strategy::MinimumEnergy => "minimum-energy",
             Strategy::ObstacleAvoidance => "obstacle-avoidance",
+            Strategy::Guided => "guided",
         }
     }
 }
@@ -53,7 +59,7 @@ impl std::str::FromStr for Strategy {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         Strategy::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            format!("unknown strategy `{s}`; use one of potential-field, minimum-energy, obstacle-avoidance")
+            format!("unknown strategy `{s}`; use one of potential-field, minimum-energy, obstacle-avoidance, guided")
         })
     }
 }
@@ -73,7 +79,10 @@ impl Planner {
             Box::new(VehicleRepulsion(p.vehicle_repulsion)),
             Box::new(BoundaryRepulsion { region, params: p.boundary_repulsion }),
         ];
-        if has_goal {
+        if has_goal && strategy == Strategy::Guided {
+            // The simulator passes the carrot on the planned path as the goal.
+            terms.push(Box::new(Attraction(guided::CarrotAttraction { gain: p.guided.gain })));
+        } else if has_goal {
             terms.push(Box::new(Attraction(GoalAttraction { gain: p.goal_gain })));
         } else {
             terms.push(Box::new(CourseKeeping { direction: course, gain: p.course_gain }));
@@ -84,7 +93,7 @@ impl Planner {
                 terms.push(Box::new(CurrentFollowing { weight: p.w_current }));
             }
             Strategy::MinimumEnergy => terms.push(Box::new(CurrentFollowing { weight: p.w_current })),
-            Strategy::ObstacleAvoidance => {}
+            Strategy::ObstacleAvoidance | Strategy::Guided => {}
         }
         Self { terms }
     }

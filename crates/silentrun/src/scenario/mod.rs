@@ -347,6 +347,9 @@ pub struct PlannerSpec {
     /// Stall and oscillation detection, random-walk escape.
     #[serde(default)]
     pub local_minima: LocalMinimaSpec,
+    /// The guided strategy's planning and path following.
+    #[serde(default)]
+    pub guided: GuidedSpec,
 }
 
 impl Default for PlannerSpec {
@@ -389,6 +392,51 @@ impl Default for LocalMinimaSpec {
     fn default() -> Self {
         toml::from_str("").expect("every local-minima field has a default")
     }
+}
+
+/// The guided strategy: plan the space–time optimal path, follow it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidedSpec {
+    /// Grid spacing of the planner's space–time solve, m.
+    #[serde(default = "default_guided_resolution")]
+    pub resolution_m: f64,
+    /// Distance the plan keeps from the sides of S and from known obstacles, km.
+    #[serde(default = "default_guided_clearance")]
+    pub clearance_km: f64,
+    /// How far ahead along the path the followed point runs, km.
+    #[serde(default = "default_guided_lookahead")]
+    pub lookahead_km: f64,
+    /// Strength of the pull towards that point (per km).
+    #[serde(default = "default_guided_gain")]
+    pub gain: f64,
+    /// The plan treats E_tot above θ less this many standard deviations of
+    /// the network's noise as 100 times costlier: it stays undetected where
+    /// it can (5σ: a chance of about 3e-7 per step of a false alarm).
+    #[serde(default = "default_guided_detection_margin")]
+    pub detection_margin_sigma: f64,
+}
+
+impl Default for GuidedSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every guided field has a default")
+    }
+}
+
+fn default_guided_resolution() -> f64 {
+    500.0
+}
+fn default_guided_clearance() -> f64 {
+    2.0
+}
+fn default_guided_lookahead() -> f64 {
+    1.0
+}
+fn default_guided_detection_margin() -> f64 {
+    5.0
+}
+fn default_guided_gain() -> f64 {
+    40.0
 }
 
 /// How currents from files become a field.

@@ -302,6 +302,19 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         positive(&format!("{name}.eta"), r.eta)?;
         positive(&format!("{name}.rho0_km"), r.rho0_km)?;
     }
+    let g = &p.guided;
+    positive("planner.guided.resolution_m", g.resolution_m)?;
+    non_negative("planner.guided.clearance_km", g.clearance_km)?;
+    non_negative("planner.guided.lookahead_km", g.lookahead_km)?;
+    positive("planner.guided.gain", g.gain)?;
+    non_negative("planner.guided.detection_margin_sigma", g.detection_margin_sigma)?;
+    if g.resolution_m < 50.0 {
+        return Err(FieldError::new(
+            "planner.guided.resolution_m",
+            "below 50 m the space-time grid of S grows past millions of nodes",
+            "use 250-1000 m",
+        ));
+    }
     let lm = &p.local_minima;
     positive("planner.local_minima.window_s", lm.window_s)?;
     non_negative("planner.local_minima.min_progress_fraction", lm.min_progress_fraction)?;

@@ -3,6 +3,7 @@
 use super::{Recorder, TrajectoryRow, World};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::metrics::{FleetMetrics, Outcome, VehicleMetrics};
+use crate::planner::guided::{self, PathGuide, PlanContext};
 use crate::planner::{LocalMinimumMonitor, Planner, Strategy};
 use crate::potential::Situation;
 use crate::rng::{Purpose, stream};
@@ -51,6 +52,9 @@ struct Track<S> {
     escape_rng: ChaCha8Rng,
     known: Vec<ConvexPolygon>,
     known_ids: Vec<bool>,
+    /// Guided vehicles: the path followed, and how many obstacles it was planned over.
+    guide: Option<PathGuide>,
+    planned_over: Option<usize>,
     active: bool,
     exposure: f64,
     power: f64,
@@ -98,6 +102,8 @@ pub fn simulate_with<M: VehicleModel>(
             escape_rng: stream(seed, run, Purpose::Escape, j as u64),
             known: Vec::new(),
             known_ids: vec![false; world.obstacles.len()],
+            guide: None,
+            planned_over: None,
             active: true,
             exposure: 0.0,
             power: 0.0,
@@ -129,6 +135,8 @@ pub fn simulate_with<M: VehicleModel>(
     let mut positions = vec![Vec2::zeros(); n];
     let mut others: Vec<Vec2> = Vec::with_capacity(n);
     let sigma = snapshot.total_noise_sigma;
+    let guided_spec = &world.planner.guided;
+    let (lookahead, window) = guided::carrot_distances(guided_spec);
 
     for k in 0..world.steps {
         let t = world.t0 + k as f64 * dt;
@@ -153,20 +161,44 @@ pub fn simulate_with<M: VehicleModel>(
                 }
             }
             tr.current = world.current.velocity(q, t);
+            // A guided vehicle (re)plans when it knows of more obstacles than
+            // its plan avoids, and is pulled towards the carrot on its path.
+            let mut target = setup.goal;
+            let mut left = setup.goal.map(|g| (g - q).norm());
+            if let (Strategy::Guided, Some(goal)) = (strategy, setup.goal) {
+                if tr.planned_over != Some(tr.known.len()) {
+                    let ctx = PlanContext {
+                        network: &world.network,
+                        region: world.region,
+                        exposure_cap: world.exposure_cap,
+                        speed: setup.speed,
+                        t_max: world.t_final(),
+                        goal_tolerance: world.goal_tolerance,
+                        threshold: world.threshold,
+                        noise_sigma: sigma,
+                    };
+                    tr.guide = guided::plan(&ctx, guided_spec, q, t, goal, &tr.known);
+                    tr.planned_over = Some(tr.known.len());
+                }
+                if let Some(g) = tr.guide.as_mut() {
+                    target = Some(g.carrot(q, window, lookahead));
+                    left = Some(g.remaining());
+                }
+            }
             let situation = Situation {
                 t,
                 sensors: &snapshot,
                 known_obstacles: &tr.known,
                 others: &others,
-                goal: setup.goal,
+                goal: target,
                 current: tr.current,
             };
             tr.escaping = tr.monitor.escape.is_some();
             let force = tr.planner.force(q, &situation, tr.escaping) + tr.monitor.escape_force(dt, &mut tr.escape_rng);
             let heading = models[j].heading(&tr.state);
             tr.command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
-            let verdict = tr.monitor.observe(t, q, setup.goal.map(|g| (g - q).norm()), tr.command);
-            let towards = match setup.goal {
+            let verdict = tr.monitor.observe(t, q, left, tr.command);
+            let towards = match target {
                 Some(g) => Some((g - q).y.atan2((g - q).x)),
                 None => Some(setup.course.y.atan2(setup.course.x)),
             };

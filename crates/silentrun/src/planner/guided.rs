@@ -1,0 +1,237 @@
+//! The guided strategy: follow the globally optimal path, replan on news.
+//!
+//! A guided vehicle plans its space–time optimal path (see
+//! [`crate::optimal::spacetime`]) from where it is to its goal over the
+//! obstacles it knows, and follows it with a local potential: a constant pull
+//! towards a *carrot* that runs ahead of it along the path, plus the same
+//! repulsion from vehicles, obstacles and the boundary as every strategy.
+//! When it senses a new obstacle it replans from its position and time.
+//!
+//! The plan keeps `clearance_km` from the sides of S and from every known
+//! obstacle: the repulsion acts within ρ0 of them and would otherwise push the
+//! vehicle off a path that hugs them.
+
+use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
+use crate::potential::{PotentialTerm, Situation};
+use crate::scenario::GuidedSpec;
+use crate::sensors::SensorNetwork;
+use crate::units::{M_PER_KM, km_to_m, m_to_km};
+
+/// A planned path and how far along it the vehicle is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathGuide {
+    points: Vec<Vec2>,
+    /// Arc length at each point, m.
+    along: Vec<f64>,
+    /// Arc length of the vehicle's projection on the path, m (never decreases).
+    progress: f64,
+}
+
+impl PathGuide {
+    /// A guide along `points` (at least one point).
+    pub fn new(points: Vec<Vec2>) -> Self {
+        assert!(!points.is_empty(), "a path has at least one point");
+        let mut along = Vec::with_capacity(points.len());
+        let mut s = 0.0;
+        for (i, p) in points.iter().enumerate() {
+            if i > 0 {
+                s += (p - points[i - 1]).norm();
+            }
+            along.push(s);
+        }
+        Self { points, along, progress: 0.0 }
+    }
+
+    /// The path's points.
+    pub fn points(&self) -> &[Vec2] {
+        &self.points
+    }
+
+    /// Total length, m.
+    pub fn length(&self) -> f64 {
+        *self.along.last().expect("non-empty")
+    }
+
+    /// Length left beyond the vehicle's progress, m.
+    pub fn remaining(&self) -> f64 {
+        self.length() - self.progress
+    }
+
+    /// Advances the progress to the projection of `q` on the path within
+    /// `window` metres ahead (a local search: a path that doubles back near
+    /// itself must not make the vehicle skip a loop), and returns the point
+    /// `lookahead` metres further along.
+    pub fn carrot(&mut self, q: Vec2, window: f64, lookahead: f64) -> Vec2 {
+        let (mut best, mut best_d) = (self.progress, f64::INFINITY);
+        let first = self.along.partition_point(|&s| s < self.progress).saturating_sub(1);
+        for i in first..self.points.len().saturating_sub(1) {
+            if self.along[i] > self.progress + window {
+                break;
+            }
+            let (a, b) = (self.points[i], self.points[i + 1]);
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            let u = if len2 > 0.0 { ((q - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            let d = (a + u * ab - q).norm();
+            let s = self.along[i] + u * len2.sqrt();
+            if d < best_d && s >= self.progress {
+                (best, best_d) = (s, d);
+            }
+        }
+        self.progress = best;
+        self.point_at(self.progress + lookahead)
+    }
+
+    /// The point at arc length `s` (clamped to the path).
+    pub fn point_at(&self, s: f64) -> Vec2 {
+        let s = s.clamp(0.0, self.length());
+        let i = self.along.partition_point(|&x| x <= s).clamp(1, self.points.len().max(2) - 1);
+        if self.points.len() == 1 {
+            return self.points[0];
+        }
+        let (s0, s1) = (self.along[i - 1], self.along[i]);
+        let u = if s1 > s0 { (s - s0) / (s1 - s0) } else { 0.0 };
+        self.points[i - 1] + u * (self.points[i] - self.points[i - 1])
+    }
+}
+
+/// What a guided vehicle plans over: the sensors (their trajectories are
+/// known, as for the potential field), S, the cap on E_tot.
+pub struct PlanContext<'a> {
+    /// The sensor network.
+    pub network: &'a SensorNetwork,
+    /// The region S.
+    pub region: Region,
+    /// The exposure cap on E_tot.
+    pub exposure_cap: f64,
+    /// Ground speed, m/s.
+    pub speed: f64,
+    /// Latest arrival, s.
+    pub t_max: f64,
+    /// Arrival tolerance, m.
+    pub goal_tolerance: f64,
+    /// Detection threshold θ on E_tot.
+    pub threshold: f64,
+    /// Standard deviation of the network's measurement noise on E_tot.
+    pub noise_sigma: f64,
+}
+
+/// Above `θ − detection_margin_sigma · σ` a metre costs this many times its exposure.
+const DETECTION_PENALTY: f64 = 100.0;
+
+/// Plans the least-exposure path from `q` at `t` to `goal` avoiding `known`
+/// obstacles with the spec's clearance; without clearance if that leaves no
+/// path (the vehicle is already close to a side or an obstacle). `None`
+/// when no path reaches the goal by `t_max`.
+pub fn plan(
+    ctx: &PlanContext<'_>,
+    spec: &GuidedSpec,
+    q: Vec2,
+    t: f64,
+    goal: Vec2,
+    known: &[ConvexPolygon],
+) -> Option<PathGuide> {
+    let h = spec.resolution_m;
+    let cap = ctx.exposure_cap;
+    let alarm = ctx.threshold - spec.detection_margin_sigma * ctx.noise_sigma;
+    let cost = |p: Vec2, s: f64| {
+        let e = ctx.network.total_energy_at(p, s);
+        if e >= alarm { DETECTION_PENALTY * e.min(cap) } else { e.min(cap) }
+    };
+    let region = ctx.region;
+    let attempt = |clearance: f64| {
+        let blocked = |p: Vec2| {
+            !region.contains(p)
+                || region.boundary_distance(p) < clearance
+                || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
+        };
+        let problem = SpaceTimeProblem {
+            nx: (region.width / h).floor() as usize + 1,
+            ny: (region.height / h).floor() as usize + 1,
+            h,
+            origin: Vec2::zeros(),
+            blocked: &blocked,
+            cost: &cost,
+            power: None,
+            speed: ctx.speed,
+            t0: t,
+            t_max: ctx.t_max,
+            start: q,
+            goal,
+            goal_tolerance: ctx.goal_tolerance,
+            time_refinement: DEFAULT_TIME_REFINEMENT,
+        };
+        solve(&problem).ok()
+    };
+    // Less clearance only when the full one leaves no path in time.
+    let clearance = km_to_m(spec.clearance_km);
+    let path = attempt(clearance).or_else(|| attempt(0.5 * clearance)).or_else(|| attempt(0.0))?;
+    let mut points: Vec<Vec2> = path.points.iter().map(|&(_, p)| p).collect();
+    if points.last().is_none_or(|&p| (p - goal).norm() > 1e-6) {
+        points.push(goal);
+    }
+    Some(PathGuide::new(points))
+}
+
+/// The guided pull: U = gain · ρ (km) towards the carrot, which the simulator
+/// passes as the situation's goal. Constant strength, so that a carrot just
+/// ahead pulls as hard as a far goal would and the vehicle keeps to the path.
+#[derive(Debug, Clone, Copy)]
+pub struct CarrotAttraction {
+    /// Pull, potential units per km.
+    pub gain: f64,
+}
+
+impl PotentialTerm for CarrotAttraction {
+    fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
+        s.goal.map_or(0.0, |g| self.gain * m_to_km((q - g).norm()))
+    }
+    fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        match s.goal {
+            Some(g) if (q - g).norm() > 1e-9 => self.gain * (q - g).normalize(),
+            _ => Vec2::zeros(),
+        }
+    }
+}
+
+/// Lookahead and search window of the carrot, m.
+pub(crate) fn carrot_distances(spec: &GuidedSpec) -> (f64, f64) {
+    let lookahead = km_to_m(spec.lookahead_km);
+    (lookahead, 4.0 * lookahead.max(M_PER_KM))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_carrot_runs_ahead_along_the_path_and_never_back() {
+        let mut g = PathGuide::new(vec![Vec2::new(0.0, 0.0), Vec2::new(1000.0, 0.0), Vec2::new(1000.0, 1000.0)]);
+        assert_eq!(g.length(), 2000.0);
+        let c = g.carrot(Vec2::new(500.0, 10.0), 2000.0, 300.0);
+        assert!((c - Vec2::new(800.0, 0.0)).norm() < 1e-9);
+        let c = g.carrot(Vec2::new(990.0, 400.0), 2000.0, 300.0);
+        assert!((c - Vec2::new(1000.0, 700.0)).norm() < 1e-6, "{c:?}");
+        // Back near the start: progress stays.
+        let c = g.carrot(Vec2::new(100.0, 0.0), 2000.0, 300.0);
+        assert!((c - Vec2::new(1000.0, 700.0)).norm() < 1e-6);
+        assert!((g.remaining() - 600.0).abs() < 1e-6);
+        assert_eq!(g.point_at(5000.0), Vec2::new(1000.0, 1000.0));
+    }
+
+    #[test]
+    fn carrot_attraction_gradient_matches_finite_differences() {
+        let snap_net = crate::sensors::SensorNetwork::default();
+        let snapshot = snap_net.snapshot(0.0);
+        let s = Situation {
+            t: 0.0,
+            sensors: &snapshot,
+            known_obstacles: &[],
+            others: &[],
+            goal: Some(Vec2::new(3000.0, -2000.0)),
+            current: Vec2::zeros(),
+        };
+        crate::potential::gradient_check::check(&CarrotAttraction { gain: 20.0 }, Vec2::new(100.0, 700.0), &s);
+    }
+}

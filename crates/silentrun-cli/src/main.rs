@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use silentrun::experiment::{CompareReport, compare};
+use silentrun::experiment::{CompareReport, compare_strategies};
 use silentrun::io::{obstacles_csv, sensors_csv, trajectories_csv, write_atomic};
 use silentrun::planner::Strategy;
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, ScenarioSpec, VehicleKind, resolve_named};
@@ -73,6 +73,9 @@ enum Command {
         /// Also compute each vehicle's optimal path and every strategy's gap to it.
         #[arg(long)]
         optimal: bool,
+        /// Strategies to compare, comma-separated (default: all, Table I's three then guided).
+        #[arg(long, value_delimiter = ',')]
+        strategies: Vec<Strategy>,
         /// Seed of every random draw (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -293,12 +296,13 @@ fn run_compare(
     spec: &ScenarioSpec,
     file: &str,
     runs: usize,
+    strategies: &[Strategy],
     jobs: Option<usize>,
     show_progress: bool,
 ) -> Result<CompareReport> {
     anyhow::ensure!(runs >= 1, "--runs must be at least 1");
     let bar = if show_progress && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new((runs * Strategy::ALL.len()) as u64);
+        let b = indicatif::ProgressBar::new((runs * strategies.len()) as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("{spinner} compare [{bar:30}] {pos}/{len} simulations, {eta} left")
                 .expect("valid template")
@@ -313,7 +317,7 @@ fn run_compare(
             b.inc(1);
         }
     };
-    let report = pool(jobs)?.install(|| compare(spec, file, runs, &tick))?;
+    let report = pool(jobs)?.install(|| compare_strategies(spec, file, runs, strategies, &tick))?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -323,13 +327,14 @@ fn run_compare(
 fn cmd_compare(
     scenario: Option<&Path>,
     runs: usize,
+    strategies: &[Strategy],
     o: &Overrides,
     optimal: bool,
     jobs: Option<usize>,
     out: &Path,
 ) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
-    let report = run_compare(&spec, &file, runs, jobs, true)?;
+    let report = run_compare(&spec, &file, runs, strategies, jobs, true)?;
     let optimum = if optimal {
         let options = silentrun::optimal::reference::ReferenceOptions::default();
         Some(pool(jobs)?.install(|| silentrun::experiment::optimal_gaps(&spec, &file, &report, options))?)
@@ -444,14 +449,28 @@ fn cmd_bench(suite: &str, runs: usize, repeat: usize, jobs: Option<usize>) -> Re
     }
 }
 
+/// Times the default compare twice: Table I's three strategies (the paper's
+/// experiment), then every strategy (guided adds its space–time plans).
 fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: VehicleKind) -> Result<()> {
+    bench_compare_of(runs, repeat, jobs, vehicle, &Strategy::ALL[..3], "Table I's three strategies")?;
+    bench_compare_of(runs, repeat, jobs, vehicle, &Strategy::ALL, "every strategy, guided included")
+}
+
+fn bench_compare_of(
+    runs: usize,
+    repeat: usize,
+    jobs: Option<usize>,
+    vehicle: VehicleKind,
+    strategies: &[Strategy],
+    what: &str,
+) -> Result<()> {
     let mut spec = ScenarioSpec::paper_default();
     spec.vehicles.vehicle = vehicle;
     let mut times = Vec::new();
     let mut steps = 0;
     for _ in 0..repeat.max(1) {
         let start = Instant::now();
-        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, jobs, false)?;
+        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false)?;
         times.push(start.elapsed().as_secs_f64());
         steps = report.vehicle_steps;
     }
@@ -460,7 +479,7 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: Vehic
     let median = times[times.len() / 2];
     let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     println!(
-        "silentrun bench: default compare --runs {runs} ({vehicle:?} vehicles), {threads} threads, {} repeats",
+        "silentrun bench: default compare --runs {runs}, {what} ({vehicle:?} vehicles), {threads} threads, {} repeats",
         times.len()
     );
     println!("  vehicle-steps per compare: {steps}");
@@ -480,9 +499,10 @@ fn main() -> ExitCode {
             let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
             cmd_run(scenario.as_deref(), &o, out, *run_index)
         }
-        Command::Compare { scenario, runs, vehicle, optimal, seed, jobs, out } => {
+        Command::Compare { scenario, runs, vehicle, optimal, strategies, seed, jobs, out } => {
             let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };
-            cmd_compare(scenario.as_deref(), *runs, &o, *optimal, *jobs, out)
+            let strategies = if strategies.is_empty() { Strategy::ALL.to_vec() } else { strategies.clone() };
+            cmd_compare(scenario.as_deref(), *runs, &strategies, &o, *optimal, *jobs, out)
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Breach { scenario, from, to, at, seed, resolution_m, out } => {

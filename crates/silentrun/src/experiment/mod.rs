@@ -81,7 +81,7 @@ pub struct StrategySummary {
 pub struct CompareRun {
     /// Run index (its random stream).
     pub run: u64,
-    /// One outcome per strategy, in [`Strategy::ALL`] order.
+    /// One outcome per strategy, in [`CompareReport::strategies`] order.
     pub outcomes: Vec<RunOutcome>,
 }
 
@@ -94,7 +94,9 @@ pub struct CompareReport {
     pub runs: usize,
     /// Vehicle steps simulated (vehicles × steps × strategies × runs).
     pub vehicle_steps: u64,
-    /// Per strategy, in [`Strategy::ALL`] order.
+    /// The strategies compared, in the order of every per-strategy list.
+    pub strategies: Vec<Strategy>,
+    /// Per strategy, in [`Self::strategies`] order.
     pub summary: Vec<StrategySummary>,
     /// What building the current field found (coverage, fit, warnings).
     pub currents: Vec<String>,
@@ -109,12 +111,23 @@ pub struct CompareReport {
 /// each run, from run `r`'s own stream) on the current rayon pool.
 /// `progress` is called once per finished (run, strategy) pair.
 pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<CompareReport> {
+    compare_strategies(spec, file, runs, &Strategy::ALL, progress)
+}
+
+/// [`compare`] with a chosen list of strategies (in the report in that order).
+pub fn compare_strategies(
+    spec: &ScenarioSpec,
+    file: &str,
+    runs: usize,
+    strategies: &[Strategy],
+    progress: &(dyn Fn() + Sync),
+) -> Result<CompareReport> {
     // The current field does not change between runs: build (and fit) it once.
     let current = crate::currents::build::build_current(spec, file, &mut |_| {})?;
     let worlds: Vec<World> = (0..runs as u64)
         .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_with(&e, current.field.clone())))
         .collect::<Result<_>>()?;
-    let jobs: Vec<(usize, Strategy)> = (0..runs).flat_map(|r| Strategy::ALL.into_iter().map(move |s| (r, s))).collect();
+    let jobs: Vec<(usize, Strategy)> = (0..runs).flat_map(|r| strategies.iter().map(move |&s| (r, s))).collect();
     let outcomes: Vec<RunOutcome> = jobs
         .par_iter()
         .map(|&(r, s)| {
@@ -124,13 +137,13 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
         })
         .collect();
     let per_run: Vec<CompareRun> = outcomes
-        .chunks(Strategy::ALL.len())
+        .chunks(strategies.len().max(1))
         .enumerate()
         .map(|(r, c)| CompareRun { run: r as u64, outcomes: c.to_vec() })
         .collect();
     let vehicle_steps =
-        worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * Strategy::ALL.len() as u64;
-    let summary = Strategy::ALL
+        worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * strategies.len() as u64;
+    let summary = strategies
         .iter()
         .enumerate()
         .map(|(si, &strategy)| {
@@ -155,7 +168,16 @@ pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn(
         })
         .collect();
     let scenarios = worlds.into_iter().map(|w| w.spec).collect();
-    Ok(CompareReport { seed: spec.seed, runs, vehicle_steps, summary, currents: current.notes, per_run, scenarios })
+    Ok(CompareReport {
+        seed: spec.seed,
+        runs,
+        vehicle_steps,
+        strategies: strategies.to_vec(),
+        summary,
+        currents: current.notes,
+        per_run,
+        scenarios,
+    })
 }
 
 impl CompareReport {
@@ -225,7 +247,7 @@ pub struct OptimalSummary {
     pub free_end_lower_bound_e_m: Vec<Vec<Option<f64>>>,
     /// Mean optimal exposure per vehicle over all runs, E·m.
     pub optimum_mean_e_m: f64,
-    /// Per strategy, in [`Strategy::ALL`] order.
+    /// Per strategy, in the report's order.
     pub strategies: Vec<StrategyGap>,
 }
 
@@ -284,7 +306,8 @@ pub fn optimal_gaps(
     let free_end: Vec<Vec<Option<(f64, f64)>>> =
         worlds.par_iter().map(|w| free_end_with_bound(w, FREE_END_H_M)).collect();
     let all: Vec<f64> = optimum.iter().flatten().flatten().copied().collect();
-    let strategies = Strategy::ALL
+    let strategies = report
+        .strategies
         .iter()
         .enumerate()
         .map(|(si, &strategy)| {

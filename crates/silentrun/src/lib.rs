@@ -48,6 +48,7 @@ pub mod metrics;
 pub mod optimal;
 pub mod planner;
 pub mod potential;
+pub mod replay;
 pub mod rng;
 pub mod scenario;
 pub mod sensors;

@@ -36,7 +36,8 @@ struct Cli {
 enum Command {
     /// Simulate one scenario with one strategy and write trajectories and metrics.
     #[command(after_help = "Example:\n  silentrun run my.toml --strategy minimum-energy --seed 7 --out out/me\n\n\
-        Writes DIR/trajectories.csv, sensors.csv, obstacles.csv, metrics.json and scenario.resolved.toml.")]
+        Writes DIR/trajectories.csv, sensors.csv, obstacles.csv, metrics.json and scenario.resolved.toml\n\
+        (and DIR/replay.html with --replay).")]
     Run {
         /// Scenario file (TOML); the built-in default when omitted.
         scenario: Option<PathBuf>,
@@ -56,6 +57,9 @@ enum Command {
         /// so `--run-index 3` on compare's scenarios/run-003.resolved.toml replays its run 3.
         #[arg(long, default_value_t = 0)]
         run_index: u64,
+        /// Also write DIR/replay.html: an interactive, self-contained replay of the run (open it in a browser).
+        #[arg(long)]
+        replay: bool,
     },
     /// The Table I experiment: R random scenarios × every strategy, mean ± std.
     #[command(after_help = "Example:\n  silentrun compare --runs 20 --seed 1 --jobs 2 --out out/compare\n\n\
@@ -225,7 +229,7 @@ fn load_with(scenario: Option<&Path>, o: &Overrides) -> Result<(ScenarioSpec, St
     Ok((spec, file))
 }
 
-fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -> Result<()> {
+fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64, replay: bool) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
     let explicit = resolve_named(&spec, run_index, &file)?;
     let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
@@ -249,6 +253,23 @@ fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -
     });
     write_atomic(&out.join("metrics.json"), (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes())?;
     write_atomic(&out.join("scenario.resolved.toml"), explicit.spec().to_toml().as_bytes())?;
+    let replay_note = if replay {
+        let start = Instant::now();
+        let options = silentrun::replay::ReplayOptions {
+            title: format!("silentrun: {} on {} (seed {}, run {run_index})", outcome.strategy, file, spec.seed),
+            ..Default::default()
+        };
+        let html = silentrun::replay::replay_html(&world, &log.rows, &outcome, &options)?;
+        write_atomic(&out.join("replay.html"), html.as_bytes())?;
+        Some(format!(
+            "  replay.html: {:.2} MB ({} bytes), written in {:.0} ms",
+            html.len() as f64 / 1e6,
+            html.len(),
+            start.elapsed().as_secs_f64() * 1000.0
+        ))
+    } else {
+        None
+    };
 
     let f = &outcome.fleet;
     println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
@@ -284,6 +305,9 @@ fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -
                 String::new()
             }
         );
+    }
+    if let Some(note) = replay_note {
+        println!("{note}");
     }
     println!("  outputs in {}", out.display());
     Ok(())
@@ -476,9 +500,9 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: Vehic
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, strategy, vehicle, seed, out, run_index } => {
+        Command::Run { scenario, strategy, vehicle, seed, out, run_index, replay } => {
             let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
-            cmd_run(scenario.as_deref(), &o, out, *run_index)
+            cmd_run(scenario.as_deref(), &o, out, *run_index, *replay)
         }
         Command::Compare { scenario, runs, vehicle, optimal, seed, jobs, out } => {
             let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };

@@ -489,7 +489,7 @@
       ['escapes', String(m.local_minimum_escapes)],
     ];
     const esc = (s) => String(s).replace(/&/g, '&amp;').replace(/</g, '&lt;');
-    return '<h3><span class="swatch" style="background:' + color(j) + '"></span>Vehicle V' + j + '</h3><dl>' +
+    return '<h3><span class="swatch" style="background:' + color(j) + '"></span>Vehicle V' + j + ' <small>(whole run)</small></h3><dl>' +
       rows.map((r) => '<dt>' + r[0] + '</dt><dd>' + esc(r[1]) + '</dd>').join('') + '</dl>';
   }
   function updatePanel() {

@@ -516,7 +516,26 @@ fn bench_compare_of(
     Ok(())
 }
 
+/// `silentrun … | head` closes stdout early: stop quietly, as other command-line
+/// tools do, instead of printing a panic (println! panics on a closed pipe).
+fn quiet_on_closed_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run { scenario, strategy, vehicle, seed, out, run_index, replay } => {

@@ -46,6 +46,7 @@ pub mod geometry;
 pub mod io;
 pub mod metrics;
 pub mod optimal;
+pub mod output;
 pub mod planner;
 pub mod potential;
 pub mod rng;

@@ -13,10 +13,10 @@
 //! exposure in E·m (a 40 km path at a mean capped E_tot ≈ 0.15 gives 6·10³),
 //! so `exposure_paper` = mean over vehicles of `exposure_e_m`.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a vehicle's run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "status")]
 pub enum Outcome {
     /// Reached its goal.
@@ -31,7 +31,7 @@ pub enum Outcome {
 }
 
 /// Metrics of one vehicle over one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VehicleMetrics {
     /// Index in the scenario's vehicle list.
     pub vehicle: usize,
@@ -75,7 +75,7 @@ pub struct VehicleMetrics {
 }
 
 /// Fleet totals of one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FleetMetrics {
     /// Σ exposure over vehicles, E·m.
     pub exposure_total_e_m: f64,

@@ -41,6 +41,7 @@
 pub mod currents;
 pub mod error;
 pub mod experiment;
+pub mod figures;
 pub mod frames;
 pub mod geometry;
 pub mod io;

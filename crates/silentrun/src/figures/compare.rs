@@ -1,0 +1,177 @@
+//! The Table I comparison: per-strategy mean ± standard deviation beside
+//! the paper's values, and the optimal bound when `compare --optimal` ran.
+
+use super::Plot;
+use super::colormap::VIRIDIS;
+use super::draw::*;
+use crate::output::{CompareOutput, CompareStrategy, Spread};
+use crate::planner::Strategy;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+/// Three panels: exposure, power required, sensor detections.
+pub(crate) struct ComparePlot<'a> {
+    pub compare: &'a CompareOutput,
+}
+
+fn strategy_words(s: Strategy) -> [&'static str; 2] {
+    match s {
+        Strategy::PotentialField => ["potential", "field"],
+        Strategy::MinimumEnergy => ["minimum", "energy"],
+        Strategy::ObstacleAvoidance => ["obstacle", "avoidance"],
+    }
+}
+
+fn bar_colour(k: usize, n: usize) -> RGBColor {
+    rgb(VIRIDIS.at(0.15 + 0.7 * k as f64 / (n.max(2) - 1) as f64))
+}
+
+impl ComparePlot<'_> {
+    const PANEL_H: f64 = 560.0;
+
+    fn legend(&self) -> Vec<(Glyph, String)> {
+        let mut items = vec![
+            (Glyph::Box(bar_colour(0, 3)), "mean over runs".to_string()),
+            (Glyph::Line(BLACK, 2, false), "± 1 standard deviation".to_string()),
+            (Glyph::Diamond, "paper, Table I".to_string()),
+        ];
+        if let Some(o) = &self.compare.optimal {
+            items.push((Glyph::Line(BLACK, 3, true), format!("optimal exposure (mean, grid {} m)", fmt_tick(o.h_m))));
+        }
+        items
+    }
+}
+
+impl Plot for ComparePlot<'_> {
+    fn height(&self, ctx: &Ctx) -> u32 {
+        even(
+            ctx.px(95.0 + Self::PANEL_H)
+                + legend_height(ctx, &self.legend(), ctx.width as i32 - ctx.px(48.0))
+                + ctx.px(10.0),
+        )
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, ctx: &Ctx) -> Drawn
+    where
+        DB::ErrorType: 'static,
+    {
+        let report = &self.compare.report;
+        title(
+            root,
+            ctx,
+            "Strategies compared (Table I)",
+            &format!(
+                "{} random scenarios (seed {}), every strategy on the same draws; mean ± standard deviation",
+                report.runs, report.seed
+            ),
+        )?;
+        type Pick = fn(&CompareStrategy) -> (Spread, f64);
+        let panels: [(&str, &str, Pick); 3] = [
+            ("exposure per vehicle", "E·m", |s| (s.exposure_mean_e_m, s.paper_table_i[0])),
+            ("power required, fleet", "km²/s", |s| (s.power_paper_km2_per_s, s.paper_table_i[1])),
+            ("sensor detections per run", "vehicles", |s| (s.detections, s.paper_table_i[2])),
+        ];
+        let n = report.summary.len();
+        let panel_w = (ctx.width as i32 - ctx.px(20.0)) / 3;
+        for (k, (name, unit, pick)) in panels.iter().enumerate() {
+            let area = root.clone().shrink(
+                (ctx.px(10.0) + k as i32 * panel_w, ctx.px(95.0)),
+                (panel_w - ctx.px(10.0), ctx.px(Self::PANEL_H)),
+            );
+            let mut top: f64 = 0.0;
+            for s in &report.summary {
+                let (st, paper) = pick(s);
+                top = top.max(st.mean + st.std).max(paper).max(st.max);
+            }
+            if k == 0 {
+                if let Some(o) = &self.compare.optimal {
+                    top = top.max(o.optimum_mean_e_m);
+                }
+            }
+            let step = nice_step(top.max(1e-9) * 1.12, 5);
+            let ymax = ((top * 1.12) / step).ceil() * step;
+            let mut chart = ChartBuilder::on(&area)
+                .x_label_area_size(ctx.px(70.0))
+                .y_label_area_size(ctx.px(95.0))
+                .margin_right(ctx.px(10.0))
+                .margin_top(ctx.px(40.0))
+                .build_cartesian_2d(-0.5..(n as f64 - 0.5), 0.0..ymax)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .light_line_style(BLACK.mix(0.04))
+                .bold_line_style(BLACK.mix(0.12))
+                .x_labels(0)
+                .x_label_formatter(&|_| String::new())
+                .y_labels(6)
+                .y_label_formatter(&|v| fmt_tick(*v))
+                .y_desc(*unit)
+                .label_style(ctx.tick_font())
+                .axis_desc_style(ctx.label_font())
+                .set_all_tick_mark_size(ctx.px(8.0))
+                .draw()?;
+            let (px0, _) = chart.backend_coord(&(-0.5, 0.0));
+            let (px1, py) = chart.backend_coord(&(n as f64 - 0.5, ymax));
+            text(root, name, &ctx.bold(22.0), ((px0 + px1) / 2, py - ctx.px(8.0)), HPos::Center, VPos::Bottom)?;
+            for (i, s) in report.summary.iter().enumerate() {
+                let (st, paper) = pick(s);
+                let x = i as f64;
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.32, 0.0), (x + 0.32, st.mean)],
+                    bar_colour(i, n).filled(),
+                )))?;
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.32, 0.0), (x + 0.32, st.mean)],
+                    BLACK.stroke_width(1),
+                )))?;
+                let lo = (st.mean - st.std).max(0.0);
+                let hi = st.mean + st.std;
+                let wbar = ctx.px(2.0) as u32;
+                let c0 = chart.backend_coord(&(x, lo));
+                let c1 = chart.backend_coord(&(x, hi));
+                let cap = ctx.px(10.0);
+                root.draw(&PathElement::new(vec![c0, c1], BLACK.stroke_width(wbar)))?;
+                root.draw(&PathElement::new(vec![(c0.0 - cap, c0.1), (c0.0 + cap, c0.1)], BLACK.stroke_width(wbar)))?;
+                root.draw(&PathElement::new(vec![(c1.0 - cap, c1.1), (c1.0 + cap, c1.1)], BLACK.stroke_width(wbar)))?;
+                let pc = chart.backend_coord(&(x + 0.2, paper));
+                diamond(root, ctx, pc)?;
+                let words = strategy_words(s.strategy);
+                let (bx, by) = chart.backend_coord(&(x, 0.0));
+                for (r, w) in words.iter().enumerate() {
+                    text(
+                        root,
+                        w,
+                        &ctx.tick_font(),
+                        (bx, by + ctx.px(10.0 + 24.0 * r as f64)),
+                        HPos::Center,
+                        VPos::Top,
+                    )?;
+                }
+                let value = fmt_tick(sig3(st.mean));
+                let ty = chart.backend_coord(&(x, hi)).1 - ctx.px(6.0);
+                text(root, &value, &ctx.font(18.0), (bx - ctx.px(14.0), ty), HPos::Center, VPos::Bottom)?;
+            }
+            if k == 0 {
+                if let Some(o) = &self.compare.optimal {
+                    chart.draw_series(DashedLineSeries::new(
+                        vec![(-0.5, o.optimum_mean_e_m), (n as f64 - 0.5, o.optimum_mean_e_m)],
+                        ctx.px(12.0),
+                        ctx.px(7.0),
+                        BLACK.stroke_width(ctx.px(3.0) as u32),
+                    ))?;
+                }
+            }
+        }
+        legend(root, ctx, &self.legend(), (ctx.px(24.0), ctx.px(95.0 + Self::PANEL_H)), ctx.width as i32 - ctx.px(48.0))
+    }
+}
+
+/// `v` rounded to three significant digits.
+fn sig3(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let e = v.abs().log10().floor() as i32 - 2;
+    (v / 10f64.powi(e)).round() * 10f64.powi(e)
+}

@@ -16,6 +16,7 @@ use std::time::Instant;
 mod bench;
 mod currents_cmd;
 mod optimal_cmd;
+mod plot_cmd;
 mod vehicle_cmd;
 
 #[derive(Parser)]
@@ -56,6 +57,9 @@ enum Command {
         /// so `--run-index 3` on compare's scenarios/run-003.resolved.toml replays its run 3.
         #[arg(long, default_value_t = 0)]
         run_index: u64,
+        /// Also draw every figure (PNG and SVG) into DIR/figures/, as `silentrun plot DIR` would.
+        #[arg(long)]
+        plots: bool,
     },
     /// The Table I experiment: R random scenarios × every strategy, mean ± std.
     #[command(after_help = "Example:\n  silentrun compare --runs 20 --seed 1 --jobs 2 --out out/compare\n\n\
@@ -82,6 +86,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
+        /// Also draw the comparison figure (PNG and SVG) into DIR/figures/.
+        #[arg(long)]
+        plots: bool,
     },
     /// Each vehicle's globally optimal minimum-exposure path beside every strategy's exposure.
     #[command(
@@ -134,6 +141,32 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/breach")]
         out: PathBuf,
+    },
+    /// Draw publication figures (PNG, SVG) from a `run` or `compare` output folder alone.
+    #[command(after_help = "Examples:\n  silentrun plot out/run                       # every figure of a run\n  \
+        silentrun plot out/run --kind potential,energy --times 0.5h,3h --vehicle 2\n  \
+        silentrun plot out/compare                   # the Table I comparison\n\n\
+        Kinds: currents (Fig. 1), potential (Fig. 2), energy (Fig. 3a-c), paths (Fig. 3d), surface (Fig. 4),\n\
+        timeseries, compare (from a compare folder), or all. Without --times, potential and energy are drawn\n\
+        at 0.1, 2.5 and 4 h, currents and surface at 4 h (clipped to the run). Writes DIR/figures/.")]
+    Plot {
+        /// The --out folder of `silentrun run` or `silentrun compare`.
+        dir: PathBuf,
+        /// Figure kinds, comma-separated: currents, potential, energy, paths, surface, timeseries, compare or all.
+        #[arg(long, default_value = "all")]
+        kind: String,
+        /// Times of the time-dependent figures, comma-separated: 2.5h, 30min, 900s or seconds.
+        #[arg(long)]
+        times: Option<String>,
+        /// The vehicle whose potential U is drawn.
+        #[arg(long, default_value_t = 0)]
+        vehicle: usize,
+        /// Image formats, comma-separated: png, svg.
+        #[arg(long, default_value = "png,svg")]
+        format: String,
+        /// Image width, px (text is sized for 1200).
+        #[arg(long, default_value_t = 1200)]
+        width: u32,
     },
     /// Write the built-in default scenario as commented TOML, to edit.
     #[command(after_help = "Example:\n  silentrun scenario --out my.toml && silentrun run my.toml")]
@@ -225,7 +258,7 @@ fn load_with(scenario: Option<&Path>, o: &Overrides) -> Result<(ScenarioSpec, St
     Ok((spec, file))
 }
 
-fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -> Result<()> {
+fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64, plots: bool) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
     let explicit = resolve_named(&spec, run_index, &file)?;
     let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
@@ -286,6 +319,10 @@ fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64) -
         );
     }
     println!("  outputs in {}", out.display());
+    if plots {
+        let run = silentrun::output::RunOutput::from_run(world, &log.rows, &outcome, &file, run_index)?;
+        plot_cmd::after_run(out, &run, &silentrun::figures::FigureOptions::default())?;
+    }
     Ok(())
 }
 
@@ -327,6 +364,7 @@ fn cmd_compare(
     optimal: bool,
     jobs: Option<usize>,
     out: &Path,
+    plots: bool,
 ) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
     let report = run_compare(&spec, &file, runs, jobs, true)?;
@@ -355,6 +393,9 @@ fn cmd_compare(
     }
     println!("{md}");
     println!("outputs in {}", out.display());
+    if plots {
+        plot_cmd::after_compare(out, &silentrun::figures::FigureOptions::default())?;
+    }
     Ok(())
 }
 
@@ -476,13 +517,17 @@ fn bench_compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: Vehic
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run { scenario, strategy, vehicle, seed, out, run_index } => {
+        Command::Run { scenario, strategy, vehicle, seed, out, run_index, plots } => {
             let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
-            cmd_run(scenario.as_deref(), &o, out, *run_index)
+            cmd_run(scenario.as_deref(), &o, out, *run_index, *plots)
         }
-        Command::Compare { scenario, runs, vehicle, optimal, seed, jobs, out } => {
+        Command::Compare { scenario, runs, vehicle, optimal, seed, jobs, out, plots } => {
             let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };
-            cmd_compare(scenario.as_deref(), *runs, &o, *optimal, *jobs, out)
+            cmd_compare(scenario.as_deref(), *runs, &o, *optimal, *jobs, out, *plots)
+        }
+        Command::Plot { dir, kind, times, vehicle, format, width } => {
+            plot_cmd::options(kind, times.as_deref(), *vehicle, format, *width)
+                .and_then(|opts| plot_cmd::run(dir, &opts))
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Breach { scenario, from, to, at, seed, resolution_m, out } => {

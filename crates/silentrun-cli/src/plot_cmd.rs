@@ -1,0 +1,94 @@
+//! `silentrun plot`, and the figures of `run --plots` and `compare --plots`.
+
+use anyhow::{Context, Result, bail};
+use silentrun::figures::{
+    FIGURES_DIR, FigureKind, FigureOptions, ImageFormat, parse_times, render_compare, render_run, write_figures,
+};
+use silentrun::output::{CompareOutput, RunOutput};
+use std::path::Path;
+use std::time::Instant;
+
+/// The figure options of the command line.
+pub fn options(kind: &str, times: Option<&str>, vehicle: usize, format: &str, width: u32) -> Result<FigureOptions> {
+    anyhow::ensure!((400..=6000).contains(&width), "--width {width}: use 400 to 6000 px");
+    Ok(FigureOptions {
+        kinds: FigureKind::parse_list(kind).map_err(|e| anyhow::anyhow!("--kind: {e}"))?,
+        times_s: times.map(parse_times).transpose().map_err(|e| anyhow::anyhow!("--times: {e}"))?,
+        vehicle,
+        formats: ImageFormat::parse_list(format).map_err(|e| anyhow::anyhow!("--format: {e}"))?,
+        width_px: width,
+    })
+}
+
+fn report(dir: &Path, paths: &[std::path::PathBuf], started: Instant) {
+    for p in paths {
+        println!("  wrote {}", p.display());
+    }
+    println!("  {} figures in {} ({:.1} s)", paths.len(), dir.display(), started.elapsed().as_secs_f64());
+}
+
+/// Draws the figures of a run in memory into `out/figures/`.
+pub fn after_run(out: &Path, run: &RunOutput, opts: &FigureOptions) -> Result<()> {
+    let started = Instant::now();
+    let figures = render_run(run, opts)?;
+    let dir = out.join(FIGURES_DIR);
+    let paths = write_figures(&dir, &figures)?;
+    report(&dir, &paths, started);
+    Ok(())
+}
+
+/// Draws the compare figure of the folder `out` (just written) into `out/figures/`.
+pub fn after_compare(out: &Path, opts: &FigureOptions) -> Result<()> {
+    let started = Instant::now();
+    let compare = CompareOutput::load(out)?;
+    let figures = render_compare(&compare, opts)?;
+    let dir = out.join(FIGURES_DIR);
+    let paths = write_figures(&dir, &figures)?;
+    report(&dir, &paths, started);
+    Ok(())
+}
+
+/// `silentrun plot DIR`: redraws the figures of a run or compare folder from its files alone.
+pub fn run(dir: &Path, opts: &FigureOptions) -> Result<()> {
+    let started = Instant::now();
+    anyhow::ensure!(
+        dir.is_dir(),
+        "{}: no such folder (give the --out folder of `silentrun run` or `silentrun compare`)",
+        dir.display()
+    );
+    let is_compare = dir.join("compare.json").is_file();
+    let run_kinds: Vec<FigureKind> = opts.kinds.iter().copied().filter(|k| *k != FigureKind::Compare).collect();
+    let all = FigureKind::ALL.iter().all(|k| opts.kinds.contains(k));
+    let figures = if is_compare {
+        if !all && !run_kinds.is_empty() {
+            bail!(
+                "{} is a compare folder, whose figure is `compare`; the {} figures need a run folder \
+                 (`silentrun run DIR/scenarios/run-000.resolved.toml --out RUN --plots`)",
+                dir.display(),
+                run_kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+            );
+        }
+        let compare = CompareOutput::load(dir)?;
+        render_compare(&compare, opts)?
+    } else {
+        if !all && run_kinds.is_empty() {
+            let missing = dir.join("compare.json");
+            bail!(
+                "{}: no such file: `--kind compare` needs the --out folder of `silentrun compare`",
+                missing.display()
+            );
+        }
+        let run = RunOutput::load(dir).with_context(|| format!("cannot read the run folder {}", dir.display()))?;
+        println!(
+            "silentrun plot: run folder {} ({}, {} vehicles)",
+            dir.display(),
+            run.metrics.strategy,
+            run.vehicles.len()
+        );
+        render_run(&run, opts)?
+    };
+    let out = dir.join(FIGURES_DIR);
+    let paths = write_figures(&out, &figures)?;
+    report(&out, &paths, started);
+    Ok(())
+}

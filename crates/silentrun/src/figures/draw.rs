@@ -702,3 +702,38 @@ impl MapFrame {
 pub(crate) fn even(v: i32) -> u32 {
     (v.max(2) as u32).div_ceil(2) * 2
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn maps_keep_equal_km_scales_on_both_axes() {
+        for (w_km, h_km) in [(90.0, 82.51), (24.0, 20.0), (10.0, 40.0), (200.0, 20.0)] {
+            for width in [800, 1200, 2400] {
+                for bar in [true, false] {
+                    let ctx = Ctx::new(width, ImageFormat::Png);
+                    let f = MapFrame::new(&ctx, w_km, h_km, bar);
+                    let (sx, sy) = (f.w as f64 / w_km, f.h as f64 / h_km);
+                    // Equal up to the rounding of the shorter side to whole pixels.
+                    let tolerance = 1.0 / f.w.min(f.h) as f64;
+                    assert!((sx / sy - 1.0).abs() <= tolerance, "{w_km}×{h_km} at {width}: {sx} vs {sy} px/km");
+                    assert!(f.left + f.w < width as i32, "the plot fits");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ticks_read_well() {
+        assert_eq!(fmt_tick(0.0), "0");
+        assert_eq!(fmt_tick(0.1), "0.1");
+        assert_eq!(fmt_tick(2.5), "2.5");
+        assert_eq!(fmt_tick(1500.0), "1500");
+        assert_eq!(fmt_tick(-12.0), "−12");
+        assert_eq!(fmt_tick(1e-5), "10⁻⁵");
+        assert_eq!(fmt_tick(2e7), "2×10⁷");
+        assert_eq!(nice_step(90.0, 9), 10.0);
+        assert_eq!(nice_step(0.16, 8), 0.02);
+    }
+}

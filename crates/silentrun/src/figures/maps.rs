@@ -248,8 +248,8 @@ impl CurrentsMap<'_> {
         let spacing = nice_step(w_km, 30);
         let px_per_km = frame.w as f64 / w_km;
         let reference = if max_speed > 0.0 { nice_step(max_speed, 2) } else { 0.1 };
-        // The fastest arrow spans about 1.3 grid spacings.
-        let scale = 1.3 * spacing * px_per_km / max_speed.max(1e-9).max(0.5 * reference);
+        // The fastest arrow spans about one grid spacing.
+        let scale = 1.0 * spacing * px_per_km / max_speed.max(1e-9).max(0.5 * reference);
         (spacing, reference, scale)
     }
 
@@ -301,7 +301,11 @@ impl Plot for CurrentsMap<'_> {
             for j in 0..nya {
                 for i in 0..nxa {
                     let (x, y) = (ox + i as f64 * spacing, oy + j as f64 * spacing);
-                    let u = run.world.current.velocity(Vec2::new(x * 1000.0, y * 1000.0), self.t);
+                    let q = Vec2::new(x * 1000.0, y * 1000.0);
+                    if run.world.obstacles.iter().any(|o| o.contains(q)) {
+                        continue;
+                    }
+                    let u = run.world.current.velocity(q, self.t);
                     let c = chart.backend_coord(&(x, y));
                     let half = (u.x * scale / 2.0, u.y * scale / 2.0);
                     let a = ((c.0 as f64 - half.0).round() as i32, (c.1 as f64 + half.1).round() as i32);
@@ -416,10 +420,8 @@ impl Plot for PotentialMap<'_> {
         let cap = potential_cap(&coarse);
         let (bounds, _) = linear_bounds(coarse.min().max(0.0), cap, 16);
         let colours = colours_for(&VIRIDIS, bounds.len() - 1, 0.0);
-        let status = match run.vehicles[self.vehicle].under_way_at(self.t) {
-            true => String::new(),
-            false => " (arrived)".into(),
-        };
+        let arrived = run.metrics.vehicles[self.vehicle].arrival_time_s.is_some_and(|a| a <= self.t + 1e-6);
+        let status = if arrived { " (arrived)" } else { "" };
         title(
             root,
             ctx,

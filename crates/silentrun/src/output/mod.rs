@@ -86,11 +86,6 @@ impl VehicleSeries {
         &self.rows[..i.max(1).min(self.rows.len())]
     }
 
-    /// Whether the vehicle is still under way at `t` (it has a row at `t` that a step follows).
-    pub fn under_way_at(&self, t: f64) -> bool {
-        self.row_at(t).is_some_and(|r| r.moving && (r.t - t).abs() < 1e-6)
-    }
-
     /// Whether the rows carry actuator telemetry (dynamic vehicle models).
     pub fn has_telemetry(&self) -> bool {
         self.rows.iter().any(|r| r.telemetry.is_some())
@@ -220,12 +215,18 @@ impl RunOutput {
         Ok(ids)
     }
 
+    /// Whether vehicle `j` is under way at `t`: it has not arrived at or
+    /// before `t` (the simulator recovers a vehicle when it arrives).
+    pub fn under_way_at(&self, j: usize, t: f64) -> bool {
+        self.metrics.vehicles[j].arrival_time_s.is_none_or(|a| a > t + 1e-9)
+    }
+
     /// Positions of the vehicles other than `j` still under way at `t` (the
     /// vehicles that repel `j` then).
     pub fn others_at(&self, j: usize, t: f64) -> Vec<Vec2> {
         self.vehicles
             .iter()
-            .filter(|v| v.vehicle != j && v.under_way_at(t))
+            .filter(|v| v.vehicle != j && self.under_way_at(v.vehicle, t))
             .filter_map(|v| v.row_at(t).map(|r| r.position))
             .collect()
     }

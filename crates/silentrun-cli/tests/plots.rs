@@ -1,0 +1,147 @@
+//! `run --plots`, `compare --plots` and `silentrun plot DIR` as a user runs them.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn silentrun(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = silentrun(args);
+    assert!(out.status.success(), "silentrun {args:?} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = silentrun(args);
+    assert!(!out.status.success(), "silentrun {args:?} should fail");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// 2 vehicles, 3 sensors, 1 obstacle, 1 h at 1 s, a uniform current.
+fn small_scenario(dir: &Path) -> PathBuf {
+    let text = r#"
+        seed = 5
+        [region]
+        width_km = 24.0
+        height_km = 20.0
+        [time]
+        end_s = 3600.0
+        step_s = 1.0
+        [[sensors.list]]
+        k = 10.0
+        alpha = 2.0
+        noise_sigma = 0.03
+        path = { kind = "fixed", at_km = [12.0, 10.0] }
+        [[sensors.list]]
+        k = 10.0
+        alpha = 2.0
+        noise_sigma = 0.03
+        path = { kind = "linear", from_km = [6.0, 16.0], velocity_mps = [0.3, -0.1], t_ref_s = 0.0 }
+        [[sensors.list]]
+        k = 10.0
+        alpha = 2.0
+        noise_sigma = 0.03
+        path = { kind = "fixed", at_km = [19.0, 5.0] }
+        [[obstacles.list]]
+        vertices_km = [[14.0, 13.0], [16.0, 13.0], [16.0, 15.0], [14.0, 15.0]]
+        [[vehicles.list]]
+        start_km = [5.0, 4.0]
+        goal_km = [10.0, 7.0]
+        [[vehicles.list]]
+        start_km = [20.0, 8.0]
+        goal_km = [16.0, 17.0]
+        [currents]
+        source = "uniform"
+        velocity_mps = [0.1, 0.05]
+    "#;
+    let p = dir.join("small.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn figures(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir.join("figures"))
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn run_plots_then_plot_redraws_the_same_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = small_scenario(dir.path());
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    let stdout = ok(&["run", scenario.to_str().unwrap(), "--plots", "--out", o]);
+    assert!(stdout.contains("figures in") && stdout.contains("paths.png"), "{stdout}");
+    let first = figures(&out);
+    let names: Vec<&str> = first.keys().map(String::as_str).collect();
+    assert_eq!(names.len(), 16, "{names:?}");
+    for n in ["currents_t1.00h.png", "potential_v0_t0.10h.svg", "energy_t1.00h.png", "surface_v0_t1.00h.png"] {
+        assert!(first.contains_key(n), "{n} missing from {names:?}");
+    }
+    assert!(first.keys().all(|n| !n.starts_with('.')), "no temporary files are left: {names:?}");
+
+    // The folder alone redraws the same files, byte for byte.
+    std::fs::remove_dir_all(out.join("figures")).unwrap();
+    let stdout = ok(&["plot", o]);
+    assert!(stdout.contains("16 figures"), "{stdout}");
+    let second = figures(&out);
+    assert_eq!(first.keys().collect::<Vec<_>>(), second.keys().collect::<Vec<_>>());
+    for (name, bytes) in &first {
+        assert!(bytes == &second[name], "{name} differs between run --plots and plot");
+    }
+
+    // Selected kinds, times, vehicle and format.
+    let stdout =
+        ok(&["plot", o, "--kind", "potential,energy", "--times", "30min,900", "--vehicle", "1", "--format", "svg"]);
+    for n in ["potential_v1_t0.50h.svg", "potential_v1_t0.25h.svg", "energy_t0.50h.svg", "energy_t0.25h.svg"] {
+        assert!(stdout.contains(n), "{n} not written:\n{stdout}");
+    }
+    let e = fails(&["plot", o, "--vehicle", "7"]);
+    assert!(e.contains("no vehicle 7"), "{e}");
+    let e = fails(&["plot", o, "--kind", "heatmap"]);
+    assert!(e.contains("--kind") && e.contains("unknown figure kind `heatmap`"), "{e}");
+    let e = fails(&["plot", o, "--times", "soon"]);
+    assert!(e.contains("--times"), "{e}");
+    let e = fails(&["plot", o, "--kind", "compare"]);
+    assert!(e.contains("compare.json"), "{e}");
+}
+
+#[test]
+fn compare_plots_then_plot_redraws_the_same_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = small_scenario(dir.path());
+    let out = dir.path().join("compare");
+    let o = out.to_str().unwrap();
+    ok(&["compare", scenario.to_str().unwrap(), "--runs", "2", "--jobs", "1", "--plots", "--out", o]);
+    let first = figures(&out);
+    assert_eq!(first.keys().collect::<Vec<_>>(), ["compare.png", "compare.svg"]);
+    std::fs::remove_dir_all(out.join("figures")).unwrap();
+    ok(&["plot", o]);
+    assert_eq!(figures(&out), first);
+    let e = fails(&["plot", o, "--kind", "energy"]);
+    assert!(e.contains("compare folder") && e.contains("run folder"), "{e}");
+}
+
+#[test]
+fn plot_names_what_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = fails(&["plot", dir.path().join("nowhere").to_str().unwrap()]);
+    assert!(e.contains("nowhere") && e.contains("no such folder"), "{e}");
+    let e = fails(&["plot", dir.path().to_str().unwrap()]);
+    assert!(e.contains("scenario.resolved.toml") && e.contains("no such file"), "{e}");
+
+    let scenario = small_scenario(dir.path());
+    let out = dir.path().join("run");
+    ok(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    std::fs::remove_file(out.join("trajectories.csv")).unwrap();
+    let e = fails(&["plot", out.to_str().unwrap()]);
+    assert!(e.contains("trajectories.csv") && e.contains("no such file"), "{e}");
+}

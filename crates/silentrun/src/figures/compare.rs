@@ -70,7 +70,7 @@ impl Plot for ComparePlot<'_> {
         let panels: [(&str, &str, Pick); 3] = [
             ("exposure per vehicle", "E·m", |s| (s.exposure_mean_e_m, s.paper_table_i[0])),
             ("power required, fleet", "km²/s", |s| (s.power_paper_km2_per_s, s.paper_table_i[1])),
-            ("sensor detections per run", "vehicles", |s| (s.detections, s.paper_table_i[2])),
+            ("sensor detections", "vehicles per run", |s| (s.detections, s.paper_table_i[2])),
         ];
         let n = report.summary.len();
         let panel_w = (ctx.width as i32 - ctx.px(20.0)) / 3;
@@ -94,7 +94,7 @@ impl Plot for ComparePlot<'_> {
             let mut chart = ChartBuilder::on(&area)
                 .x_label_area_size(ctx.px(70.0))
                 .y_label_area_size(ctx.px(95.0))
-                .margin_right(ctx.px(10.0))
+                .margin_right(ctx.px(22.0))
                 .margin_top(ctx.px(40.0))
                 .build_cartesian_2d(-0.5..(n as f64 - 0.5), 0.0..ymax)?;
             chart

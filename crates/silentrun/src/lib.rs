@@ -41,11 +41,13 @@
 pub mod currents;
 pub mod error;
 pub mod experiment;
+pub mod figures;
 pub mod frames;
 pub mod geometry;
 pub mod io;
 pub mod metrics;
 pub mod optimal;
+pub mod output;
 pub mod planner;
 pub mod potential;
 pub mod replay;

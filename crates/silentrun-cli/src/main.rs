@@ -265,7 +265,14 @@ fn load_with(scenario: Option<&Path>, o: &Overrides) -> Result<(ScenarioSpec, St
     Ok((spec, file))
 }
 
-fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64, replay: bool, plots: bool) -> Result<()> {
+fn cmd_run(
+    scenario: Option<&Path>,
+    o: &Overrides,
+    out: &Path,
+    run_index: u64,
+    replay: bool,
+    plots: bool,
+) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
     let explicit = resolve_named(&spec, run_index, &file)?;
     let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;

@@ -20,7 +20,7 @@ fn strategy_words(s: Strategy) -> [&'static str; 2] {
         Strategy::PotentialField => ["potential", "field"],
         Strategy::MinimumEnergy => ["minimum", "energy"],
         Strategy::ObstacleAvoidance => ["obstacle", "avoidance"],
-        Strategy::Guided => ["guided", "(optimal path)"],
+        Strategy::Guided => ["guided", ""],
     }
 }
 
@@ -38,7 +38,10 @@ impl ComparePlot<'_> {
             (Glyph::Diamond, "paper, Table I".to_string()),
         ];
         if let Some(o) = &self.compare.optimal {
-            items.push((Glyph::Line(BLACK, 3, true), format!("optimal exposure (mean, grid {} m)", fmt_tick(o.h_m))));
+            items.push((
+                Glyph::Line(BLACK, 3, true),
+                format!("optimal exposure of goal-reaching paths (mean, grid {} m)", fmt_tick(o.h_m)),
+            ));
         }
         items
     }
@@ -141,15 +144,10 @@ impl Plot for ComparePlot<'_> {
                 }
                 let words = strategy_words(s.strategy);
                 let (bx, by) = chart.backend_coord(&(x, 0.0));
+                // Four or more bars per panel: smaller labels, so "potential" and "minimum" do not meet.
+                let label = if n > 3 { ctx.font(20.0 * 3.0 / n as f64 + 1.0) } else { ctx.tick_font() };
                 for (r, w) in words.iter().enumerate() {
-                    text(
-                        root,
-                        w,
-                        &ctx.tick_font(),
-                        (bx, by + ctx.px(10.0 + 24.0 * r as f64)),
-                        HPos::Center,
-                        VPos::Top,
-                    )?;
+                    text(root, w, &label, (bx, by + ctx.px(10.0 + 24.0 * r as f64)), HPos::Center, VPos::Top)?;
                 }
                 let value = fmt_tick(sig3(st.mean));
                 let ty = chart.backend_coord(&(x, hi)).1 - ctx.px(6.0);

@@ -42,7 +42,7 @@ enum Command {
     Run {
         /// Scenario file (TOML); the built-in default when omitted.
         scenario: Option<PathBuf>,
-        /// Strategy: potential-field, minimum-energy or obstacle-avoidance (default: the scenario's).
+        /// Strategy: potential-field, minimum-energy, obstacle-avoidance or guided (default: the scenario's).
         #[arg(long)]
         strategy: Option<Strategy>,
         /// Vehicle model: kinematic or remus100 (default: the scenario's).
@@ -84,6 +84,9 @@ enum Command {
         /// Strategies to compare, comma-separated (default: all, Table I's three then guided).
         #[arg(long, value_delimiter = ',')]
         strategies: Vec<Strategy>,
+        /// Also write run 0 of every strategy as a full run folder DIR/runs/STRATEGY/ with its replay.html.
+        #[arg(long)]
+        replay: bool,
         /// Seed of every random draw (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -93,7 +96,8 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
-        /// Also draw the comparison figure (PNG and SVG) into DIR/figures/.
+        /// Also draw the comparison figure (PNG and SVG) into DIR/figures/, and run 0 of every
+        /// strategy as a run folder DIR/runs/STRATEGY/ with all its figures.
         #[arg(long)]
         plots: bool,
     },
@@ -265,20 +269,38 @@ fn load_with(scenario: Option<&Path>, o: &Overrides) -> Result<(ScenarioSpec, St
     Ok((spec, file))
 }
 
-fn cmd_run(
-    scenario: Option<&Path>,
-    o: &Overrides,
-    out: &Path,
-    run_index: u64,
+/// What a run folder holds besides its data files.
+#[derive(Debug, Clone, Copy, Default)]
+struct Extras {
+    /// DIR/replay.html.
     replay: bool,
+    /// DIR/figures/.
     plots: bool,
-) -> Result<()> {
+}
+
+fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64, extras: Extras) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
-    let explicit = resolve_named(&spec, run_index, &file)?;
-    let current = silentrun::currents::build::build_current(explicit.spec(), &file, &mut |_| {})?;
+    write_run(&spec, &file, spec.planner.strategy, run_index, out, extras, true).map(|_| ())
+}
+
+/// Simulates run `run_index` of `spec` with `strategy` and writes the run folder `out`
+/// (data files, and the replay and figures when asked); `verbose` prints the run's summary.
+fn write_run(
+    spec: &ScenarioSpec,
+    file: &str,
+    strategy: Strategy,
+    run_index: u64,
+    out: &Path,
+    extras: Extras,
+    verbose: bool,
+) -> Result<silentrun::sim::RunOutcome> {
+    let mut spec = spec.clone();
+    spec.planner.strategy = strategy;
+    let explicit = resolve_named(&spec, run_index, file)?;
+    let current = silentrun::currents::build::build_current(explicit.spec(), file, &mut |_| {})?;
     let world = World::build_with(&explicit, current.field.clone())?;
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, spec.planner.strategy, run_index, &mut log);
+    let outcome = simulate(&world, strategy, run_index, &mut log);
     create_dir(out)?;
     write_atomic(&out.join("trajectories.csv"), trajectories_csv(&log.rows).as_bytes())?;
     write_atomic(&out.join("sensors.csv"), sensors_csv(&world).as_bytes())?;
@@ -296,7 +318,7 @@ fn cmd_run(
     });
     write_atomic(&out.join("metrics.json"), (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes())?;
     write_atomic(&out.join("scenario.resolved.toml"), explicit.spec().to_toml().as_bytes())?;
-    let replay_note = if replay {
+    let replay_note = if extras.replay {
         let start = Instant::now();
         let options = silentrun::replay::ReplayOptions {
             title: format!("silentrun: {} on {} (seed {}, run {run_index})", outcome.strategy, file, spec.seed),
@@ -315,49 +337,58 @@ fn cmd_run(
     };
 
     let f = &outcome.fleet;
-    println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
-    for note in &current.notes {
-        println!("  {note}");
-    }
-    println!("  vehicles {}  arrived {}  detected {}", outcome.vehicles.len(), f.arrivals, f.detections);
-    println!(
-        "  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)",
-        f.exposure_mean_e_m, f.power_paper_km2_per_s, f.power_total_m2_per_s
-    );
-    println!(
-        "  collisions {}  obstacle entries {}  exits from S {}  escapes {}",
-        f.collisions, f.obstacle_entries, f.boundary_exits, f.local_minimum_escapes
-    );
-    for v in &outcome.vehicles {
-        let how = match &v.outcome {
-            silentrun::metrics::Outcome::Arrived => {
-                format!("arrived at {:.2} h", v.arrival_time_s.unwrap_or(0.0) / 3600.0)
-            }
-            silentrun::metrics::Outcome::TimeLimit { reason } => format!("did not arrive: {reason}"),
-            silentrun::metrics::Outcome::NoGoal => "no goal".to_string(),
-        };
+    if !verbose {
         println!(
-            "  vehicle {}: exposure {:.0} E·m, path {:.1} km, {}{}",
-            v.vehicle,
-            v.exposure_e_m,
-            v.path_length_m / 1000.0,
-            how,
-            if v.detected {
-                format!(", detected at {:.2} h", v.detection_time_s.unwrap_or(0.0) / 3600.0)
-            } else {
-                String::new()
-            }
+            "  run {run_index}, {strategy}: {}{}",
+            out.display(),
+            if extras.replay { " (with replay.html)" } else { "" }
         );
     }
-    if let Some(note) = replay_note {
-        println!("{note}");
+    if verbose {
+        println!("silentrun run: {} on {} (seed {})", outcome.strategy, file, spec.seed);
+        for note in &current.notes {
+            println!("  {note}");
+        }
+        println!("  vehicles {}  arrived {}  detected {}", outcome.vehicles.len(), f.arrivals, f.detections);
+        println!(
+            "  exposure per vehicle {:.0} E·m   fleet power {:.4} km²/s ({:.0} m²/s)",
+            f.exposure_mean_e_m, f.power_paper_km2_per_s, f.power_total_m2_per_s
+        );
+        println!(
+            "  collisions {}  obstacle entries {}  exits from S {}  escapes {}",
+            f.collisions, f.obstacle_entries, f.boundary_exits, f.local_minimum_escapes
+        );
+        for v in &outcome.vehicles {
+            let how = match &v.outcome {
+                silentrun::metrics::Outcome::Arrived => {
+                    format!("arrived at {:.2} h", v.arrival_time_s.unwrap_or(0.0) / 3600.0)
+                }
+                silentrun::metrics::Outcome::TimeLimit { reason } => format!("did not arrive: {reason}"),
+                silentrun::metrics::Outcome::NoGoal => "no goal".to_string(),
+            };
+            println!(
+                "  vehicle {}: exposure {:.0} E·m, path {:.1} km, {}{}",
+                v.vehicle,
+                v.exposure_e_m,
+                v.path_length_m / 1000.0,
+                how,
+                if v.detected {
+                    format!(", detected at {:.2} h", v.detection_time_s.unwrap_or(0.0) / 3600.0)
+                } else {
+                    String::new()
+                }
+            );
+        }
+        if let Some(note) = replay_note {
+            println!("{note}");
+        }
+        println!("  outputs in {}", out.display());
     }
-    println!("  outputs in {}", out.display());
-    if plots {
-        let run = silentrun::output::RunOutput::from_run(world, &log.rows, &outcome, &file, run_index)?;
-        plot_cmd::after_run(out, &run, &silentrun::figures::FigureOptions::default())?;
+    if extras.plots {
+        let run = silentrun::output::RunOutput::from_run(world, &log.rows, &outcome, file, run_index)?;
+        plot_cmd::after_run(out, &run, &silentrun::figures::FigureOptions::default(), verbose)?;
     }
-    Ok(())
+    Ok(outcome)
 }
 
 fn run_compare(
@@ -392,18 +423,20 @@ fn run_compare(
     Ok(report)
 }
 
-fn cmd_compare(
-    scenario: Option<&Path>,
+/// How `compare` runs and what it writes.
+struct CompareOptions<'a> {
     runs: usize,
-    strategies: &[Strategy],
-    o: &Overrides,
+    strategies: &'a [Strategy],
     optimal: bool,
     jobs: Option<usize>,
-    out: &Path,
-    plots: bool,
-) -> Result<()> {
+    /// Run 0 of every strategy as a run folder with these extras (figures also draw the compare figure).
+    extras: Extras,
+}
+
+fn cmd_compare(scenario: Option<&Path>, o: &Overrides, c: &CompareOptions<'_>, out: &Path) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
-    let report = run_compare(&spec, &file, runs, strategies, jobs, true)?;
+    let (runs, jobs, optimal) = (c.runs, c.jobs, c.optimal);
+    let report = run_compare(&spec, &file, runs, c.strategies, jobs, true)?;
     let optimum = if optimal {
         let options = silentrun::optimal::reference::ReferenceOptions::default();
         Some(pool(jobs)?.install(|| silentrun::experiment::optimal_gaps(&spec, &file, &report, options))?)
@@ -429,8 +462,19 @@ fn cmd_compare(
     }
     println!("{md}");
     println!("outputs in {}", out.display());
-    if plots {
+    if c.extras.plots {
         plot_cmd::after_compare(out, &silentrun::figures::FigureOptions::default())?;
+    }
+    if c.extras.plots || c.extras.replay {
+        // Run 0 again with its trajectories recorded (the same simulation: same draws and streams).
+        for (s, summary) in report.strategies.iter().zip(&report.per_run[0].outcomes) {
+            let dir = out.join("runs").join(s.name());
+            let again = write_run(&spec, &file, *s, 0, &dir, c.extras, false)?;
+            anyhow::ensure!(
+                again.fleet == summary.fleet,
+                "internal error: run 0 of {s} gave different metrics when replayed; please report it"
+            );
+        }
     }
     Ok(())
 }
@@ -588,12 +632,14 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run { scenario, strategy, vehicle, seed, out, run_index, replay, plots } => {
             let o = Overrides { seed: *seed, strategy: *strategy, vehicle: *vehicle };
-            cmd_run(scenario.as_deref(), &o, out, *run_index, *replay, *plots)
+            cmd_run(scenario.as_deref(), &o, out, *run_index, Extras { replay: *replay, plots: *plots })
         }
-        Command::Compare { scenario, runs, vehicle, optimal, strategies, seed, jobs, out, plots } => {
+        Command::Compare { scenario, runs, vehicle, optimal, strategies, replay, seed, jobs, out, plots } => {
             let o = Overrides { seed: *seed, strategy: None, vehicle: *vehicle };
             let strategies = if strategies.is_empty() { Strategy::ALL.to_vec() } else { strategies.clone() };
-            cmd_compare(scenario.as_deref(), *runs, &strategies, &o, *optimal, *jobs, out, *plots)
+            let extras = Extras { replay: *replay, plots: *plots };
+            let c = CompareOptions { runs: *runs, strategies: &strategies, optimal: *optimal, jobs: *jobs, extras };
+            cmd_compare(scenario.as_deref(), &o, &c, out)
         }
         Command::Plot { dir, kind, times, vehicle, format, width } => {
             plot_cmd::options(kind, times.as_deref(), *vehicle, format, *width)

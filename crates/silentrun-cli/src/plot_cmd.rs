@@ -20,20 +20,23 @@ pub fn options(kind: &str, times: Option<&str>, vehicle: usize, format: &str, wi
     })
 }
 
-fn report(dir: &Path, paths: &[std::path::PathBuf], started: Instant) {
-    for p in paths {
-        println!("  wrote {}", p.display());
+/// Prints the files written (`list`) or only their count and folder.
+fn report(dir: &Path, paths: &[std::path::PathBuf], started: Instant, list: bool) {
+    if list {
+        for p in paths {
+            println!("  wrote {}", p.display());
+        }
     }
     println!("  {} figures in {} ({:.1} s)", paths.len(), dir.display(), started.elapsed().as_secs_f64());
 }
 
-/// Draws the figures of a run in memory into `out/figures/`.
-pub fn after_run(out: &Path, run: &RunOutput, opts: &FigureOptions) -> Result<()> {
+/// Draws the figures of a run in memory into `out/figures/`; `list` prints every file.
+pub fn after_run(out: &Path, run: &RunOutput, opts: &FigureOptions, list: bool) -> Result<()> {
     let started = Instant::now();
     let figures = render_run(run, opts)?;
     let dir = out.join(FIGURES_DIR);
     let paths = write_figures(&dir, &figures)?;
-    report(&dir, &paths, started);
+    report(&dir, &paths, started, list);
     Ok(())
 }
 
@@ -44,7 +47,7 @@ pub fn after_compare(out: &Path, opts: &FigureOptions) -> Result<()> {
     let figures = render_compare(&compare, opts)?;
     let dir = out.join(FIGURES_DIR);
     let paths = write_figures(&dir, &figures)?;
-    report(&dir, &paths, started);
+    report(&dir, &paths, started, false);
     Ok(())
 }
 
@@ -89,6 +92,6 @@ pub fn run(dir: &Path, opts: &FigureOptions) -> Result<()> {
     };
     let out = dir.join(FIGURES_DIR);
     let paths = write_figures(&out, &figures)?;
-    report(&out, &paths, started);
+    report(&out, &paths, started, true);
     Ok(())
 }

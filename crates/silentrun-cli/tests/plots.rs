@@ -120,12 +120,22 @@ fn compare_plots_then_plot_redraws_the_same_file() {
     let scenario = small_scenario(dir.path());
     let out = dir.path().join("compare");
     let o = out.to_str().unwrap();
-    ok(&["compare", scenario.to_str().unwrap(), "--runs", "2", "--jobs", "1", "--plots", "--out", o]);
+    ok(&["compare", scenario.to_str().unwrap(), "--runs", "2", "--jobs", "1", "--plots", "--replay", "--out", o]);
     let first = figures(&out);
     assert_eq!(first.keys().collect::<Vec<_>>(), ["compare.png", "compare.svg"]);
     std::fs::remove_dir_all(out.join("figures")).unwrap();
     ok(&["plot", o]);
     assert_eq!(figures(&out), first);
+    // Run 0 of every strategy as a run folder, with its replay and figures, that `plot` redraws.
+    for s in ["potential-field", "minimum-energy", "obstacle-avoidance", "guided"] {
+        let run = out.join("runs").join(s);
+        assert!(run.join("replay.html").is_file() && run.join("trajectories.csv").is_file(), "{s}");
+        let drawn = figures(&run);
+        assert_eq!(drawn.len(), 16, "{s}: {:?}", drawn.keys());
+        std::fs::remove_dir_all(run.join("figures")).unwrap();
+        ok(&["plot", run.to_str().unwrap()]);
+        assert_eq!(figures(&run), drawn, "{s}");
+    }
     let e = fails(&["plot", o, "--kind", "energy"]);
     assert!(e.contains("compare folder") && e.contains("run folder"), "{e}");
 }

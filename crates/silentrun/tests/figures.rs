@@ -205,7 +205,7 @@ fn the_compare_figure_renders_with_the_paper_and_the_optimal_bound() {
     std::fs::write(dir.path().join("compare.json"), serde_json::to_string_pretty(&report).unwrap()).unwrap();
     let compare = CompareOutput::load(dir.path()).unwrap();
     assert!(compare.optimal.is_none());
-    assert_eq!(compare.report.summary.len(), 3);
+    assert_eq!(compare.report.summary.len(), silentrun::planner::Strategy::ALL.len());
     let opts = FigureOptions::default();
     let plain = render_compare(&compare, &opts).unwrap();
     assert_eq!(plain.iter().map(|f| f.file_name.as_str()).collect::<Vec<_>>(), ["compare.png", "compare.svg"]);
@@ -219,7 +219,11 @@ fn the_compare_figure_renders_with_the_paper_and_the_optimal_bound() {
     let with_optimum = CompareOutput::load(dir.path()).unwrap();
     assert_eq!(with_optimum.optimal.as_ref().unwrap().optimum_mean_e_m, 800.0);
     let figs = render_compare(&with_optimum, &opts).unwrap();
-    assert!(String::from_utf8(figs[1].bytes.clone()).unwrap().contains("optimal exposure (mean, grid 500 m)"));
+    assert!(
+        String::from_utf8(figs[1].bytes.clone())
+            .unwrap()
+            .contains("optimal exposure of goal-reaching paths (mean, grid 500 m)")
+    );
     assert_ne!(figs[0].bytes, plain[0].bytes);
 
     // A compare folder has no run figures, and a run folder has no compare figure.

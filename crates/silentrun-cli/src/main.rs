@@ -178,6 +178,9 @@ enum Command {
         /// Image width, px (text is sized for 1200).
         #[arg(long, default_value_t = 1200)]
         width: u32,
+        /// Also rewrite DIR/replay.html from a run folder's files.
+        #[arg(long)]
+        replay: bool,
     },
     /// Write the built-in default scenario as commented TOML, to edit.
     #[command(after_help = "Example:\n  silentrun scenario --out my.toml && silentrun run my.toml")]
@@ -318,24 +321,6 @@ fn write_run(
     });
     write_atomic(&out.join("metrics.json"), (serde_json::to_string_pretty(&metrics)? + "\n").as_bytes())?;
     write_atomic(&out.join("scenario.resolved.toml"), explicit.spec().to_toml().as_bytes())?;
-    let replay_note = if extras.replay {
-        let start = Instant::now();
-        let options = silentrun::replay::ReplayOptions {
-            title: format!("silentrun: {} on {} (seed {}, run {run_index})", outcome.strategy, file, spec.seed),
-            ..Default::default()
-        };
-        let html = silentrun::replay::replay_html(&world, &log.rows, &outcome, &options)?;
-        write_atomic(&out.join("replay.html"), html.as_bytes())?;
-        Some(format!(
-            "  replay.html: {:.2} MB ({} bytes), written in {:.0} ms",
-            html.len() as f64 / 1e6,
-            html.len(),
-            start.elapsed().as_secs_f64() * 1000.0
-        ))
-    } else {
-        None
-    };
-
     let f = &outcome.fleet;
     if !verbose {
         println!(
@@ -379,14 +364,18 @@ fn write_run(
                 }
             );
         }
-        if let Some(note) = replay_note {
-            println!("{note}");
-        }
         println!("  outputs in {}", out.display());
     }
-    if extras.plots {
+    if extras.plots || extras.replay {
+        // The replay and the figures show the rows as saved (through the CSV text), so that
+        // `silentrun plot DIR [--replay]` redraws the same bytes from the folder.
         let run = silentrun::output::RunOutput::from_run(world, &log.rows, &outcome, file, run_index)?;
-        plot_cmd::after_run(out, &run, &silentrun::figures::FigureOptions::default(), verbose)?;
+        if extras.replay {
+            plot_cmd::write_replay(out, &run)?;
+        }
+        if extras.plots {
+            plot_cmd::after_run(out, &run, &silentrun::figures::FigureOptions::default(), verbose)?;
+        }
     }
     Ok(outcome)
 }
@@ -641,9 +630,9 @@ fn main() -> ExitCode {
             let c = CompareOptions { runs: *runs, strategies: &strategies, optimal: *optimal, jobs: *jobs, extras };
             cmd_compare(scenario.as_deref(), &o, &c, out)
         }
-        Command::Plot { dir, kind, times, vehicle, format, width } => {
+        Command::Plot { dir, kind, times, vehicle, format, width, replay } => {
             plot_cmd::options(kind, times.as_deref(), *vehicle, format, *width)
-                .and_then(|opts| plot_cmd::run(dir, &opts))
+                .and_then(|opts| plot_cmd::run(dir, &opts, *replay))
         }
         Command::Scenario { out, force } => cmd_scenario(out.as_deref(), *force),
         Command::Breach { scenario, from, to, at, seed, resolution_m, out } => {

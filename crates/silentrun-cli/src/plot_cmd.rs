@@ -51,8 +51,9 @@ pub fn after_compare(out: &Path, opts: &FigureOptions) -> Result<()> {
     Ok(())
 }
 
-/// `silentrun plot DIR`: redraws the figures of a run or compare folder from its files alone.
-pub fn run(dir: &Path, opts: &FigureOptions) -> Result<()> {
+/// `silentrun plot DIR`: redraws the figures of a run or compare folder from its files alone
+/// (and, with `replay`, a run folder's replay.html).
+pub fn run(dir: &Path, opts: &FigureOptions, replay: bool) -> Result<()> {
     let started = Instant::now();
     anyhow::ensure!(
         dir.is_dir(),
@@ -71,6 +72,12 @@ pub fn run(dir: &Path, opts: &FigureOptions) -> Result<()> {
                 run_kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
             );
         }
+        anyhow::ensure!(
+            !replay,
+            "{} is a compare folder; --replay redraws a run folder's replay (e.g. {}/runs/potential-field)",
+            dir.display(),
+            dir.display()
+        );
         let compare = CompareOutput::load(dir)?;
         render_compare(&compare, opts)?
     } else {
@@ -88,10 +95,36 @@ pub fn run(dir: &Path, opts: &FigureOptions) -> Result<()> {
             run.metrics.strategy,
             run.vehicles.len()
         );
+        if replay {
+            write_replay(dir, &run)?;
+        }
         render_run(&run, opts)?
     };
     let out = dir.join(FIGURES_DIR);
     let paths = write_figures(&out, &figures)?;
     report(&out, &paths, started, true);
+    Ok(())
+}
+
+/// Writes DIR/replay.html of a run (the rows and metrics as saved) and prints its size.
+pub fn write_replay(dir: &Path, run: &RunOutput) -> Result<()> {
+    let started = Instant::now();
+    let rows: Vec<silentrun::sim::TrajectoryRow> = run.vehicles.iter().flat_map(|v| v.rows.iter().copied()).collect();
+    let m = &run.metrics;
+    let outcome =
+        silentrun::sim::RunOutcome { strategy: m.strategy, vehicles: m.vehicles.clone(), fleet: m.fleet.clone() };
+    let options = silentrun::replay::ReplayOptions {
+        title: format!("silentrun: {} on {} (seed {}, run {})", m.strategy, m.scenario, m.seed, m.run),
+        ..Default::default()
+    };
+    let html = silentrun::replay::replay_html(&run.world, &rows, &outcome, &options)?;
+    let path = dir.join("replay.html");
+    silentrun::io::write_atomic(&path, html.as_bytes())?;
+    println!(
+        "  replay.html: {:.2} MB ({} bytes), written in {:.0} ms",
+        html.len() as f64 / 1e6,
+        html.len(),
+        started.elapsed().as_secs_f64() * 1000.0
+    );
     Ok(())
 }

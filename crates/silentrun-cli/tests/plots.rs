@@ -133,9 +133,14 @@ fn compare_plots_then_plot_redraws_the_same_file() {
         let drawn = figures(&run);
         assert_eq!(drawn.len(), 16, "{s}: {:?}", drawn.keys());
         std::fs::remove_dir_all(run.join("figures")).unwrap();
-        ok(&["plot", run.to_str().unwrap()]);
+        let replay = std::fs::read(run.join("replay.html")).unwrap();
+        std::fs::remove_file(run.join("replay.html")).unwrap();
+        ok(&["plot", run.to_str().unwrap(), "--replay"]);
         assert_eq!(figures(&run), drawn, "{s}");
+        assert!(std::fs::read(run.join("replay.html")).unwrap() == replay, "{s}: the replay redraws the same bytes");
     }
+    let e = fails(&["plot", o, "--replay"]);
+    assert!(e.contains("compare folder") && e.contains("runs/potential-field"), "{e}");
     let e = fails(&["plot", o, "--kind", "energy"]);
     assert!(e.contains("compare folder") && e.contains("run folder"), "{e}");
 }

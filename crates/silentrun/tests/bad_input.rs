@@ -197,3 +197,13 @@ fn a_missing_or_corrupt_data_file_is_named_when_the_world_is_built() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn guided_planner_settings_are_checked() {
+    let bad = |table: &str| format!("{}\n[planner.guided]\n{table}\n", minimal());
+    error_of(&bad("resolution_m = 10.0"), &["planner.guided.resolution_m", "250-1000 m"]);
+    error_of(&bad("gain = 0.0"), &["planner.guided.gain", "> 0"]);
+    error_of(&bad("clearance_km = nan"), &["planner.guided.clearance_km"]);
+    error_of(&bad("lookahead = 1.0"), &["lookahead"]);
+    error_of(&format!("{}\n[planner]\nstrategy = \"guidance\"\n", minimal()), &["guidance", "guided"]);
+}

@@ -7,6 +7,10 @@
 //! repulsion from vehicles, obstacles and the boundary as every strategy.
 //! When it senses a new obstacle it replans from its position and time.
 //!
+//! The plan assumes the sensors' trajectories are known ahead (as for the
+//! optimal reference): the scenario's linear and waypoint paths are exact, so
+//! the guided strategy shows what perfect prediction of the network gives.
+//!
 //! The plan keeps `clearance_km` from the sides of S and from every known
 //! obstacle: the repulsion acts within ρ0 of them and would otherwise push the
 //! vehicle off a path that hugs them.

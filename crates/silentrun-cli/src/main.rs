@@ -283,24 +283,24 @@ struct Extras {
 
 fn cmd_run(scenario: Option<&Path>, o: &Overrides, out: &Path, run_index: u64, extras: Extras) -> Result<()> {
     let (spec, file) = load_with(scenario, o)?;
-    write_run(&spec, &file, spec.planner.strategy, run_index, out, extras, true).map(|_| ())
+    let current = silentrun::currents::build::build_current(&spec, &file, &mut |_| {})?;
+    write_run(&spec, &file, &current, run_index, out, extras, true).map(|_| ())
 }
 
-/// Simulates run `run_index` of `spec` with `strategy` and writes the run folder `out`
-/// (data files, and the replay and figures when asked); `verbose` prints the run's summary.
+/// Simulates run `run_index` of `spec` (with its strategy) in the built `current` and writes the
+/// run folder `out` (data files, and the replay and figures when asked); `verbose` prints the
+/// run's summary.
 fn write_run(
     spec: &ScenarioSpec,
     file: &str,
-    strategy: Strategy,
+    current: &silentrun::currents::build::BuiltCurrent,
     run_index: u64,
     out: &Path,
     extras: Extras,
     verbose: bool,
 ) -> Result<silentrun::sim::RunOutcome> {
-    let mut spec = spec.clone();
-    spec.planner.strategy = strategy;
-    let explicit = resolve_named(&spec, run_index, file)?;
-    let current = silentrun::currents::build::build_current(explicit.spec(), file, &mut |_| {})?;
+    let strategy = spec.planner.strategy;
+    let explicit = resolve_named(spec, run_index, file)?;
     let world = World::build_with(&explicit, current.field.clone())?;
     let mut log = TrajectoryLog::default();
     let outcome = simulate(&world, strategy, run_index, &mut log);
@@ -455,10 +455,14 @@ fn cmd_compare(scenario: Option<&Path>, o: &Overrides, c: &CompareOptions<'_>, o
         plot_cmd::after_compare(out, &silentrun::figures::FigureOptions::default())?;
     }
     if c.extras.plots || c.extras.replay {
-        // Run 0 again with its trajectories recorded (the same simulation: same draws and streams).
+        // Run 0 again with its trajectories recorded (the same simulation: same draws and streams,
+        // the current field built once, as compare does).
+        let current = silentrun::currents::build::build_current(&spec, &file, &mut |_| {})?;
         for (s, summary) in report.strategies.iter().zip(&report.per_run[0].outcomes) {
             let dir = out.join("runs").join(s.name());
-            let again = write_run(&spec, &file, *s, 0, &dir, c.extras, false)?;
+            let mut with = spec.clone();
+            with.planner.strategy = *s;
+            let again = write_run(&with, &file, &current, 0, &dir, c.extras, false)?;
             anyhow::ensure!(
                 again.fleet == summary.fleet,
                 "internal error: run 0 of {s} gave different metrics when replayed; please report it"

@@ -106,8 +106,8 @@ pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
     let slots = ((p.t_end - p.t0) / dt).ceil() as usize;
     let node = |k: usize| p.origin + Vec2::new((k % p.nx) as f64 * p.h, (k / p.nx) as f64 * p.h);
     let free: Vec<bool> = (0..n).map(|k| !(p.blocked)(node(k))).collect();
-    // Per move: whether it is allowed from each node, its length, and its duration in slots.
-    let moves: Vec<(i32, i32, f64, usize, Vec<bool>)> = MOVES
+    // Per move: whether it is allowed from each node, and its duration in slots.
+    let moves: Vec<(i32, i32, usize, Vec<bool>)> = MOVES
         .iter()
         .map(|&(di, dj)| {
             let len = p.h * ((di * di + dj * dj) as f64).sqrt();
@@ -122,10 +122,10 @@ pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
                     free[b] && !(p.blocked)(0.5 * (node(a) + node(b)))
                 })
                 .collect();
-            (di, dj, len, k, ok)
+            (di, dj, k, ok)
         })
         .collect();
-    let k_max = moves.iter().map(|m| m.3).max().unwrap_or(1);
+    let k_max = moves.iter().map(|m| m.2).max().unwrap_or(1);
     let node_cost: Vec<f64> = (0..=slots + k_max)
         .into_par_iter()
         .flat_map_iter(|s| {
@@ -151,7 +151,7 @@ pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
             let here = node(a);
             let c0 = node_cost[s * n + a];
             let mut best = f64::INFINITY;
-            for (di, dj, _, k, ok) in &moves {
+            for (di, dj, k, ok) in &moves {
                 if !ok[a] {
                     continue;
                 }

@@ -8,6 +8,16 @@ use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_p
 use crate::geometry::Vec2;
 use crate::sim::World;
 
+/// The cost of the references: noise-free E_tot capped as in the exposure metric.
+fn reference_cost(world: &World) -> impl Fn(Vec2, f64) -> f64 + Sync + '_ {
+    move |q, t| world.network.total_energy_at(q, t).min(world.exposure_cap)
+}
+
+/// What the references avoid: outside S and every obstacle (all known in advance).
+fn reference_blocked(world: &World) -> impl Fn(Vec2) -> bool + Sync + '_ {
+    move |q| !world.region.contains(q) || world.obstacles.iter().any(|b| b.contains(q))
+}
+
 /// One vehicle's optimum.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct VehicleOptimum {
@@ -46,10 +56,8 @@ impl Default for ReferenceOptions {
 pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<VehicleOptimum, SpaceTimeError> {
     let v = &world.vehicles[j];
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
-    let cap = world.exposure_cap;
-    let cost = |q: Vec2, t: f64| world.network.total_energy_at(q, t).min(cap);
+    let (cost, blocked) = (reference_cost(world), reference_blocked(world));
     let region = world.region;
-    let blocked = |q: Vec2| !region.contains(q) || world.obstacles.iter().any(|b| b.contains(q));
     let problem = SpaceTimeProblem {
         nx: (region.width / o.h).floor() as usize + 1,
         ny: (region.height / o.h).floor() as usize + 1,
@@ -108,10 +116,8 @@ pub fn vehicle_optimum_with_bound(
 /// per distinct speed serves every vehicle.
 pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
     use super::free_end::{FreeEndProblem, solve_free_end};
-    let cap = world.exposure_cap;
-    let cost = |q: Vec2, t: f64| world.network.total_energy_at(q, t).min(cap);
+    let (cost, blocked) = (reference_cost(world), reference_blocked(world));
     let region = world.region;
-    let blocked = |q: Vec2| !region.contains(q) || world.obstacles.iter().any(|b| b.contains(q));
     let table = |h: f64, speed: f64| {
         solve_free_end(&FreeEndProblem {
             nx: (region.width / h).floor() as usize + 1,

@@ -1,4 +1,5 @@
-//! `silentrun bench --suite currents`: speed of the current models.
+//! `silentrun bench`: speed of the default compare (kinematic and REMUS 100
+//! vehicles), of the current models and of the static eikonal solver.
 
 use anyhow::Result;
 use silentrun::currents::CurrentField;
@@ -7,7 +8,11 @@ use silentrun::currents::fit::{FitOptions, Holdout, fit_samples};
 use silentrun::currents::netcdf::QcRule;
 use silentrun::currents::trainbr::TrainbrOptions;
 use silentrun::geometry::Vec2;
-use silentrun::scenario::{CurrentModelKind, CurrentsSpec, DEFAULT_SCENARIO_NAME, ScenarioSpec};
+use silentrun::currents::{CurrentModelKind, CurrentsSpec};
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
+use crate::args::BenchArgs;
+use crate::run_cmd::run_compare;
+use silentrun::registry::Registry;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -37,7 +42,7 @@ pub fn currents() -> Result<()> {
     let (w, h) = (spec.region.width_km * 1000.0, spec.region.height_km * 1000.0);
     println!("silentrun bench: current models (default scenario, MARACOOS 2022-02-21 12:00)");
     let start = Instant::now();
-    let network = build_current(&spec, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    let network = build_current(&spec.currents, &spec.current_domain(), DEFAULT_SCENARIO_NAME, &mut |_| {})?;
     let fit_s = start.elapsed().as_secs_f64();
     let s = network.network.as_ref().map_or(0, |m| m.network.n_hidden);
     println!(
@@ -48,13 +53,13 @@ pub fn currents() -> Result<()> {
     if let CurrentsSpec::File { hidden, .. } = &mut spec20.currents {
         *hidden = 20;
     }
-    let n20 = build_current(&spec20, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    let n20 = build_current(&spec20.currents, &spec20.current_domain(), DEFAULT_SCENARIO_NAME, &mut |_| {})?;
     println!("  network (s = 20): velocity {:.1} ns per call", ns_per_lookup(n20.field.as_ref(), w, h));
     let mut grid_spec = spec.clone();
     if let CurrentsSpec::File { model, .. } = &mut grid_spec.currents {
         *model = CurrentModelKind::Grid;
     }
-    let grid = build_current(&grid_spec, DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    let grid = build_current(&grid_spec.currents, &grid_spec.current_domain(), DEFAULT_SCENARIO_NAME, &mut |_| {})?;
     println!(
         "  grid (1 km resampling, bilinear): velocity {:.1} ns per call",
         ns_per_lookup(grid.field.as_ref(), w, h)
@@ -96,5 +101,66 @@ pub fn eikonal(n: usize) -> Result<()> {
     }
     println!("silentrun bench: eikonal, second-order fast marching, {n}² nodes, 1 thread");
     println!("  wall time (best of 3): {best:.3} s; relative error of T(Q) on the analytic case: {err:.2e}");
+    Ok(())
+}
+
+/// `silentrun bench`.
+pub fn bench(a: &BenchArgs) -> Result<()> {
+    let (runs, repeat, jobs) = (a.runs, a.repeat, a.jobs);
+    match a.suite.as_str() {
+        "compare" => compare(runs, repeat, jobs, "kinematic"),
+        "remus" => compare(runs, repeat, jobs, "remus100"),
+        "currents" => currents(),
+        "eikonal" => eikonal(2048),
+        "all" => compare(runs, repeat, jobs, "kinematic")
+            .and_then(|_| compare(runs, repeat, jobs, "remus100"))
+            .and_then(|_| currents())
+            .and_then(|_| eikonal(2048)),
+        other => anyhow::bail!("--suite {other}: use compare, remus, currents, eikonal or all"),
+    }
+}
+
+/// Times the default compare twice: Table I's three strategies (the paper's
+/// experiment), then every strategy (guided adds its space–time plans).
+fn compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: &str) -> Result<()> {
+    let all = Registry::builtin().strategies().to_vec();
+    compare_of(runs, repeat, jobs, vehicle, &all[..3], "Table I's three strategies")?;
+    compare_of(runs, repeat, jobs, vehicle, &all, "every strategy, guided included")
+}
+
+fn compare_of(
+    runs: usize,
+    repeat: usize,
+    jobs: Option<usize>,
+    vehicle: &str,
+    strategies: &[std::sync::Arc<dyn silentrun::planner::Strategy>],
+    what: &str,
+) -> Result<()> {
+    let mut spec = ScenarioSpec::paper_default();
+    spec.vehicles.vehicle = vehicle.to_string();
+    let mut times = Vec::new();
+    let mut steps = 0;
+    for _ in 0..repeat.max(1) {
+        let start = Instant::now();
+        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false)?;
+        times.push(start.elapsed().as_secs_f64());
+        steps = report.vehicle_steps;
+    }
+    times.sort_by(f64::total_cmp);
+    let best = times[0];
+    let median = times[times.len() / 2];
+    let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let label = Registry::builtin().vehicle_model(vehicle, "--vehicle").map_or(vehicle.to_string(), |m| m.label().to_string());
+    println!(
+        "silentrun bench: default compare --runs {runs}, {what} ({label} vehicles), {threads} threads, {} repeats",
+        times.len()
+    );
+    println!("  vehicle-steps per compare: {steps}");
+    println!("  wall time: best {best:.3} s, median {median:.3} s");
+    println!(
+        "  throughput: {:.2e} vehicle-steps/s (best), {:.2e} (median)",
+        steps as f64 / best,
+        steps as f64 / median
+    );
     Ok(())
 }

@@ -10,7 +10,7 @@ use silentrun::currents::network_field::NetworkModel;
 use silentrun::currents::trainbr::TrainbrOptions;
 use silentrun::currents::{GriddedCurrents, LonLatBox};
 use silentrun::frames::{LatLon, LocalFrame};
-use silentrun::io::write_atomic;
+use silentrun::output::write_atomic;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 

@@ -1,22 +1,85 @@
 //! `silentrun optimal`: each vehicle's globally optimal path beside what every strategy achieved.
 
+use crate::args::OptimalArgs;
+use crate::run_cmd::load;
 use anyhow::Result;
+use serde::{Deserialize, Serialize};
 use silentrun::experiment::FREE_END_H_M;
-use silentrun::io::write_atomic;
-use silentrun::optimal::reference::{ReferenceOptions, free_end_with_bound, vehicle_optimum};
-use silentrun::planner::Strategy;
-use silentrun::sim::{NoRecording, World, simulate};
-use std::path::Path;
+use silentrun::optimal::reference::{ReferenceOptions, VehicleOptimum, free_end_with_bound, vehicle_optimum};
+use silentrun::output::csv_rows::{OptimalPathRecord, to_csv};
+use silentrun::output::{KeyOrder, create_dir, write_atomic, write_json};
+use silentrun::registry::Registry;
+use silentrun::scenario::resolve_named;
+use silentrun::sim::{World, simulate};
+
+/// One vehicle's entry of optimal.json (keys sorted).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+enum VehicleEntry {
+    /// The optimum, the free-end optimum and every strategy's gap.
+    Found {
+        /// Vehicle index.
+        vehicle: usize,
+        /// The goal-reaching optimum.
+        optimal: VehicleOptimum,
+        /// The free-end optimum, E·m.
+        free_end_e_m: Option<f64>,
+        /// Its lower bound, E·m.
+        free_end_lower_bound_e_m: Option<f64>,
+        /// Every strategy's exposure and gap.
+        strategies: Vec<StrategyEntry>,
+    },
+    /// No path reaches the goal in time.
+    Missing {
+        /// Vehicle index.
+        vehicle: usize,
+        /// Why.
+        error: String,
+    },
+}
+
+/// A strategy's exposure beside the optimum.
+#[derive(Debug, Serialize, Deserialize)]
+struct StrategyEntry {
+    strategy: String,
+    exposure_e_m: f64,
+    arrived: bool,
+    gap_percent: Option<f64>,
+}
+
+/// `silentrun optimal`.
+pub fn optimal(a: &OptimalArgs) -> Result<()> {
+    anyhow::ensure!(a.resolution_m > 0.0 && a.resolution_m.is_finite(), "--resolution-m must be positive");
+    let (mut spec, file) = load(a.scenario.as_deref())?;
+    if let Some(s) = a.seed {
+        spec.seed = s;
+    }
+    let explicit = resolve_named(&spec, a.run_index, &file)?;
+    let s = explicit.spec();
+    let current = silentrun::currents::build::build_current(&s.currents, &s.current_domain(), &file, &mut |_| {})?;
+    let world = World::build_with(&explicit, current.field)?;
+    let options = ReferenceOptions { h: a.resolution_m, refine_sweeps: a.refine };
+    run(&world, a.run_index, a.vehicle, options, &a.out)
+}
 
 /// Computes and prints the reference of one scenario draw; writes optimal.json and optimal_paths.csv.
-pub fn run(world: &World, run_index: u64, vehicle: Option<usize>, options: ReferenceOptions, out: &Path) -> Result<()> {
+fn run(
+    world: &World,
+    run_index: u64,
+    vehicle: Option<usize>,
+    options: ReferenceOptions,
+    out: &std::path::Path,
+) -> Result<()> {
     let n = world.vehicles.len();
     if let Some(j) = vehicle {
         anyhow::ensure!(j < n, "--vehicle {j}: the scenario has vehicles 0..{}", n.saturating_sub(1));
     }
-    let outcomes: Vec<_> = Strategy::ALL.iter().map(|&s| simulate(world, s, run_index, &mut NoRecording)).collect();
+    let registry = Registry::builtin();
+    let strategies = registry.strategies();
+    let outcomes: Vec<_> = strategies.iter().map(|s| simulate(world, s.as_ref(), run_index, &mut ())).collect();
+    let (scene, vehicles) = (world.reference_scene(), world.reference_vehicles());
     // The reference of a vehicle that runs out of time: moving for all of tf, ending anywhere.
-    let free_end = free_end_with_bound(world, FREE_END_H_M);
+    let free_end = free_end_with_bound(&scene, &vehicles, FREE_END_H_M);
     println!(
         "silentrun optimal: space-time optimum per vehicle (alone, obstacles known, grid {} m), exposure in E·m",
         options.h
@@ -28,13 +91,13 @@ pub fn run(world: &World, run_index: u64, vehicle: Option<usize>, options: Refer
         "free-end",
         "length km",
         "arrive h",
-        Strategy::ALL.iter().map(|s| format!("{:>24}", s.name())).collect::<String>()
+        strategies.iter().map(|s| format!("{:>24}", s.name())).collect::<String>()
     );
     let mut report = Vec::new();
-    let mut csv = String::from("vehicle,t_s,x_m,y_m\n");
+    let mut rows = Vec::new();
     for j in (0..n).filter(|j| vehicle.is_none_or(|v| v == *j)) {
         let free = free_end[j].map(|f| f.0);
-        match vehicle_optimum(world, j, options) {
+        match vehicle_optimum(&scene, &vehicles[j], options) {
             Ok(o) => {
                 let gap_of = |v: &silentrun::metrics::VehicleMetrics| {
                     let reference = if v.arrived { Some(o.exposure_e_m) } else { free };
@@ -57,24 +120,29 @@ pub fn run(world: &World, run_index: u64, vehicle: Option<usize>, options: Refer
                     o.arrival_time_s / 3600.0
                 );
                 for (t, q) in &o.path.points {
-                    csv.push_str(&format!("{j},{t},{:.3},{:.3}\n", q.x, q.y));
+                    rows.push(OptimalPathRecord { vehicle: j, t_s: *t, x_m: q.x, y_m: q.y });
                 }
-                report.push(serde_json::json!({
-                    "vehicle": j,
-                    "optimal": o,
-                    "free_end_e_m": free,
-                    "free_end_lower_bound_e_m": free_end[j].map(|f| f.1),
-                    "strategies": outcomes.iter().map(|r| serde_json::json!({
-                        "strategy": r.strategy,
-                        "exposure_e_m": r.vehicles[j].exposure_e_m,
-                        "arrived": r.vehicles[j].arrived,
-                        "gap_percent": gap_of(&r.vehicles[j]),
-                    })).collect::<Vec<_>>(),
-                }));
+                let strategies = outcomes
+                    .iter()
+                    .map(|r| StrategyEntry {
+                        strategy: r.strategy.clone(),
+                        exposure_e_m: r.vehicles[j].exposure_e_m,
+                        arrived: r.vehicles[j].arrived,
+                        gap_percent: gap_of(&r.vehicles[j]),
+                    })
+                    .collect();
+                let lower = free_end[j].map(|f| f.1);
+                report.push(VehicleEntry::Found {
+                    vehicle: j,
+                    optimal: o,
+                    free_end_e_m: free,
+                    free_end_lower_bound_e_m: lower,
+                    strategies,
+                });
             }
             Err(e) => {
                 println!("  {j:>7}  no optimal path: {e}");
-                report.push(serde_json::json!({ "vehicle": j, "error": e.to_string() }));
+                report.push(VehicleEntry::Missing { vehicle: j, error: e.to_string() });
             }
         }
     }
@@ -82,9 +150,9 @@ pub fn run(world: &World, run_index: u64, vehicle: Option<usize>, options: Refer
         "  * the strategy's vehicle did not reach its goal: its gap is to the free-end optimum (the least exposure of \
          moving from the start for all of tf and ending anywhere, grid {FREE_END_H_M} m)"
     );
-    std::fs::create_dir_all(out)?;
-    write_atomic(&out.join("optimal.json"), (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
-    write_atomic(&out.join("optimal_paths.csv"), csv.as_bytes())?;
+    create_dir(out)?;
+    write_json(&out.join("optimal.json"), &report, KeyOrder::Sorted)?;
+    write_atomic(&out.join("optimal_paths.csv"), to_csv(&rows).as_bytes())?;
     println!("  outputs in {}", out.display());
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `silentrun plot`, and the figures of `run --plots` and `compare --plots`.
 
+use crate::args::PlotArgs;
 use anyhow::{Context, Result, bail};
 use silentrun::figures::{
     FIGURES_DIR, FigureKind, FigureOptions, ImageFormat, parse_times, render_compare, render_run, write_figures,
@@ -9,15 +10,21 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The figure options of the command line.
-pub fn options(kind: &str, times: Option<&str>, vehicle: usize, format: &str, width: u32) -> Result<FigureOptions> {
+pub fn options(a: &PlotArgs) -> Result<FigureOptions> {
+    let width = a.width;
     anyhow::ensure!((400..=6000).contains(&width), "--width {width}: use 400 to 6000 px");
     Ok(FigureOptions {
-        kinds: FigureKind::parse_list(kind).map_err(|e| anyhow::anyhow!("--kind: {e}"))?,
-        times_s: times.map(parse_times).transpose().map_err(|e| anyhow::anyhow!("--times: {e}"))?,
-        vehicle,
-        formats: ImageFormat::parse_list(format).map_err(|e| anyhow::anyhow!("--format: {e}"))?,
+        kinds: FigureKind::parse_list(&a.kind).map_err(|e| anyhow::anyhow!("--kind: {e}"))?,
+        times_s: a.times.as_deref().map(parse_times).transpose().map_err(|e| anyhow::anyhow!("--times: {e}"))?,
+        vehicle: a.vehicle,
+        formats: ImageFormat::parse_list(&a.format).map_err(|e| anyhow::anyhow!("--format: {e}"))?,
         width_px: width,
     })
+}
+
+/// `silentrun plot`.
+pub fn plot(a: &PlotArgs) -> Result<()> {
+    run(&a.dir, &options(a)?, a.replay)
 }
 
 /// Prints the files written (`list`) or only their count and folder.
@@ -109,17 +116,16 @@ pub fn run(dir: &Path, opts: &FigureOptions, replay: bool) -> Result<()> {
 /// Writes DIR/replay.html of a run (the rows and metrics as saved) and prints its size.
 pub fn write_replay(dir: &Path, run: &RunOutput) -> Result<()> {
     let started = Instant::now();
-    let rows: Vec<silentrun::sim::TrajectoryRow> = run.vehicles.iter().flat_map(|v| v.rows.iter().copied()).collect();
+    let rows = run.rows();
     let m = &run.metrics;
-    let outcome =
-        silentrun::sim::RunOutcome { strategy: m.strategy, vehicles: m.vehicles.clone(), fleet: m.fleet.clone() };
+    let outcome = m.outcome();
     let options = silentrun::replay::ReplayOptions {
         title: format!("silentrun: {} on {} (seed {}, run {})", m.strategy, m.scenario, m.seed, m.run),
         ..Default::default()
     };
     let html = silentrun::replay::replay_html(&run.world, &rows, &outcome, &options)?;
     let path = dir.join("replay.html");
-    silentrun::io::write_atomic(&path, html.as_bytes())?;
+    silentrun::output::write_atomic(&path, html.as_bytes())?;
     println!(
         "  replay.html: {:.2} MB ({} bytes), written in {:.0} ms",
         html.len() as f64 / 1e6,

@@ -4,17 +4,22 @@ use anyhow::Result;
 use silentrun::currents::UniformCurrent;
 use silentrun::geometry::Vec2;
 use silentrun::vehicle::remus100::{Remus100, Remus100Params};
-use silentrun::vehicle::{Command, VehicleModel};
+use silentrun::vehicle::Command;
 
 /// Options of the manoeuvres.
+#[derive(clap::Args)]
 pub struct Manoeuvres {
     /// Propeller speed of the turning circle, rpm.
+    #[arg(long, default_value_t = 1500.0)]
     pub rpm: f64,
     /// Rudder angle of the turning circle, degrees (positive turns to port).
+    #[arg(long = "rudder", default_value_t = 10.0, allow_hyphen_values = true)]
     pub rudder_deg: f64,
     /// Ground speed of the closed-loop runs, m/s.
+    #[arg(long, default_value_t = 2.0)]
     pub speed: f64,
     /// RK4 sub-step, s.
+    #[arg(long = "sub-step", default_value_t = 0.05)]
     pub sub_step_s: f64,
 }
 

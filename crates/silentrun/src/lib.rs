@@ -9,13 +9,22 @@
 //!
 //! 1. [`scenario`]: a TOML [`scenario::ScenarioSpec`] is parsed, validated and
 //!    its random blocks drawn ([`scenario::resolve`]) into an explicit spec;
+//!    each subsystem owns and checks its own settings ([`planner::PlannerSpec`],
+//!    [`currents::CurrentsSpec`], [`sensors::SensorSpec`], …);
 //! 2. [`sim::World`] turns the explicit spec into runtime objects in SI units
-//!    (sensors, obstacles, current field, vehicles);
-//! 3. [`sim::simulate`] steps the fleet: each vehicle's [`planner::Planner`]
-//!    composes [`potential`] terms into a heading command, the
-//!    [`vehicle::VehicleModel`] moves it, [`metrics`] accumulate;
+//!    (sensors, obstacles, current field, vehicles and their model);
+//! 3. [`sim::simulate`] steps the fleet: each vehicle's [`planner::Steering`]
+//!    (built by a registered [`planner::Strategy`]) turns its
+//!    [`potential::Situation`] into a heading, its [`vehicle::Vehicle`]
+//!    moves, and observers ([`sim::Observer`]) record metrics and rows;
 //! 4. [`experiment::compare`] repeats this over random scenarios and
-//!    strategies (the paper's Table I).
+//!    strategies (the paper's Table I); [`optimal`] gives each vehicle's
+//!    globally optimal path as the reference;
+//! 5. [`output`] writes and reads run and compare folders; [`figures`] and
+//!    [`replay`] draw from them.
+//!
+//! Strategies and vehicle models are found by name in a
+//! [`registry::Registry`]; a program embedding the library registers its own.
 //!
 //! Units: SI (metres, seconds, m/s) everywhere inside. The paper's sensor and
 //! potential constants (K, η, ρ0, ε) are stated with distances in kilometres;
@@ -24,9 +33,9 @@
 //! The library prints nothing; progress is reported through callbacks.
 //!
 //! ```
+//! use silentrun::planner::potential_field::PotentialField;
 //! use silentrun::scenario::{ScenarioSpec, resolve};
-//! use silentrun::sim::{World, simulate, NoRecording};
-//! use silentrun::planner::Strategy;
+//! use silentrun::sim::{World, simulate};
 //!
 //! let mut spec = ScenarioSpec::paper_default();
 //! // Half an hour of the default scenario, with goals 2-3 km away.
@@ -34,22 +43,23 @@
 //! spec.vehicles.random.as_mut().unwrap().goal_distance_km = [2.0, 3.0];
 //! let explicit = resolve(&spec, 0).unwrap();
 //! let world = World::build(&explicit).unwrap();
-//! let out = simulate(&world, Strategy::PotentialField, 0, &mut NoRecording);
+//! let out = simulate(&world, &PotentialField, 0, &mut ());
 //! assert_eq!(out.vehicles.len(), 5);
 //! ```
 
+pub mod checks;
 pub mod currents;
 pub mod error;
 pub mod experiment;
 pub mod figures;
 pub mod frames;
 pub mod geometry;
-pub mod io;
 pub mod metrics;
 pub mod optimal;
 pub mod output;
 pub mod planner;
 pub mod potential;
+pub mod registry;
 pub mod replay;
 pub mod rng;
 pub mod scenario;

@@ -8,13 +8,12 @@ use super::netcdf::{DataError, join_time_series, parse_utc, read_netcdf, read_ne
 use super::network_field::{NETWORK_FORMAT, NetworkField, NetworkModel};
 use super::trainbr::{EpochRecord, TrainbrOptions, train};
 use super::{
-    BUILTIN_PREFIX, CurrentField, DoubleGyre, GridField, GriddedCurrents, LonLatBox, NoCurrent, UniformCurrent,
+    BUILTIN_PREFIX, CurrentField, CurrentModelKind, CurrentsSpec, Domain, DoubleGyre, GridField, GriddedCurrents,
+    LonLatBox, NoCurrent, UniformCurrent,
 };
 use crate::error::{Error, Result};
 use crate::frames::{LatLon, LocalFrame};
 use crate::geometry::{Region, Vec2};
-use crate::scenario::{CurrentModelKind, CurrentsSpec, ScenarioSpec};
-use crate::units::km_to_m;
 use rand::SeedableRng;
 use std::path::Path;
 use std::sync::Arc;
@@ -37,10 +36,9 @@ pub struct BuiltCurrent {
 }
 
 /// The geographic frame of S (azimuthal equidistant about its centre) and S's lon/lat box.
-pub fn region_frame(spec: &ScenarioSpec) -> Option<(LocalFrame, Region, LonLatBox)> {
-    let (lat, lon) = (spec.region.centre_lat_deg?, spec.region.centre_lon_deg?);
-    let frame = LocalFrame::new(LatLon { lat_deg: lat, lon_deg: lon });
-    let region = Region { width: km_to_m(spec.region.width_km), height: km_to_m(spec.region.height_km) };
+pub fn region_frame(domain: &Domain) -> Option<(LocalFrame, Region, LonLatBox)> {
+    let frame = LocalFrame::new(domain.centre?);
+    let region = domain.region;
     let c = region.centre();
     let mut b = LonLatBox { lon_min: f64::MAX, lon_max: f64::MIN, lat_min: f64::MAX, lat_max: f64::MIN };
     for i in 0..=8 {
@@ -220,15 +218,20 @@ fn training_set(l: &Loaded, frame: &LocalFrame, region: Region, bbox: &LonLatBox
     (x, y)
 }
 
-/// Builds the current field of a scenario. `file` names the scenario in
-/// messages; `progress` sees every training epoch when a network is fitted.
-pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&EpochRecord)) -> Result<BuiltCurrent> {
-    let region = Region { width: km_to_m(spec.region.width_km), height: km_to_m(spec.region.height_km) };
+/// Builds the current field of `settings` over `domain`. `file` names the
+/// scenario in messages; `progress` sees every training epoch when a network
+/// is fitted.
+pub fn build_current(
+    settings: &CurrentsSpec,
+    domain: &Domain,
+    file: &str,
+    progress: &mut dyn FnMut(&EpochRecord),
+) -> Result<BuiltCurrent> {
+    let region = domain.region;
     let simple = |f: Arc<dyn CurrentField>| Ok(BuiltCurrent { field: f, notes: Vec::new(), network: None });
-    let CurrentsSpec::File { paths, model, qc, start_time, grid_spacing_m, hidden, fit_seed, network_file } =
-        &spec.currents
+    let CurrentsSpec::File { paths, model, qc, start_time, grid_spacing_m, hidden, fit_seed, network_file } = settings
     else {
-        return match &spec.currents {
+        return match settings {
             CurrentsSpec::None => simple(Arc::new(NoCurrent)),
             CurrentsSpec::Uniform { velocity_mps } => {
                 simple(Arc::new(UniformCurrent(Vec2::new(velocity_mps[0], velocity_mps[1]))))
@@ -239,18 +242,11 @@ pub fn build_current(spec: &ScenarioSpec, file: &str, progress: &mut dyn FnMut(&
             CurrentsSpec::File { .. } => unreachable!(),
         };
     };
-    let Some((frame, region, bbox)) = region_frame(spec) else {
-        return Err(Error::Invalid {
-            file: file.to_string(),
-            error: crate::error::FieldError::new(
-                "region.centre_lat_deg",
-                "currents from files need S placed on the Earth",
-                "give region.centre_lat_deg and region.centre_lon_deg",
-            ),
-        });
+    let Some((frame, region, bbox)) = region_frame(domain) else {
+        return Err(Error::Invalid { file: file.to_string(), error: super::settings::needs_placement() });
     };
-    let t_start = spec.time.start_s;
-    let sim = (spec.time.start_s, spec.time.end_s);
+    let t_start = domain.start_s;
+    let sim = (domain.start_s, domain.end_s);
     let start = start_time.as_deref().and_then(parse_utc);
 
     if let Some(nf) = network_file {
@@ -367,6 +363,11 @@ pub fn fit_network(
 mod tests {
     use super::*;
     use crate::frames::LatLon;
+    use crate::scenario::ScenarioSpec;
+
+    fn build(spec: &ScenarioSpec, file: &str) -> Result<BuiltCurrent> {
+        build_current(&spec.currents, &spec.current_domain(), file, &mut |_| {})
+    }
 
     /// The built-in default: the network fitted to the MARACOOS totals over S
     /// reproduces the quality-controlled data and, fitted to one time stamp,
@@ -374,13 +375,13 @@ mod tests {
     #[test]
     fn default_network_fits_the_data_and_holds_in_time() {
         let spec = ScenarioSpec::paper_default();
-        let built = build_current(&spec, "default", &mut |_| {}).unwrap();
+        let built = build(&spec, "default").unwrap();
         let m = built.network.as_ref().unwrap();
         assert_eq!(m.network.n_hidden, 10);
         assert!(m.samples > 250, "{} samples", m.samples); // QC-passed cells of S plus one cell of margin
         assert!(m.training.gamma > 0.0 && m.training.gamma < m.training.n_weights as f64);
         assert!(built.notes.iter().any(|n| n.contains("one time")), "{:?}", built.notes);
-        let (frame, region, bbox) = region_frame(&spec).unwrap();
+        let (frame, region, bbox) = region_frame(&spec.current_domain()).unwrap();
         let grid = read_grid_path(&spec_path(&spec), super::super::netcdf::QcRule::Primary).unwrap().subset(&bbox);
         let c = region.centre();
         let mut se = 0.0;
@@ -413,7 +414,7 @@ mod tests {
         if let CurrentsSpec::File { model, .. } = &mut spec.currents {
             *model = CurrentModelKind::Grid;
         }
-        let built = build_current(&spec, "default", &mut |_| {}).unwrap();
+        let built = build(&spec, "default").unwrap();
         assert!(built.notes[0].contains("% of S covered"), "{:?}", built.notes);
         // Centre of S (39.05 N, 73.4 W) lies next to the cell (39.0507 N, 73.3761 W): u −0.12, v 0.04.
         let v = built.field.velocity(Vec2::new(45_000.0 + 2_065.0, 41_255.0 + 78.0), 0.0);
@@ -428,7 +429,7 @@ mod tests {
         if let CurrentsSpec::File { paths, .. } = &mut spec.currents {
             *paths = vec!["/no/such/totals.nc".into()];
         }
-        let e = build_current(&spec, "s.toml", &mut |_| {}).unwrap_err().to_string();
+        let e = build(&spec, "s.toml").unwrap_err().to_string();
         assert!(e.contains("/no/such/totals.nc"), "{e}");
     }
 }

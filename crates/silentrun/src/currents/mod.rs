@@ -12,12 +12,14 @@ pub mod mlp;
 pub mod netcdf;
 pub mod network_field;
 mod samples;
+mod settings;
 pub mod trainbr;
 
 pub use double_gyre::DoubleGyre;
 pub use grid_field::{GridField, GridFieldReport};
 pub use gridded::{Coverage, GriddedCurrents, LonLatBox};
 pub use samples::CurrentSample;
+pub use settings::{CurrentModelKind, CurrentsSpec, Domain};
 
 use crate::geometry::Vec2;
 

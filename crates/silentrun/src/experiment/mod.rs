@@ -1,23 +1,25 @@
 //! The Table I experiment: R random scenarios, each run with every strategy
 //! on the same draw, summarised as mean ± standard deviation.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::metrics::FleetMetrics;
-use crate::planner::Strategy;
+use crate::planner::{Strategy, minimum_energy, obstacle_avoidance, potential_field};
+use crate::registry::Registry;
 use crate::scenario::{ScenarioSpec, resolve_named};
-use crate::sim::{NoRecording, RunOutcome, World, simulate};
+use crate::sim::{RunOutcome, World, simulate};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
-/// The paper's Table I (exposure, power required, sensor detections).
-pub const PAPER_TABLE_I: [(Strategy, f64, f64, f64); 3] = [
-    (Strategy::PotentialField, 3.4e3, 0.41, 0.6),
-    (Strategy::MinimumEnergy, 6.6e3, 0.38, 4.0),
-    (Strategy::ObstacleAvoidance, 6.4e3, 0.42, 4.0),
+/// The paper's Table I by strategy name (exposure, power required, sensor detections).
+pub const PAPER_TABLE_I: [(&str, f64, f64, f64); 3] = [
+    (potential_field::NAME, 3.4e3, 0.41, 0.6),
+    (minimum_energy::NAME, 6.6e3, 0.38, 4.0),
+    (obstacle_avoidance::NAME, 6.4e3, 0.42, 4.0),
 ];
 
 /// Mean and sample standard deviation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stat {
     /// Mean.
     pub mean: f64,
@@ -46,10 +48,10 @@ impl Stat {
 }
 
 /// One strategy's summary over all runs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StrategySummary {
-    /// The strategy.
-    pub strategy: Strategy,
+    /// The strategy's name.
+    pub strategy: String,
     /// Mean exposure per vehicle, E·m (Table I's exposure).
     pub exposure_mean_e_m: Stat,
     /// Fleet power, km²/s (Table I's power convention).
@@ -77,7 +79,7 @@ pub struct StrategySummary {
 }
 
 /// One scenario draw with every strategy's outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompareRun {
     /// Run index (its random stream).
     pub run: u64,
@@ -86,7 +88,7 @@ pub struct CompareRun {
 }
 
 /// The whole experiment.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompareReport {
     /// Seed of every draw.
     pub seed: u64,
@@ -94,8 +96,8 @@ pub struct CompareReport {
     pub runs: usize,
     /// Vehicle steps simulated (vehicles × steps × strategies × runs).
     pub vehicle_steps: u64,
-    /// The strategies compared, in the order of every per-strategy list.
-    pub strategies: Vec<Strategy>,
+    /// The strategies compared (names), in the order of every per-strategy list.
+    pub strategies: Vec<String>,
     /// Per strategy, in [`Self::strategies`] order.
     pub summary: Vec<StrategySummary>,
     /// What building the current field found (coverage, fit, warnings).
@@ -108,30 +110,44 @@ pub struct CompareReport {
 }
 
 /// Runs the Table I experiment on `spec` (its random blocks drawn anew in
-/// each run, from run `r`'s own stream) on the current rayon pool.
-/// `progress` is called once per finished (run, strategy) pair.
+/// each run, from run `r`'s own stream) with every built-in strategy, on the
+/// current rayon pool. `progress` is called once per finished (run,
+/// strategy) pair.
 pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<CompareReport> {
-    compare_strategies(spec, file, runs, &Strategy::ALL, progress)
+    let registry = Registry::builtin();
+    compare_in(&registry, spec, file, runs, registry.strategies(), progress)
 }
 
-/// [`compare`] with a chosen list of strategies (in the report in that order).
-pub fn compare_strategies(
+/// The strategies called `names` in the built-in registry (all of them when
+/// `names` is empty), for `compare --strategies`.
+pub fn strategies_named(registry: &Registry, names: &[String], file: &str) -> Result<Vec<Arc<dyn Strategy>>> {
+    if names.is_empty() {
+        return Ok(registry.strategies().to_vec());
+    }
+    registry.strategies_named(names, "--strategies").map_err(|error| Error::Invalid { file: file.to_string(), error })
+}
+
+/// [`compare`] with `strategies` (in the report in that order), the worlds'
+/// vehicle models looked up in `registry`.
+pub fn compare_in(
+    registry: &Registry,
     spec: &ScenarioSpec,
     file: &str,
     runs: usize,
-    strategies: &[Strategy],
+    strategies: &[Arc<dyn Strategy>],
     progress: &(dyn Fn() + Sync),
 ) -> Result<CompareReport> {
     // The current field does not change between runs: build (and fit) it once.
-    let current = crate::currents::build::build_current(spec, file, &mut |_| {})?;
+    let current = crate::currents::build::build_current(&spec.currents, &spec.current_domain(), file, &mut |_| {})?;
     let worlds: Vec<World> = (0..runs as u64)
-        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_with(&e, current.field.clone())))
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_in(&e, current.field.clone(), registry)))
         .collect::<Result<_>>()?;
-    let jobs: Vec<(usize, Strategy)> = (0..runs).flat_map(|r| strategies.iter().map(move |&s| (r, s))).collect();
+    let jobs: Vec<(usize, &Arc<dyn Strategy>)> =
+        (0..runs).flat_map(|r| strategies.iter().map(move |s| (r, s))).collect();
     let outcomes: Vec<RunOutcome> = jobs
         .par_iter()
         .map(|&(r, s)| {
-            let out = simulate(&worlds[r], s, r as u64, &mut NoRecording);
+            let out = simulate(&worlds[r], s.as_ref(), r as u64, &mut ());
             progress();
             out
         })
@@ -143,15 +159,16 @@ pub fn compare_strategies(
         .collect();
     let vehicle_steps =
         worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * strategies.len() as u64;
-    let summary = strategies
+    let names: Vec<String> = strategies.iter().map(|s| s.name().to_string()).collect();
+    let summary = names
         .iter()
         .enumerate()
-        .map(|(si, &strategy)| {
+        .map(|(si, strategy)| {
             let fleets: Vec<&FleetMetrics> = per_run.iter().map(|r| &r.outcomes[si].fleet).collect();
             let stat = |f: &dyn Fn(&FleetMetrics) -> f64| Stat::of(&fleets.iter().map(|m| f(m)).collect::<Vec<_>>());
             let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy);
             StrategySummary {
-                strategy,
+                strategy: strategy.clone(),
                 exposure_mean_e_m: stat(&|m| m.exposure_mean_e_m),
                 power_paper_km2_per_s: stat(&|m| m.power_paper_km2_per_s),
                 power_total_m2_per_s: stat(&|m| m.power_total_m2_per_s),
@@ -172,7 +189,7 @@ pub fn compare_strategies(
         seed: spec.seed,
         runs,
         vehicle_steps,
-        strategies: strategies.to_vec(),
+        strategies: names,
         summary,
         currents: current.notes,
         per_run,
@@ -189,7 +206,7 @@ impl CompareReport {
             self.runs, self.seed
         );
         s.push_str("| metric | ");
-        s.push_str(&self.summary.iter().map(|x| x.strategy.name()).collect::<Vec<_>>().join(" | "));
+        s.push_str(&self.summary.iter().map(|x| x.strategy.as_str()).collect::<Vec<_>>().join(" | "));
         s.push_str(" |\n|---|");
         s.push_str(&"---|".repeat(self.summary.len()));
         s.push('\n');
@@ -226,7 +243,7 @@ impl CompareReport {
 
 /// The optimal reference of a compare: per run and vehicle the optimum over
 /// goal-reaching paths, and per strategy the gap of its arrived vehicles.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimalSummary {
     /// Grid spacing of the space–time solver, m.
     pub h_m: f64,
@@ -252,10 +269,10 @@ pub struct OptimalSummary {
 }
 
 /// One strategy's distance to the optimum.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StrategyGap {
-    /// The strategy.
-    pub strategy: Strategy,
+    /// The strategy's name.
+    pub strategy: String,
     /// Vehicles that reached their goal (the paths the optimum ranges over).
     pub arrived: usize,
     /// Mean gap (exposure − optimum) / optimum of those vehicles, percent.
@@ -288,14 +305,18 @@ pub fn optimal_gaps(
     use crate::optimal::reference::{free_end_with_bound, vehicle_optimum_with_bound};
     // Exposure does not depend on the currents: a still field keeps the worlds cheap.
     let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
+    let registry = Registry::builtin();
     let worlds: Vec<World> = (0..report.runs as u64)
-        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_with(&e, still.clone())))
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_in(&e, still.clone(), &registry)))
         .collect::<Result<_>>()?;
     let pairs: Vec<(usize, usize)> =
         worlds.iter().enumerate().flat_map(|(r, w)| (0..w.vehicles.len()).map(move |j| (r, j))).collect();
     let values: Vec<Option<(f64, f64)>> = pairs
         .par_iter()
-        .map(|&(r, j)| vehicle_optimum_with_bound(&worlds[r], j, options).ok().map(|(o, low)| (o.exposure_e_m, low)))
+        .map(|&(r, j)| {
+            let (scene, vehicle) = (worlds[r].reference_scene(), worlds[r].reference_vehicles()[j]);
+            vehicle_optimum_with_bound(&scene, &vehicle, options).ok().map(|(o, low)| (o.exposure_e_m, low))
+        })
         .collect();
     let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
     let mut lower = optimum.clone();
@@ -303,14 +324,16 @@ pub fn optimal_gaps(
         optimum[r][j] = v.map(|v| v.0);
         lower[r][j] = v.map(|v| v.1);
     }
-    let free_end: Vec<Vec<Option<(f64, f64)>>> =
-        worlds.par_iter().map(|w| free_end_with_bound(w, FREE_END_H_M)).collect();
+    let free_end: Vec<Vec<Option<(f64, f64)>>> = worlds
+        .par_iter()
+        .map(|w| free_end_with_bound(&w.reference_scene(), &w.reference_vehicles(), FREE_END_H_M))
+        .collect();
     let all: Vec<f64> = optimum.iter().flatten().flatten().copied().collect();
     let strategies = report
         .strategies
         .iter()
         .enumerate()
-        .map(|(si, &strategy)| {
+        .map(|(si, strategy)| {
             let (mut arrived, mut violations, mut gaps) = (0, 0, Vec::new());
             let mut free_gaps = Vec::new();
             for run in &report.per_run {
@@ -343,7 +366,7 @@ pub fn optimal_gaps(
                 })
                 .collect();
             StrategyGap {
-                strategy,
+                strategy: strategy.clone(),
                 arrived,
                 mean_gap_percent: (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64),
                 gap_percent_per_run: per_run,

@@ -4,8 +4,8 @@
 use super::Plot;
 use super::colormap::VIRIDIS;
 use super::draw::*;
-use crate::output::{CompareOutput, CompareStrategy, Spread};
-use crate::planner::Strategy;
+use crate::experiment::{Stat, StrategySummary};
+use crate::output::CompareOutput;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
@@ -15,13 +15,10 @@ pub(crate) struct ComparePlot<'a> {
     pub compare: &'a CompareOutput,
 }
 
-fn strategy_words(s: Strategy) -> [&'static str; 2] {
-    match s {
-        Strategy::PotentialField => ["potential", "field"],
-        Strategy::MinimumEnergy => ["minimum", "energy"],
-        Strategy::ObstacleAvoidance => ["obstacle", "avoidance"],
-        Strategy::Guided => ["guided", ""],
-    }
+/// A strategy's label on two lines: its name split at the first `-`
+/// (`potential-field` → potential / field).
+fn strategy_words(name: &str) -> [&str; 2] {
+    name.split_once('-').map_or([name, ""], |(a, b)| [a, b])
 }
 
 fn bar_colour(k: usize, n: usize) -> RGBColor {
@@ -71,7 +68,7 @@ impl Plot for ComparePlot<'_> {
             ),
         )?;
         // The paper's value (None for strategies not in Table I).
-        type Pick = fn(&CompareStrategy) -> (Spread, Option<f64>);
+        type Pick = fn(&StrategySummary) -> (Stat, Option<f64>);
         let panels: [(&str, &str, Pick); 3] = [
             ("exposure per vehicle", "E·m", |s| (s.exposure_mean_e_m, s.paper_table_i.map(|p| p[0]))),
             ("power required, fleet", "km²/s", |s| (s.power_paper_km2_per_s, s.paper_table_i.map(|p| p[1]))),
@@ -142,7 +139,7 @@ impl Plot for ComparePlot<'_> {
                 if let Some(paper) = paper {
                     diamond(root, ctx, chart.backend_coord(&(x + 0.2, paper)))?;
                 }
-                let words = strategy_words(s.strategy);
+                let words = strategy_words(&s.strategy);
                 let (bx, by) = chart.backend_coord(&(x, 0.0));
                 // Four or more bars per panel: smaller labels, so "potential" and "minimum" do not meet.
                 let label = if n > 3 { ctx.font(20.0 * 3.0 / n as f64 + 1.0) } else { ctx.tick_font() };

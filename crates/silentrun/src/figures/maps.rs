@@ -7,10 +7,7 @@ use super::draw::*;
 use super::field::{Grid, contours, fill_levels, grid_size};
 use crate::geometry::Vec2;
 use crate::output::RunOutput;
-use crate::planner::Strategy;
-use crate::potential::{
-    BoundaryRepulsion, ExposureTerm, GoalAttraction, ObstacleRepulsion, PotentialTerm, Situation, VehicleRepulsion,
-};
+use crate::potential::{Potential, Situation, TermKind};
 use crate::units::m_to_km;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
@@ -326,30 +323,15 @@ impl Plot for CurrentsMap<'_> {
     }
 }
 
-/// The terms of U (eq. 15 with eq. 10) that steered vehicle `j` under `strategy`.
-fn potential_terms(run: &RunOutput, j: usize, boundary: bool) -> Vec<Box<dyn PotentialTerm>> {
-    let p = &run.world.planner;
-    let mut terms: Vec<Box<dyn PotentialTerm>> =
-        vec![Box::new(ObstacleRepulsion(p.obstacle_repulsion)), Box::new(VehicleRepulsion(p.vehicle_repulsion))];
-    if boundary {
-        terms.push(Box::new(BoundaryRepulsion { region: run.world.region, params: p.boundary_repulsion }));
-    }
-    if run.world.vehicles[j].goal.is_some() {
-        terms.push(Box::new(GoalAttraction { gain: p.goal_gain }));
-    }
-    if run.metrics.strategy == Strategy::PotentialField {
-        terms.push(Box::new(ExposureTerm { weight: p.w_exposure }));
-    }
-    terms
-}
-
-/// U of vehicle `j` at `t` sampled on an `nx × ny` grid (boundary repulsion when `boundary`).
+/// U of vehicle `j` at `t` sampled on an `nx × ny` grid: the `potential`
+/// its steering followed then, with the obstacles it knew and the vehicles
+/// under way (from the saved rows); the boundary repulsion only when `boundary`.
 pub(crate) fn potential_grid(
     run: &RunOutput,
     j: usize,
     t: f64,
-    nx: usize,
-    ny: usize,
+    potential: &Potential,
+    (nx, ny): (usize, usize),
     boundary: bool,
 ) -> crate::Result<Grid> {
     let w = &run.world;
@@ -364,26 +346,47 @@ pub(crate) fn potential_grid(
         goal: w.vehicles[j].goal,
         current: Vec2::zeros(),
     };
-    let terms = potential_terms(run, j, boundary);
+    let u = if boundary { potential.clone() } else { potential.without(TermKind::BoundaryRepulsion) };
     let (w_km, h_km) = region_km(run);
-    Ok(Grid::sample(nx, ny, w_km, h_km, |q| terms.iter().map(|term| term.value(q, &situation)).sum()))
+    Ok(Grid::sample(nx, ny, w_km, h_km, |q| u.value(q, &situation)))
 }
 
-/// A short description of what U holds for the subtitle.
-pub(crate) fn potential_terms_text(run: &RunOutput, boundary: bool) -> String {
+/// What U holds, in words, for the subtitle: exposure, attractions, repulsion (by source), other terms.
+pub(crate) fn potential_terms_text(potential: &Potential, boundary: bool) -> String {
+    let kinds: Vec<TermKind> = potential
+        .terms()
+        .iter()
+        .map(|t| t.kind())
+        .filter(|k| boundary || *k != TermKind::BoundaryRepulsion)
+        .collect();
     let mut parts = vec![];
-    if run.metrics.strategy == Strategy::PotentialField {
-        parts.push(format!("{}·{E_TOT}", fmt_tick(run.world.planner.w_exposure)));
-    }
-    parts.push("goal attraction".into());
-    parts.push(
-        if boundary {
-            "repulsion (obstacles sensed, vehicles, boundary)"
-        } else {
-            "repulsion (obstacles sensed, vehicles)"
+    for k in &kinds {
+        if let TermKind::Exposure { weight } = k {
+            parts.push(format!("{}·{E_TOT}", fmt_tick(*weight)));
         }
-        .into(),
-    );
+    }
+    for k in &kinds {
+        if let TermKind::Attraction(name) = k {
+            parts.push(name.to_string());
+        }
+    }
+    let sources: Vec<&str> = kinds
+        .iter()
+        .filter_map(|k| match k {
+            TermKind::ObstacleRepulsion => Some("obstacles sensed"),
+            TermKind::VehicleRepulsion => Some("vehicles"),
+            TermKind::BoundaryRepulsion => Some("boundary"),
+            _ => None,
+        })
+        .collect();
+    if !sources.is_empty() {
+        parts.push(format!("repulsion ({})", sources.join(", ")));
+    }
+    for k in &kinds {
+        if let TermKind::Other(name) = k {
+            parts.push(name.to_string());
+        }
+    }
     parts.join(" + ")
 }
 
@@ -399,6 +402,8 @@ pub(crate) struct PotentialMap<'a> {
     pub run: &'a RunOutput,
     pub t: f64,
     pub vehicle: usize,
+    /// What the vehicle's steering followed at `t`.
+    pub potential: &'a Potential,
 }
 
 impl Plot for PotentialMap<'_> {
@@ -415,8 +420,9 @@ impl Plot for PotentialMap<'_> {
         let (w_km, h_km) = region_km(run);
         let frame = MapFrame::new(ctx, w_km, h_km, true);
         let (nx, ny) = grid_size(ctx.format, frame.w, frame.h, w_km, h_km);
-        let grid = potential_grid(run, self.vehicle, self.t, nx, ny, true)?;
-        let coarse = potential_grid(run, self.vehicle, self.t, CONTOUR_COLUMNS, contour_rows(w_km, h_km), true)?;
+        let grid = potential_grid(run, self.vehicle, self.t, self.potential, (nx, ny), true)?;
+        let coarse =
+            potential_grid(run, self.vehicle, self.t, self.potential, (CONTOUR_COLUMNS, contour_rows(w_km, h_km)), true)?;
         let cap = potential_cap(&coarse);
         let (bounds, _) = linear_bounds(coarse.min().max(0.0), cap, 16);
         let colours = colours_for(&VIRIDIS, bounds.len() - 1, 0.0);
@@ -426,7 +432,7 @@ impl Plot for PotentialMap<'_> {
             root,
             ctx,
             &format!("Potential U of vehicle {}{} at t = {}", self.vehicle, status, hours(self.t)),
-            &format!("U = {}; strategy {}", potential_terms_text(run, true), run.metrics.strategy),
+            &format!("U = {}; strategy {}", potential_terms_text(self.potential, true), run.metrics.strategy),
         )?;
         let chart = frame.chart(root, ctx, w_km, h_km)?;
         fill_levels(chart.plotting_area(), &grid, &bounds, &colours)?;

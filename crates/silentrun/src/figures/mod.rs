@@ -352,6 +352,19 @@ pub fn render_run(run: &RunOutput, opts: &FigureOptions) -> Result<Vec<Figure>> 
     }
     let times = |default: &[f64]| snap_times(run, opts.times_s.as_deref().unwrap_or(default));
     let j = opts.vehicle;
+    // What vehicle j's steering followed at every time a potential is drawn, from one re-run.
+    let mut steered_at: Vec<f64> = Vec::new();
+    if opts.kinds.contains(&FigureKind::Potential) {
+        steered_at.extend(times(&DEFAULT_TIMES_S));
+    }
+    if opts.kinds.contains(&FigureKind::Surface) {
+        steered_at.extend(times(&[DEFAULT_SNAPSHOT_S]));
+    }
+    let potentials = if steered_at.is_empty() { Vec::new() } else { run.steering_potentials(j, &steered_at)? };
+    let potential_at = |t: f64| {
+        let i = steered_at.iter().position(|s| *s == t).expect("every drawn time was probed");
+        &potentials[i]
+    };
     let mut out = Vec::new();
     for &kind in &opts.kinds {
         for &format in &opts.formats {
@@ -366,7 +379,8 @@ pub fn render_run(run: &RunOutput, opts: &FigureOptions) -> Result<Vec<Figure>> 
                 FigureKind::Potential => {
                     for t in times(&DEFAULT_TIMES_S) {
                         let name = format!("potential_v{j}_t{}", time_label(t));
-                        out.push(encode(&maps::PotentialMap { run, t, vehicle: j }, &name, w, format)?);
+                        let plot = maps::PotentialMap { run, t, vehicle: j, potential: potential_at(t) };
+                        out.push(encode(&plot, &name, w, format)?);
                     }
                 }
                 FigureKind::Energy => {
@@ -379,7 +393,8 @@ pub fn render_run(run: &RunOutput, opts: &FigureOptions) -> Result<Vec<Figure>> 
                 FigureKind::Surface => {
                     for t in times(&[DEFAULT_SNAPSHOT_S]) {
                         let name = format!("surface_v{j}_t{}", time_label(t));
-                        out.push(encode(&surface::SurfacePlot { run, t, vehicle: j }, &name, w, format)?);
+                        let plot = surface::SurfacePlot { run, t, vehicle: j, potential: potential_at(t) };
+                        out.push(encode(&plot, &name, w, format)?);
                     }
                 }
                 FigureKind::Timeseries => {
@@ -414,7 +429,7 @@ pub fn write_figures(dir: &Path, figures: &[Figure]) -> Result<Vec<PathBuf>> {
         .iter()
         .map(|f| {
             let p = dir.join(&f.file_name);
-            crate::io::write_atomic(&p, &f.bytes).map(|()| p)
+            crate::output::write_atomic(&p, &f.bytes).map(|()| p)
         })
         .collect()
 }

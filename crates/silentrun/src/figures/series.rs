@@ -228,10 +228,7 @@ impl Plot for ActuatorSeries<'_> {
             "Actuators of the vehicle model",
             &format!(
                 "propeller speed and rudder angle at each planner step ({} model)",
-                match run.world.vehicle_kind {
-                    crate::scenario::VehicleKind::Kinematic => "kinematic",
-                    crate::scenario::VehicleKind::Remus100 => "REMUS 100",
-                }
+                run.world.vehicle_model.label()
             ),
         )?;
         type Pick = fn(&TrajectoryRow) -> Option<f64>;

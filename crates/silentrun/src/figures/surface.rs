@@ -17,6 +17,8 @@ pub(crate) struct SurfacePlot<'a> {
     pub run: &'a RunOutput,
     pub t: f64,
     pub vehicle: usize,
+    /// What the vehicle's steering followed at `t`.
+    pub potential: &'a crate::potential::Potential,
 }
 
 impl SurfacePlot<'_> {
@@ -41,7 +43,7 @@ impl Plot for SurfacePlot<'_> {
             super::ImageFormat::Svg => 64,
         };
         let ny = ((n as f64 * h_km / w_km).round() as usize).max(2);
-        let grid = potential_grid(run, self.vehicle, self.t, n, ny, false)?;
+        let grid = potential_grid(run, self.vehicle, self.t, self.potential, (n, ny), false)?;
         let cap = potential_cap(&grid);
         let lo = {
             let step = nice_step(cap, 6);
@@ -53,7 +55,7 @@ impl Plot for SurfacePlot<'_> {
             &format!("Potential surface U of vehicle {} at t = {}", self.vehicle, hours(self.t)),
             &format!(
                 "U = {}; strategy {}\nboundary repulsion omitted (as in the paper's Fig. 4); U clipped at {}",
-                potential_terms_text(run, false),
+                potential_terms_text(self.potential, false),
                 run.metrics.strategy,
                 fmt_tick(cap)
             ),

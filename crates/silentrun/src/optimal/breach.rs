@@ -164,8 +164,9 @@ mod tests {
     }
 }
 
-/// The result of a breach analysis at one time.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+/// The result of a breach analysis at one time (breach.json; the paths go
+/// to breach_paths.csv).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BreachReport {
     /// Side the paths start from.
     pub from: Side,
@@ -189,16 +190,22 @@ pub struct BreachReport {
     pub breach_path: Vec<Vec2>,
 }
 
-/// Breach analysis of `world`'s sensor field frozen at time `at`: least
+/// Breach analysis of `scene`'s sensor field frozen at time `at`: least
 /// exposure (E_tot capped as in the exposure metric) and maximal breach from
 /// side `from` to side `to`, on a grid of spacing `h` over S; obstacles are impassable.
-pub fn analyse(world: &crate::sim::World, from: Side, to: Side, at: f64, h: f64) -> Option<BreachReport> {
+pub fn analyse(
+    scene: &super::reference::ReferenceScene<'_>,
+    from: Side,
+    to: Side,
+    at: f64,
+    h: f64,
+) -> Option<BreachReport> {
     use super::fmm::{Order, descend, fast_marching_from_nodes, path_integral};
-    let r = world.region;
+    let r = scene.region;
     let (nx, ny) = ((r.width / h).floor() as usize + 1, (r.height / h).floor() as usize + 1);
-    let snapshot = world.network.snapshot(at);
-    let cap = world.exposure_cap;
-    let blocked = |q: Vec2| world.obstacles.iter().any(|b| b.contains(q));
+    let snapshot = scene.network.snapshot(at);
+    let cap = scene.exposure_cap;
+    let blocked = |q: Vec2| scene.obstacles.iter().any(|b| b.contains(q));
     let exposure = |q: Vec2| snapshot.total_energy(q).min(cap);
     let cost = CostGrid::from_fn(nx, ny, h, Vec2::zeros(), |q| if blocked(q) { f64::INFINITY } else { exposure(q) });
     let seeds: Vec<(usize, usize, f64)> = from

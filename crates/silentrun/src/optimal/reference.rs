@@ -5,21 +5,54 @@
 //! capped, noise-free, arc length in metres).
 
 use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve, timed_path_cost};
-use crate::geometry::Vec2;
-use crate::sim::World;
+use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::sensors::SensorNetwork;
+
+/// What the references range over: plain data, so that any caller (the
+/// simulator's world, a test, a notebook) can pose them.
+#[derive(Debug, Clone, Copy)]
+pub struct ReferenceScene<'a> {
+    /// The sensors (their trajectories known in advance).
+    pub network: &'a SensorNetwork,
+    /// S.
+    pub region: Region,
+    /// Every obstacle, known in advance.
+    pub obstacles: &'a [ConvexPolygon],
+    /// Cap of E_tot in the exposure metric.
+    pub exposure_cap: f64,
+    /// t0, s.
+    pub t0: f64,
+    /// tf, s.
+    pub t_final: f64,
+    /// A path within this distance of its goal has arrived, m.
+    pub goal_tolerance: f64,
+}
+
+/// One vehicle of a reference: where it starts, where it goes, how fast.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceVehicle {
+    /// Vehicle index (reported with its optimum).
+    pub vehicle: usize,
+    /// Start, metres.
+    pub start: Vec2,
+    /// Goal, metres (the goal-reaching optimum needs one).
+    pub goal: Option<Vec2>,
+    /// Speed over ground, m/s.
+    pub speed: f64,
+}
 
 /// The cost of the references: noise-free E_tot capped as in the exposure metric.
-fn reference_cost(world: &World) -> impl Fn(Vec2, f64) -> f64 + Sync + '_ {
-    move |q, t| world.network.total_energy_at(q, t).min(world.exposure_cap)
+fn reference_cost<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2, f64) -> f64 + Sync + 'a {
+    move |q, t| scene.network.total_energy_at(q, t).min(scene.exposure_cap)
 }
 
 /// What the references avoid: outside S and every obstacle (all known in advance).
-fn reference_blocked(world: &World) -> impl Fn(Vec2) -> bool + Sync + '_ {
-    move |q| !world.region.contains(q) || world.obstacles.iter().any(|b| b.contains(q))
+fn reference_blocked<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2) -> bool + Sync + 'a {
+    move |q| !scene.region.contains(q) || scene.obstacles.iter().any(|b| b.contains(q))
 }
 
 /// One vehicle's optimum.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VehicleOptimum {
     /// Vehicle index.
     pub vehicle: usize,
@@ -52,12 +85,16 @@ impl Default for ReferenceOptions {
     }
 }
 
-/// The optimum of vehicle `j` of `world` (it must have a goal).
-pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<VehicleOptimum, SpaceTimeError> {
-    let v = &world.vehicles[j];
+/// The optimum of vehicle `v` in `scene` (it must have a goal).
+pub fn vehicle_optimum(
+    scene: &ReferenceScene<'_>,
+    v: &ReferenceVehicle,
+    o: ReferenceOptions,
+) -> Result<VehicleOptimum, SpaceTimeError> {
+    let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
-    let (cost, blocked) = (reference_cost(world), reference_blocked(world));
-    let region = world.region;
+    let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
+    let region = scene.region;
     let problem = SpaceTimeProblem {
         nx: (region.width / o.h).floor() as usize + 1,
         ny: (region.height / o.h).floor() as usize + 1,
@@ -67,11 +104,11 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
         cost: &cost,
         power: None,
         speed: v.speed,
-        t0: world.t0,
-        t_max: world.t_final(),
+        t0: scene.t0,
+        t_max: scene.t_final,
         start: v.start,
         goal,
-        goal_tolerance: world.goal_tolerance,
+        goal_tolerance: scene.goal_tolerance,
         time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
     };
     let mut path = solve(&problem)?;
@@ -89,7 +126,7 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
     })
 }
 
-/// The optimum of vehicle `j` with the least exposure the continuous optimum
+/// The optimum of vehicle `v` with the least exposure the continuous optimum
 /// can have: the optimum less its discretisation error estimated from a
 /// second solve at 2h (first order: `J_h − (J_2h − J_h)`, none when the
 /// coarse value is lower or missing), divided by the 16-neighbour
@@ -97,27 +134,31 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
 /// vehicle's that reached its goal with less exposure than this bound would
 /// be a bug.
 pub fn vehicle_optimum_with_bound(
-    world: &World,
-    j: usize,
+    scene: &ReferenceScene<'_>,
+    v: &ReferenceVehicle,
     o: ReferenceOptions,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
-    let fine = vehicle_optimum(world, j, o)?;
-    let coarse = vehicle_optimum(world, j, ReferenceOptions { h: 2.0 * o.h, ..o });
+    let fine = vehicle_optimum(scene, v, o)?;
+    let coarse = vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o });
     let error = coarse.map_or(0.0, |c| (c.exposure_e_m - fine.exposure_e_m).max(0.0));
     let lower = (fine.exposure_e_m - error).max(0.0) / super::spacetime::MAX_LENGTH_RATIO;
     Ok((fine, lower))
 }
 
-/// The free-end reference of every vehicle of `world`: the least exposure of
+/// The free-end reference of every vehicle of `vehicles`: the least exposure of
 /// moving at its speed from its start for the whole of `[t0, tf]`, ending
 /// anywhere (alone, obstacles known), and the lower bound of the continuous
 /// optimum (the same construction as [`vehicle_optimum_with_bound`]). The
 /// reference of vehicles that did not reach their goal. One backward solve
 /// per distinct speed serves every vehicle.
-pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
+pub fn free_end_with_bound(
+    scene: &ReferenceScene<'_>,
+    vehicles: &[ReferenceVehicle],
+    h: f64,
+) -> Vec<Option<(f64, f64)>> {
     use super::free_end::{FreeEndProblem, solve_free_end};
-    let (cost, blocked) = (reference_cost(world), reference_blocked(world));
-    let region = world.region;
+    let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
+    let region = scene.region;
     let table = |h: f64, speed: f64| {
         solve_free_end(&FreeEndProblem {
             nx: (region.width / h).floor() as usize + 1,
@@ -127,17 +168,16 @@ pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
             blocked: &blocked,
             cost: &cost,
             speed,
-            t0: world.t0,
-            t_end: world.t_final(),
+            t0: scene.t0,
+            t_end: scene.t_final,
             time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
         })
     };
-    let mut speeds: Vec<f64> = world.vehicles.iter().map(|v| v.speed).collect();
+    let mut speeds: Vec<f64> = vehicles.iter().map(|v| v.speed).collect();
     speeds.sort_by(f64::total_cmp);
     speeds.dedup();
     let tables: Vec<_> = speeds.iter().map(|&s| (s, table(h, s), table(2.0 * h, s))).collect();
-    world
-        .vehicles
+    vehicles
         .iter()
         .map(|v| {
             let (_, fine, coarse) = tables.iter().find(|t| t.0 == v.speed).expect("a table per speed");

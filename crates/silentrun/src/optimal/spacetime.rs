@@ -137,10 +137,10 @@ pub struct PowerTerm<'a> {
 }
 
 /// An optimal timed path.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpaceTimePath {
     /// `(t, q)` from the start to the goal; serialised as `[t, x, y]` triples.
-    #[serde(serialize_with = "serialize_points")]
+    #[serde(serialize_with = "serialize_points", deserialize_with = "deserialize_points")]
     pub points: Vec<(f64, Vec2)>,
     /// Cost on the discretisation (Simpson's rule on every segment, including
     /// the power term when present).
@@ -160,6 +160,11 @@ fn serialize_points<S: serde::Serializer>(points: &[(f64, Vec2)], s: S) -> Resul
         seq.serialize_element(&[*t, q.x, q.y])?;
     }
     seq.end()
+}
+
+fn deserialize_points<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<(f64, Vec2)>, D::Error> {
+    let triples: Vec<[f64; 3]> = serde::Deserialize::deserialize(d)?;
+    Ok(triples.into_iter().map(|[t, x, y]| (t, Vec2::new(x, y))).collect())
 }
 
 /// Why [`solve`] found no path.

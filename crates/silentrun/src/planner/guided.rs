@@ -15,12 +15,188 @@
 //! obstacle: the repulsion acts within ρ0 of them and would otherwise push the
 //! vehicle off a path that hugs them.
 
+use super::local_minima::LocalMinima;
+use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms};
+use crate::checks::{Check, non_negative, positive};
+use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Region, Vec2};
 use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
-use crate::potential::{PotentialTerm, Situation};
-use crate::scenario::GuidedSpec;
+use crate::potential::{CourseKeeping, Potential, PotentialTerm, Situation, TermKind};
 use crate::sensors::SensorNetwork;
 use crate::units::{M_PER_KM, km_to_m, m_to_km};
+use serde::{Deserialize, Serialize};
+
+/// The strategy's name.
+pub const NAME: &str = "guided";
+
+/// The guided strategy: plan the space–time optimal path, follow it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidedSpec {
+    /// Grid spacing of the planner's space–time solve, m.
+    #[serde(default = "default_resolution")]
+    pub resolution_m: f64,
+    /// Distance the plan keeps from the sides of S and from known obstacles, km.
+    #[serde(default = "default_clearance")]
+    pub clearance_km: f64,
+    /// How far ahead along the path the followed point runs, km.
+    #[serde(default = "default_lookahead")]
+    pub lookahead_km: f64,
+    /// Strength of the pull towards that point (per km).
+    #[serde(default = "default_gain")]
+    pub gain: f64,
+    /// The plan treats E_tot above θ less this many standard deviations of
+    /// the network's noise as 100 times costlier: it stays undetected where
+    /// it can (5σ: a chance of about 3e-7 per step of a false alarm).
+    #[serde(default = "default_detection_margin")]
+    pub detection_margin_sigma: f64,
+}
+
+impl Default for GuidedSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every guided field has a default")
+    }
+}
+
+impl GuidedSpec {
+    /// Checks the settings; `f` is the block's path (`planner.guided`).
+    pub fn validate(&self, f: &str) -> Check {
+        positive(&format!("{f}.resolution_m"), self.resolution_m)?;
+        non_negative(&format!("{f}.clearance_km"), self.clearance_km)?;
+        non_negative(&format!("{f}.lookahead_km"), self.lookahead_km)?;
+        positive(&format!("{f}.gain"), self.gain)?;
+        non_negative(&format!("{f}.detection_margin_sigma"), self.detection_margin_sigma)?;
+        if self.resolution_m < 50.0 {
+            return Err(FieldError::new(
+                format!("{f}.resolution_m"),
+                "below 50 m the space-time grid of S grows past millions of nodes",
+                "use 250-1000 m",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn default_resolution() -> f64 {
+    500.0
+}
+fn default_clearance() -> f64 {
+    2.0
+}
+fn default_lookahead() -> f64 {
+    1.0
+}
+fn default_detection_margin() -> f64 {
+    5.0
+}
+fn default_gain() -> f64 {
+    40.0
+}
+
+/// The guided strategy (registered as `guided`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Guided;
+
+impl Strategy for Guided {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn steering<'a>(&self, setup: &SteeringSetup<'a>) -> Box<dyn Steering + 'a> {
+        let p = setup.settings;
+        let spec = p.guided.clone();
+        let (lookahead, window) = carrot_distances(&spec);
+        Box::new(GuidedSteering {
+            ctx: PlanContext {
+                network: setup.network,
+                region: setup.region,
+                exposure_cap: setup.exposure_cap,
+                speed: setup.speed,
+                t_max: setup.t_final,
+                goal_tolerance: setup.goal_tolerance,
+                threshold: setup.threshold,
+                noise_sigma: setup.network.total_noise_sigma(),
+            },
+            spec,
+            lookahead,
+            window,
+            goal: setup.goal,
+            safety: safety_terms(setup),
+            carrot: CarrotAttraction { gain: p.guided.gain, point: setup.goal.unwrap_or_default() },
+            course: CourseKeeping { direction: setup.course, gain: p.course_gain },
+            guide: None,
+            planned_over: None,
+            escape: LocalMinima::new(setup),
+        })
+    }
+}
+
+/// A guided vehicle's steering: its plan, the carrot on it, its escapes.
+#[derive(Debug)]
+struct GuidedSteering<'a> {
+    ctx: PlanContext<'a>,
+    spec: GuidedSpec,
+    lookahead: f64,
+    window: f64,
+    goal: Option<Vec2>,
+    safety: Potential,
+    /// The pull towards the carrot (towards the goal while there is no plan).
+    carrot: CarrotAttraction,
+    /// Course keeping, for a vehicle without a goal.
+    course: CourseKeeping,
+    guide: Option<PathGuide>,
+    /// How many known obstacles the plan avoids.
+    planned_over: Option<usize>,
+    escape: LocalMinima,
+}
+
+impl GuidedSteering<'_> {
+    /// The attraction it follows now.
+    fn attraction(&self) -> &dyn PotentialTerm {
+        if self.goal.is_some() { &self.carrot } else { &self.course }
+    }
+}
+
+impl Steering for GuidedSteering<'_> {
+    fn steer(&mut self, q: Vec2, heading: f64, s: &Situation<'_>) -> Steer {
+        // (Re)plan when it knows of more obstacles than its plan avoids.
+        let mut left = self.goal.map(|g| (g - q).norm());
+        if let Some(goal) = self.goal {
+            if self.planned_over != Some(s.known_obstacles.len()) {
+                self.guide = plan(&self.ctx, &self.spec, q, s.t, goal, s.known_obstacles);
+                self.planned_over = Some(s.known_obstacles.len());
+            }
+            self.carrot.point = goal;
+            if let Some(g) = self.guide.as_mut() {
+                self.carrot.point = g.carrot(q, self.window, self.lookahead);
+                left = Some(g.remaining());
+            }
+        }
+        let escaping = self.escape.escaping();
+        let mut force = self.safety.force(q, s, escaping);
+        if !escaping {
+            force += -self.attraction().gradient(q, s);
+        }
+        let force = force + self.escape.pull();
+        let command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
+        let towards = match self.goal {
+            Some(_) => (self.carrot.point - q).y.atan2((self.carrot.point - q).x),
+            None => self.course.direction.y.atan2(self.course.direction.x),
+        };
+        let escape_started = self.escape.judge(s.t, q, left, command, towards);
+        Steer { force, heading: command, escaping, escape_started }
+    }
+
+    fn potential(&self) -> Potential {
+        let mut u = self.safety.clone();
+        u.push_boxed(self.attraction().clone_term());
+        u
+    }
+
+    fn escapes(&self) -> Escapes {
+        self.escape.report()
+    }
+}
 
 /// A planned path and how far along it the vehicle is.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +278,7 @@ impl PathGuide {
 
 /// What a guided vehicle plans over: the sensors (their trajectories are
 /// known, as for the potential field), S, the cap on E_tot.
+#[derive(Debug, Clone, Copy)]
 pub struct PlanContext<'a> {
     /// The sensor network.
     pub network: &'a SensorNetwork,
@@ -178,29 +355,32 @@ pub fn plan(
     Some(PathGuide::new(points))
 }
 
-/// The guided pull: U = gain · ρ (km) towards the carrot, which the simulator
-/// passes as the situation's goal. Constant strength, so that a carrot just
-/// ahead pulls as hard as a far goal would and the vehicle keeps to the path.
+/// The guided pull: U = gain · ρ (km) towards the carrot, a point that runs
+/// ahead of the vehicle along its plan. Constant strength, so that a carrot
+/// just ahead pulls as hard as a far goal would and the vehicle keeps to the
+/// path.
 #[derive(Debug, Clone, Copy)]
 pub struct CarrotAttraction {
     /// Pull, potential units per km.
     pub gain: f64,
+    /// The point it pulls towards, metres.
+    pub point: Vec2,
 }
 
 impl PotentialTerm for CarrotAttraction {
-    fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
-        s.goal.map_or(0.0, |g| self.gain * m_to_km((q - g).norm()))
+    fn value(&self, q: Vec2, _s: &Situation<'_>) -> f64 {
+        self.gain * m_to_km((q - self.point).norm())
     }
-    fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        match s.goal {
-            Some(g) if (q - g).norm() > 1e-9 => self.gain * (q - g).normalize(),
-            _ => Vec2::zeros(),
-        }
+    fn gradient(&self, q: Vec2, _s: &Situation<'_>) -> Vec2 {
+        if (q - self.point).norm() > 1e-9 { self.gain * (q - self.point).normalize() } else { Vec2::zeros() }
+    }
+    fn kind(&self) -> TermKind {
+        TermKind::Attraction("carrot attraction")
     }
 }
 
 /// Lookahead and search window of the carrot, m.
-pub(crate) fn carrot_distances(spec: &GuidedSpec) -> (f64, f64) {
+fn carrot_distances(spec: &GuidedSpec) -> (f64, f64) {
     let lookahead = km_to_m(spec.lookahead_km);
     (lookahead, 4.0 * lookahead.max(M_PER_KM))
 }
@@ -233,9 +413,10 @@ mod tests {
             sensors: &snapshot,
             known_obstacles: &[],
             others: &[],
-            goal: Some(Vec2::new(3000.0, -2000.0)),
+            goal: None,
             current: Vec2::zeros(),
         };
-        crate::potential::gradient_check::check(&CarrotAttraction { gain: 20.0 }, Vec2::new(100.0, 700.0), &s);
+        let carrot = CarrotAttraction { gain: 20.0, point: Vec2::new(3000.0, -2000.0) };
+        crate::potential::gradient_check::check(&carrot, Vec2::new(100.0, 700.0), &s);
     }
 }

@@ -3,13 +3,137 @@
 //! window and heading reversals; an escape replaces the attraction by a
 //! bounded random walk for a while (repulsion stays on, so it stays safe).
 
+use super::{Escapes, SteeringSetup};
+use crate::checks::{Check, non_negative, positive};
+use crate::error::FieldError;
 use crate::geometry::Vec2;
-use crate::scenario::LocalMinimaSpec;
+use crate::rng::Purpose;
 use crate::units::wrap_angle;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+
+/// Local-minimum handling (paper Sec. III: random walk).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocalMinimaSpec {
+    /// Length of the progress window, s.
+    #[serde(default = "default_window")]
+    pub window_s: f64,
+    /// A vehicle is stalled when its progress over a window is below this
+    /// fraction of the distance it could cover (towards its goal, or net
+    /// displacement without a goal).
+    #[serde(default = "default_min_progress")]
+    pub min_progress_fraction: f64,
+    /// A vehicle oscillates when its commanded heading reverses (>90°) this
+    /// many times within a window.
+    #[serde(default = "default_max_flips")]
+    pub max_heading_flips: usize,
+    /// How long the first random-walk escape lasts, s; each next one lasts twice as long.
+    #[serde(default = "default_escape_duration")]
+    pub escape_duration_s: f64,
+    /// Strength of the random-walk pull that replaces the attraction during an escape (per km).
+    #[serde(default = "default_escape_gain")]
+    pub escape_gain: f64,
+    /// Standard deviation of the walk's direction change per √s, degrees.
+    #[serde(default = "default_walk_sigma")]
+    pub walk_sigma_deg: f64,
+    /// Escapes allowed per vehicle before it gives up (reported).
+    #[serde(default = "default_max_escapes")]
+    pub max_escapes: usize,
+}
+
+impl Default for LocalMinimaSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every local-minima field has a default")
+    }
+}
+
+impl LocalMinimaSpec {
+    /// Checks the settings; `f` is the block's path (`planner.local_minima`).
+    pub fn validate(&self, f: &str) -> Check {
+        positive(&format!("{f}.window_s"), self.window_s)?;
+        non_negative(&format!("{f}.min_progress_fraction"), self.min_progress_fraction)?;
+        positive(&format!("{f}.escape_duration_s"), self.escape_duration_s)?;
+        non_negative(&format!("{f}.escape_gain"), self.escape_gain)?;
+        non_negative(&format!("{f}.walk_sigma_deg"), self.walk_sigma_deg)?;
+        if self.max_heading_flips == 0 {
+            return Err(FieldError::new(
+                format!("{f}.max_heading_flips"),
+                "0 would flag every step",
+                "give a count >= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn default_window() -> f64 {
+    600.0
+}
+fn default_min_progress() -> f64 {
+    0.1
+}
+fn default_max_flips() -> usize {
+    30
+}
+fn default_escape_duration() -> f64 {
+    600.0
+}
+fn default_escape_gain() -> f64 {
+    5.0
+}
+fn default_walk_sigma() -> f64 {
+    0.5
+}
+fn default_max_escapes() -> usize {
+    10
+}
+
+/// A vehicle's escapes: the monitor, the random stream of its walks and the
+/// planner step, as every built-in steering uses them.
+#[derive(Debug, Clone)]
+pub struct LocalMinima {
+    monitor: LocalMinimumMonitor,
+    rng: ChaCha8Rng,
+    dt: f64,
+}
+
+impl LocalMinima {
+    /// The escapes of the vehicle of `setup` (its own escape stream).
+    pub fn new(setup: &SteeringSetup<'_>) -> Self {
+        Self {
+            monitor: LocalMinimumMonitor::new(setup.settings.local_minima.clone(), setup.speed),
+            rng: setup.rng(Purpose::Escape),
+            dt: setup.dt,
+        }
+    }
+
+    /// Whether an escape is under way.
+    pub fn escaping(&self) -> bool {
+        self.monitor.escape.is_some()
+    }
+
+    /// The random-walk pull of this step (zero when not escaping); advances the walk.
+    pub fn pull(&mut self) -> Vec2 {
+        self.monitor.escape_force(self.dt, &mut self.rng)
+    }
+
+    /// Judges the step (time, position, distance left, commanded heading)
+    /// and starts an escape across `towards` when the vehicle is stuck;
+    /// returns whether it started one.
+    pub fn judge(&mut self, t: f64, q: Vec2, left: Option<f64>, command: f64, towards: f64) -> bool {
+        let verdict = self.monitor.observe(t, q, left, command);
+        self.monitor.react(verdict, Some(towards), &mut self.rng)
+    }
+
+    /// Escapes started so far, and whether the vehicle gave up.
+    pub fn report(&self) -> Escapes {
+        Escapes { started: self.monitor.escapes, gave_up: self.monitor.gave_up }
+    }
+}
 
 /// What the monitor concluded at a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

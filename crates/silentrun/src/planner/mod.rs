@@ -1,129 +1,138 @@
-//! Strategies: which force terms steer a vehicle, and the local-minimum escape.
+//! Strategies: how a vehicle turns what it knows into a heading command.
 //!
-//! All strategies share the repulsion terms, the vehicle model and goal
-//! attraction (course keeping without a goal); they differ in what else
-//! enters the force. The force sets only the heading (paper Sec. IV).
+//! Two small traits, argmin-style:
+//!
+//! - a [`Strategy`] is a registered way of steering (one file each:
+//!   [`potential_field`], [`minimum_energy`], [`obstacle_avoidance`],
+//!   [`guided`]); at the start of a run it builds one [`Steering`] per
+//!   vehicle from that vehicle's [`SteeringSetup`];
+//! - a [`Steering`] owns everything the vehicle's steering remembers (a
+//!   plan, its escape state, its random stream). At each planner step it is
+//!   given the vehicle's [`Situation`] and returns a [`Steer`]: the force and
+//!   the commanded heading. It exposes the [`Potential`] it follows, so the
+//!   figures draw exactly what the vehicle follows.
+//!
+//! The force sets only the heading (paper Sec. IV). The built-in strategies
+//! share the repulsion terms and goal attraction (course keeping without a
+//! goal) and escape local minima by a bounded random walk
+//! ([`local_minima`]); they differ in what else enters the force. The
+//! simulator knows no strategy by name: it asks the
+//! [`crate::registry::Registry`].
 
 pub mod guided;
-mod local_minima;
+pub mod local_minima;
+pub mod minimum_energy;
+pub mod obstacle_avoidance;
+pub mod potential_field;
+mod settings;
+mod steering;
 
-pub use local_minima::{EscapeState, LocalMinimumMonitor, MonitorVerdict};
+pub use local_minima::{EscapeState, LocalMinimaSpec, LocalMinimumMonitor, MonitorVerdict};
+pub use settings::PlannerSpec;
+pub use steering::{TermSteering, attraction, safety_terms};
 
 use crate::geometry::{Region, Vec2};
-use crate::potential::{
-    BoundaryRepulsion, CourseKeeping, CurrentFollowing, ExposureTerm, ForceTerm, GoalAttraction, ObstacleRepulsion,
-    Situation, VehicleRepulsion,
-};
-use crate::scenario::PlannerSpec;
-use serde::{Deserialize, Serialize};
+use crate::potential::{Potential, Situation};
+use crate::rng::{Purpose, stream};
+use crate::sensors::SensorNetwork;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
-/// The path-planning strategies compared in Table I.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, PartialOrd, Ord)]
-#[serde(rename_all = "kebab-case")]
-pub enum Strategy {
-    /// The paper's U (eq. 15) plus goal attraction (eq. 10).
-    #[default]
-    PotentialField,
-    /// No exposure term: current following, repulsion and goal attraction.
-    MinimumEnergy,
-    /// Straight to the goal, deviating only around obstacles, vehicles and the boundary.
-    ObstacleAvoidance,
-    /// Follows its space–time optimal path (replanned when it senses a new
-    /// obstacle) with a pull along the path and the same repulsion.
-    Guided,
+/// A way of steering, registered by name.
+pub trait Strategy: Send + Sync + std::fmt::Debug {
+    /// The name in scenarios (`planner.strategy`), reports and on the command
+    /// line: lower case, words joined by `-`.
+    fn name(&self) -> &str;
+    /// The steering of one vehicle for one run.
+    fn steering<'a>(&self, setup: &SteeringSetup<'a>) -> Box<dyn Steering + 'a>;
 }
 
-impl Strategy {
-    /// All strategies, in Table I order.
-    pub const ALL: [Strategy; 4] =
-        [Strategy::PotentialField, Strategy::MinimumEnergy, Strategy::ObstacleAvoidance, Strategy::Guided];
-
-    /// The strategy's name as written in scenarios and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Strategy::PotentialField => "potential-field",
-            Strategy::MinimumEnergy => "minimum-energy",
-            Strategy::ObstacleAvoidance => "obstacle-avoidance",
-            Strategy::Guided => "guided",
-        }
+/// One vehicle's steering during a run: its own state, stepped by the simulator.
+pub trait Steering: Send + std::fmt::Debug {
+    /// The command at planner step `s.t` for the vehicle at `q` (metres)
+    /// with heading `heading` (radians from east).
+    fn steer(&mut self, q: Vec2, heading: f64, s: &Situation<'_>) -> Steer;
+    /// The potential U the vehicle follows now (the terms of its force that
+    /// are gradients, with their current state).
+    fn potential(&self) -> Potential;
+    /// The local-minimum escapes so far.
+    fn escapes(&self) -> Escapes {
+        Escapes::default()
     }
 }
 
-impl std::fmt::Display for Strategy {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+/// What a steering commands at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Steer {
+    /// The steering force, potential units per km.
+    pub force: Vec2,
+    /// The commanded course, radians from east (the force's direction, or
+    /// the present heading when the force vanishes).
+    pub heading: f64,
+    /// Whether a random-walk escape steered this step.
+    pub escaping: bool,
+    /// Whether this step started an escape.
+    pub escape_started: bool,
+}
+
+/// A steering's escapes from local minima.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Escapes {
+    /// Escapes started.
+    pub started: usize,
+    /// Whether it used them up and stayed stuck.
+    pub gave_up: bool,
+}
+
+/// What a strategy knows of one vehicle when its run starts.
+#[derive(Debug, Clone, Copy)]
+pub struct SteeringSetup<'a> {
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// Its goal, metres.
+    pub goal: Option<Vec2>,
+    /// Course to keep without a goal (unit vector).
+    pub course: Vec2,
+    /// Speed over ground, m/s.
+    pub speed: f64,
+    /// The planner's settings.
+    pub settings: &'a PlannerSpec,
+    /// S.
+    pub region: Region,
+    /// The sensors (their trajectories are known, paper Sec. II).
+    pub network: &'a SensorNetwork,
+    /// Detection threshold θ on E_tot.
+    pub threshold: f64,
+    /// Cap of E_tot in the exposure metric.
+    pub exposure_cap: f64,
+    /// A vehicle within this distance of its goal has arrived, m.
+    pub goal_tolerance: f64,
+    /// t0, s.
+    pub t0: f64,
+    /// tf, s.
+    pub t_final: f64,
+    /// Planner step, s.
+    pub dt: f64,
+    /// Seed of the run's random streams.
+    pub seed: u64,
+    /// Run index.
+    pub run: u64,
+}
+
+impl SteeringSetup<'_> {
+    /// The vehicle's own random stream for `purpose` in this run.
+    pub fn rng(&self, purpose: Purpose) -> ChaCha8Rng {
+        stream(self.seed, self.run, purpose, self.vehicle as u64)
     }
 }
 
-impl std::str::FromStr for Strategy {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Strategy::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            format!("unknown strategy `{s}`; use one of potential-field, minimum-energy, obstacle-avoidance, guided")
-        })
-    }
-}
-
-/// One vehicle's planner: a list of force terms.
-#[derive(Debug)]
-pub struct Planner {
-    terms: Vec<Box<dyn ForceTerm>>,
-}
-
-impl Planner {
-    /// The planner of `strategy` for a vehicle with (or without) a goal; a
-    /// vehicle without a goal keeps `course` (unit vector).
-    pub fn new(strategy: Strategy, p: &PlannerSpec, region: Region, has_goal: bool, course: Vec2) -> Self {
-        let mut terms: Vec<Box<dyn ForceTerm>> = vec![
-            Box::new(ObstacleRepulsion(p.obstacle_repulsion)),
-            Box::new(VehicleRepulsion(p.vehicle_repulsion)),
-            Box::new(BoundaryRepulsion { region, params: p.boundary_repulsion }),
-        ];
-        if has_goal && strategy == Strategy::Guided {
-            // The simulator passes the carrot on the planned path as the goal.
-            terms.push(Box::new(Attraction(guided::CarrotAttraction { gain: p.guided.gain })));
-        } else if has_goal {
-            terms.push(Box::new(Attraction(GoalAttraction { gain: p.goal_gain })));
-        } else {
-            terms.push(Box::new(CourseKeeping { direction: course, gain: p.course_gain }));
-        }
-        match strategy {
-            Strategy::PotentialField => {
-                terms.push(Box::new(Negated(ExposureTerm { weight: p.w_exposure })));
-                terms.push(Box::new(CurrentFollowing { weight: p.w_current }));
-            }
-            Strategy::MinimumEnergy => terms.push(Box::new(CurrentFollowing { weight: p.w_current })),
-            Strategy::ObstacleAvoidance | Strategy::Guided => {}
-        }
-        Self { terms }
-    }
-
-    /// The steering force F at `q` (potential units per km); while
-    /// `escaping`, without the attraction terms.
-    pub fn force(&self, q: Vec2, s: &Situation<'_>, escaping: bool) -> Vec2 {
-        self.terms.iter().filter(|t| !(escaping && t.is_attraction())).map(|t| t.force(q, s)).sum()
-    }
-}
-
-/// Turns a potential term into the force −∇U.
-#[derive(Debug)]
-struct Negated<T>(T);
-
-impl<T: crate::potential::PotentialTerm> ForceTerm for Negated<T> {
-    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        -self.0.gradient(q, s)
-    }
-}
-
-/// An attractive potential term's force −∇U (off during escapes).
-#[derive(Debug)]
-struct Attraction<T>(T);
-
-impl<T: crate::potential::PotentialTerm> ForceTerm for Attraction<T> {
-    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        -self.0.gradient(q, s)
-    }
-    fn is_attraction(&self) -> bool {
-        true
-    }
+/// The strategies shipped with silentrun, in Table I order, guided last.
+/// Adding a strategy: one file implementing [`Strategy`], one line here.
+pub fn builtin() -> Vec<Arc<dyn Strategy>> {
+    vec![
+        Arc::new(potential_field::PotentialField),
+        Arc::new(minimum_energy::MinimumEnergy),
+        Arc::new(obstacle_avoidance::ObstacleAvoidance),
+        Arc::new(guided::Guided),
+    ]
 }

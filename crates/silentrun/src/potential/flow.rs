@@ -1,7 +1,8 @@
-//! Force terms that are not gradients of a potential.
+//! The current-following force and course keeping.
 
-use super::{ForceTerm, Situation};
+use super::{ForceTerm, PotentialTerm, Situation, TermKind};
 use crate::geometry::Vec2;
+use crate::units::m_to_km;
 
 /// The paper's current term w_E'·ϕ enters the force as +w_E'·υ (υ = −∇ϕ). Real
 /// currents are rotational and need have no ϕ, so silentrun uses υ directly.
@@ -18,7 +19,8 @@ impl ForceTerm for CurrentFollowing {
 }
 
 /// A constant pull along a fixed course, for vehicles that have no goal (the
-/// paper's vehicles "traverse S"; baselines need a direction to keep).
+/// paper's vehicles "traverse S"; baselines need a direction to keep):
+/// U = −gain · (q · d), q in km, so −∇U = gain · d.
 #[derive(Debug, Clone, Copy)]
 pub struct CourseKeeping {
     /// Unit vector of the course.
@@ -27,11 +29,14 @@ pub struct CourseKeeping {
     pub gain: f64,
 }
 
-impl ForceTerm for CourseKeeping {
-    fn force(&self, _q: Vec2, _s: &Situation<'_>) -> Vec2 {
-        self.gain * self.direction
+impl PotentialTerm for CourseKeeping {
+    fn value(&self, q: Vec2, _s: &Situation<'_>) -> f64 {
+        -self.gain * m_to_km(q.dot(&self.direction))
     }
-    fn is_attraction(&self) -> bool {
-        true
+    fn gradient(&self, _q: Vec2, _s: &Situation<'_>) -> Vec2 {
+        -(self.gain * self.direction)
+    }
+    fn kind(&self) -> TermKind {
+        TermKind::Attraction("course keeping")
     }
 }

@@ -1,6 +1,6 @@
 //! Goal attraction, eq. 10: U_att = ½ ε ρ_goal², ρ_goal in km.
 
-use super::{PotentialTerm, Situation};
+use super::{PotentialTerm, Situation, TermKind};
 use crate::geometry::Vec2;
 use crate::units::m_to_km;
 
@@ -19,5 +19,8 @@ impl PotentialTerm for GoalAttraction {
         // ∇_km (½ ε ρ²) = ε (q − g)_km; per-km slopes are the convention of
         // every term (see ExposureTerm).
         s.goal.map_or(Vec2::zeros(), |g| self.gain * (q - g) / crate::units::M_PER_KM)
+    }
+    fn kind(&self) -> TermKind {
+        TermKind::Attraction("goal attraction")
     }
 }

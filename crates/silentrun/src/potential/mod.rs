@@ -1,12 +1,14 @@
 //! The artificial potential U of eq. 15 as a composition of small terms.
 //!
 //! Each [`PotentialTerm`] states what it can compute — its value and analytic
-//! gradient at a position, given the vehicle's [`Situation`] — and nothing
-//! more. A [`ForceTerm`] is anything that contributes to the steering force
-//! F = −∇U (+ extras); every potential term is one through `−gradient`. The
-//! current-following term is a force but not a potential: real currents are
-//! rotational, so the paper's velocity potential ϕ with υ = −∇ϕ need not exist,
-//! and silentrun adds `w_E'·υ` to the force directly.
+//! gradient at a position, given the vehicle's [`Situation`] — and what kind
+//! of term it is. A [`Potential`] is the ordered set of terms one vehicle
+//! steers by: its force is −∇U (attraction terms switched off during an
+//! escape), its value is what the figures draw. A [`ForceTerm`] contributes
+//! to the steering force without being a gradient: real currents are
+//! rotational, so the paper's velocity potential ϕ with υ = −∇ϕ need not
+//! exist, and silentrun adds `w_E'·υ` to the force directly
+//! ([`CurrentFollowing`]).
 
 mod exposure;
 mod flow;
@@ -38,24 +40,115 @@ pub struct Situation<'a> {
     pub current: Vec2,
 }
 
+/// What a term of U stands for: figures describe and filter terms by it,
+/// and escapes switch off the attractions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TermKind {
+    /// w_E · E_tot (eq. 15), with its weight.
+    Exposure {
+        /// w_E.
+        weight: f64,
+    },
+    /// A pull towards a goal, a point or along a course, named (e.g. "goal attraction").
+    Attraction(&'static str),
+    /// Repulsion from the sensed obstacles (eq. 8, 13).
+    ObstacleRepulsion,
+    /// Repulsion from the nearest other vehicle (eq. 11–12).
+    VehicleRepulsion,
+    /// Repulsion from the sides of S.
+    BoundaryRepulsion,
+    /// Any other term, named.
+    Other(&'static str),
+}
+
+impl TermKind {
+    /// Whether the term pulls towards a goal or along a course: such terms
+    /// are switched off while a vehicle escapes a local minimum, the rest
+    /// (repulsion, exposure) stay on and keep it safe.
+    pub fn is_attraction(self) -> bool {
+        matches!(self, TermKind::Attraction(_))
+    }
+}
+
 /// A term of the potential U: a value and its analytic gradient.
-pub trait PotentialTerm: Send + Sync + std::fmt::Debug {
+pub trait PotentialTerm: CloneTerm + Send + Sync + std::fmt::Debug {
     /// U_term(q) in potential units (dimensionless, lengths in km as in the paper).
     fn value(&self, q: Vec2, s: &Situation<'_>) -> f64;
     /// ∇U_term with respect to position measured in **km** (potential units
     /// per km), the paper's convention shared by every term; `q` is in metres.
     fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2;
+    /// What the term stands for.
+    fn kind(&self) -> TermKind;
 }
 
-/// A contribution to the steering force at `q`.
+/// Copies a term into a box, so that a [`Potential`] can be kept beyond the
+/// step that built it (figures, tests). Implemented for every `Clone` term.
+pub trait CloneTerm {
+    /// A boxed copy of the term.
+    fn clone_term(&self) -> Box<dyn PotentialTerm>;
+}
+
+impl<T: PotentialTerm + Clone + 'static> CloneTerm for T {
+    fn clone_term(&self) -> Box<dyn PotentialTerm> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn PotentialTerm> {
+    fn clone(&self) -> Self {
+        self.as_ref().clone_term()
+    }
+}
+
+/// A contribution to the steering force at `q` that is not a gradient.
 pub trait ForceTerm: Send + Sync + std::fmt::Debug {
     /// Force, potential units per km (same scale as [`PotentialTerm::gradient`]).
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2;
-    /// Whether this term pulls towards a goal or along a course: such terms
-    /// are switched off while a vehicle escapes a local minimum, the rest
-    /// (repulsion, exposure, current) stay on and keep it safe.
-    fn is_attraction(&self) -> bool {
-        false
+}
+
+/// The terms of U one vehicle steers by, in a fixed order (the order of the
+/// sums, so results do not depend on anything but the terms).
+#[derive(Debug, Clone, Default)]
+pub struct Potential {
+    terms: Vec<Box<dyn PotentialTerm>>,
+}
+
+impl Potential {
+    /// The potential of `terms`, summed in that order.
+    pub fn new(terms: Vec<Box<dyn PotentialTerm>>) -> Self {
+        Self { terms }
+    }
+
+    /// The terms.
+    pub fn terms(&self) -> &[Box<dyn PotentialTerm>] {
+        &self.terms
+    }
+
+    /// Appends a term.
+    pub fn push(&mut self, term: impl PotentialTerm + 'static) {
+        self.terms.push(Box::new(term));
+    }
+
+    /// Appends a boxed term.
+    pub fn push_boxed(&mut self, term: Box<dyn PotentialTerm>) {
+        self.terms.push(term);
+    }
+
+    /// U(q), potential units.
+    pub fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
+        self.terms.iter().map(|t| t.value(q, s)).sum()
+    }
+
+    /// The force −∇U(q) (potential units per km); while `escaping`, without
+    /// the attraction terms.
+    pub fn force(&self, q: Vec2, s: &Situation<'_>, escaping: bool) -> Vec2 {
+        self.terms.iter().filter(|t| !(escaping && t.kind().is_attraction())).map(|t| -t.gradient(q, s)).sum()
+    }
+
+    /// The potential without the terms of `kind` (the 3-D surface leaves out
+    /// the boundary repulsion, as the paper's Fig. 4 does).
+    pub fn without(&self, kind: TermKind) -> Self {
+        Self { terms: self.terms.iter().filter(|t| t.kind() != kind).cloned().collect() }
     }
 }
 

@@ -1,7 +1,7 @@
 //! Repulsion (eq. 8–9, 11–13): from each sensed obstacle (summed, eq. 13),
 //! from the nearest other vehicle (eq. 11–12), and from the sides of S.
 
-use super::{ForceTerm, PotentialTerm, Situation, repulsion_profile};
+use super::{PotentialTerm, Situation, TermKind, repulsion_profile};
 use crate::geometry::{Region, Vec2};
 use crate::units::{M_PER_KM, m_to_km};
 
@@ -46,11 +46,8 @@ impl PotentialTerm for ObstacleRepulsion {
         }
         g
     }
-}
-
-impl ForceTerm for ObstacleRepulsion {
-    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        -self.gradient(q, s)
+    fn kind(&self) -> TermKind {
+        TermKind::ObstacleRepulsion
     }
 }
 
@@ -74,11 +71,8 @@ impl PotentialTerm for VehicleRepulsion {
             _ => Vec2::zeros(),
         }
     }
-}
-
-impl ForceTerm for VehicleRepulsion {
-    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        -self.gradient(q, s)
+    fn kind(&self) -> TermKind {
+        TermKind::VehicleRepulsion
     }
 }
 
@@ -106,11 +100,8 @@ impl PotentialTerm for BoundaryRepulsion {
         }
         g
     }
-}
-
-impl ForceTerm for BoundaryRepulsion {
-    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        -self.gradient(q, s)
+    fn kind(&self) -> TermKind {
+        TermKind::BoundaryRepulsion
     }
 }
 

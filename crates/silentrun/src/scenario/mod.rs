@@ -10,9 +10,13 @@ mod validate;
 pub use resolve::{ExplicitScenario, resolve, resolve_named};
 pub use validate::validate;
 
+use crate::currents::{CurrentsSpec, Domain};
 use crate::error::{Error, Result};
-use crate::planner::Strategy;
-use crate::potential::RepulsionParams;
+use crate::frames::LatLon;
+use crate::geometry::Region;
+use crate::planner::PlannerSpec;
+use crate::sensors::{DetectionSpec, SensorSpec};
+use crate::units::km_to_m;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -82,24 +86,6 @@ pub struct TimeSpec {
     pub step_s: f64,
 }
 
-/// Detection threshold θ and the exposure metric's cap.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DetectionSpec {
-    /// θ: a vehicle is detected when its noisy E_tot ≥ θ.
-    #[serde(default = "one")]
-    pub threshold: f64,
-    /// E_tot is capped at this value in the exposure metric (`inf`: no cap).
-    #[serde(default = "default_cap")]
-    pub exposure_cap: f64,
-}
-
-impl Default for DetectionSpec {
-    fn default() -> Self {
-        Self { threshold: 1.0, exposure_cap: default_cap() }
-    }
-}
-
 /// Sensors: an explicit list, a random block, or both.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -110,59 +96,6 @@ pub struct SensorsSpec {
     /// Sensors drawn at random on straight paths across S.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub random: Option<RandomSensorsSpec>,
-}
-
-/// One sensor: the paper's model E = K/d^α (d in km) + N(0, σ²).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorSpec {
-    /// K (energy units · km^α).
-    #[serde(default = "default_k")]
-    pub k: f64,
-    /// α.
-    #[serde(default = "default_alpha")]
-    pub alpha: f64,
-    /// σ of the sensor's AWGN (energy units).
-    #[serde(default = "default_noise")]
-    pub noise_sigma: f64,
-    /// The sensor's trajectory.
-    pub path: SensorPathSpec,
-}
-
-/// A sensor trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum SensorPathSpec {
-    /// Fixed at a point.
-    Fixed {
-        /// Position, km.
-        at_km: [f64; 2],
-    },
-    /// Straight line at constant velocity through `from_km` at `t_ref_s`.
-    Linear {
-        /// Position at `t_ref_s`, km.
-        from_km: [f64; 2],
-        /// Velocity, m/s (east, north).
-        velocity_mps: [f64; 2],
-        /// Reference time, s.
-        #[serde(default)]
-        t_ref_s: f64,
-    },
-    /// Piecewise-linear through timed waypoints (held before the first and after the last).
-    Waypoints {
-        /// Waypoints in increasing time.
-        points: Vec<WaypointSpec>,
-    },
-}
-
-/// A timed waypoint.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WaypointSpec {
-    /// Time, s.
-    pub t_s: f64,
-    /// Position, km.
-    pub at_km: [f64; 2],
 }
 
 /// Sensors drawn at random: uniform start in S, uniform direction, uniform
@@ -228,35 +161,14 @@ pub struct RandomObstaclesSpec {
     pub clearance_km: f64,
 }
 
-/// Which equations move the vehicles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum VehicleKind {
-    /// Constant speed over ground, turn-rate-limited course (the engine's model).
-    #[default]
-    Kinematic,
-    /// Prestero's REMUS 100 dynamics with speed-over-ground and heading autopilots.
-    Remus100,
-}
-
-impl std::str::FromStr for VehicleKind {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "kinematic" => Ok(VehicleKind::Kinematic),
-            "remus100" => Ok(VehicleKind::Remus100),
-            _ => Err(format!("unknown vehicle `{s}`; use kinematic or remus100")),
-        }
-    }
-}
-
 /// The fleet: defaults for every vehicle, explicit vehicles, a random block.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehiclesSpec {
-    /// The vehicle model of the whole fleet.
-    #[serde(default)]
-    pub vehicle: VehicleKind,
+    /// The vehicle model of the whole fleet, by name (a registered
+    /// [`crate::vehicle::VehicleModel`]: `kinematic` or `remus100` built in).
+    #[serde(default = "default_vehicle_model")]
+    pub vehicle: String,
     /// Integration sub-step of dynamic models (RK4; autopilots at this rate), s.
     #[serde(default = "default_sub_step")]
     pub sub_step_s: f64,
@@ -316,219 +228,23 @@ pub struct RandomVehiclesSpec {
     pub margin_km: f64,
 }
 
-/// The planner's strategy, weights and safety terms.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlannerSpec {
-    /// Strategy used by `run` (compare runs all).
-    #[serde(default)]
-    pub strategy: Strategy,
-    /// w_E, weight of E_tot in U (eq. 15).
-    #[serde(default = "default_w_exposure")]
-    pub w_exposure: f64,
-    /// w_E', weight of the current-following force (per km per m/s).
-    #[serde(default = "default_w_current")]
-    pub w_current: f64,
-    /// ε of eq. 10 (per km²).
-    #[serde(default = "default_goal_gain")]
-    pub goal_gain: f64,
-    /// Pull along `course_deg` for vehicles without a goal (per km).
-    #[serde(default = "default_course_gain")]
-    pub course_gain: f64,
-    /// Repulsion between vehicles (eq. 11).
-    #[serde(default = "default_repulsion")]
-    pub vehicle_repulsion: RepulsionParams,
-    /// Repulsion from obstacles (eq. 8, 13).
-    #[serde(default = "default_repulsion")]
-    pub obstacle_repulsion: RepulsionParams,
-    /// Repulsion from the sides of S.
-    #[serde(default = "default_repulsion")]
-    pub boundary_repulsion: RepulsionParams,
-    /// Stall and oscillation detection, random-walk escape.
-    #[serde(default)]
-    pub local_minima: LocalMinimaSpec,
-    /// The guided strategy's planning and path following.
-    #[serde(default)]
-    pub guided: GuidedSpec,
-}
-
-impl Default for PlannerSpec {
-    fn default() -> Self {
-        toml::from_str("").expect("every planner field has a default")
-    }
-}
-
-/// Local-minimum handling (paper Sec. III: random walk).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LocalMinimaSpec {
-    /// Length of the progress window, s.
-    #[serde(default = "default_window")]
-    pub window_s: f64,
-    /// A vehicle is stalled when its progress over a window is below this
-    /// fraction of the distance it could cover (towards its goal, or net
-    /// displacement without a goal).
-    #[serde(default = "default_min_progress")]
-    pub min_progress_fraction: f64,
-    /// A vehicle oscillates when its commanded heading reverses (>90°) this
-    /// many times within a window.
-    #[serde(default = "default_max_flips")]
-    pub max_heading_flips: usize,
-    /// How long the first random-walk escape lasts, s; each next one lasts twice as long.
-    #[serde(default = "default_escape_duration")]
-    pub escape_duration_s: f64,
-    /// Strength of the random-walk pull that replaces the attraction during an escape (per km).
-    #[serde(default = "default_escape_gain")]
-    pub escape_gain: f64,
-    /// Standard deviation of the walk's direction change per √s, degrees.
-    #[serde(default = "default_walk_sigma")]
-    pub walk_sigma_deg: f64,
-    /// Escapes allowed per vehicle before it gives up (reported).
-    #[serde(default = "default_max_escapes")]
-    pub max_escapes: usize,
-}
-
-impl Default for LocalMinimaSpec {
-    fn default() -> Self {
-        toml::from_str("").expect("every local-minima field has a default")
-    }
-}
-
-/// The guided strategy: plan the space–time optimal path, follow it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GuidedSpec {
-    /// Grid spacing of the planner's space–time solve, m.
-    #[serde(default = "default_guided_resolution")]
-    pub resolution_m: f64,
-    /// Distance the plan keeps from the sides of S and from known obstacles, km.
-    #[serde(default = "default_guided_clearance")]
-    pub clearance_km: f64,
-    /// How far ahead along the path the followed point runs, km.
-    #[serde(default = "default_guided_lookahead")]
-    pub lookahead_km: f64,
-    /// Strength of the pull towards that point (per km).
-    #[serde(default = "default_guided_gain")]
-    pub gain: f64,
-    /// The plan treats E_tot above θ less this many standard deviations of
-    /// the network's noise as 100 times costlier: it stays undetected where
-    /// it can (5σ: a chance of about 3e-7 per step of a false alarm).
-    #[serde(default = "default_guided_detection_margin")]
-    pub detection_margin_sigma: f64,
-}
-
-impl Default for GuidedSpec {
-    fn default() -> Self {
-        toml::from_str("").expect("every guided field has a default")
-    }
-}
-
-fn default_guided_resolution() -> f64 {
-    500.0
-}
-fn default_guided_clearance() -> f64 {
-    2.0
-}
-fn default_guided_lookahead() -> f64 {
-    1.0
-}
-fn default_guided_detection_margin() -> f64 {
-    5.0
-}
-fn default_guided_gain() -> f64 {
-    40.0
-}
-
-/// How currents from files become a field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CurrentModelKind {
-    /// The paper's network (eq. 14) fitted by trainbr to the samples.
-    #[default]
-    Network,
-    /// The gridded data themselves, bilinear in space and linear in time (NetCDF only).
-    Grid,
-}
-
-/// The current field.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum CurrentsSpec {
-    /// Still water.
-    #[default]
-    None,
-    /// The same current everywhere.
-    Uniform {
-        /// (east, north), m/s.
-        velocity_mps: [f64; 2],
-    },
-    /// The periodic double gyre scaled to S.
-    DoubleGyre {
-        /// Peak eastward speed, m/s.
-        peak_speed_mps: f64,
-        /// Oscillation of the separatrix (0: steady).
-        #[serde(default = "default_gyre_epsilon")]
-        epsilon: f64,
-        /// Period of the oscillation, s.
-        #[serde(default = "default_gyre_period")]
-        period_s: f64,
-    },
-    /// Real data: CF NetCDF grids (`.nc`), CODAR LLUV files (`.ruv`, `.tuv`),
-    /// or a CSV of samples (`.csv`). Relative paths are relative to the
-    /// scenario file; `builtin:NAME` names data shipped inside silentrun.
-    File {
-        /// The files, one time series.
-        paths: Vec<String>,
-        /// Grid or network.
-        #[serde(default)]
-        model: CurrentModelKind,
-        /// Quality-control rule for NetCDF flags.
-        #[serde(default)]
-        qc: crate::currents::netcdf::QcRule,
-        /// Data time at t0, ISO 8601 UTC (default: the first time in the data).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        start_time: Option<String>,
-        /// Spacing of the resampled grid (model = "grid"), m.
-        #[serde(default = "default_grid_spacing")]
-        grid_spacing_m: f64,
-        /// Hidden units s of the network (model = "network").
-        #[serde(default = "default_hidden")]
-        hidden: usize,
-        /// Seed of the network's initial weights.
-        #[serde(default = "one_u64")]
-        fit_seed: u64,
-        /// A network already fitted by `silentrun currents fit` (skips fitting).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        network_file: Option<String>,
-    },
-}
-
 fn one() -> f64 {
     1.0
 }
-fn one_u64() -> u64 {
-    1
+fn default_vehicle_model() -> String {
+    crate::vehicle::DEFAULT_MODEL.to_string()
+}
+fn default_k() -> f64 {
+    crate::sensors::default_k()
+}
+fn default_alpha() -> f64 {
+    crate::sensors::default_alpha()
+}
+fn default_noise() -> f64 {
+    crate::sensors::default_noise()
 }
 fn default_sub_step() -> f64 {
     0.05
-}
-fn default_grid_spacing() -> f64 {
-    1000.0
-}
-fn default_hidden() -> usize {
-    10
-}
-fn default_cap() -> f64 {
-    1.5
-}
-fn default_k() -> f64 {
-    10.0
-}
-fn default_alpha() -> f64 {
-    2.0
-}
-fn default_noise() -> f64 {
-    0.03
 }
 fn default_sensor_speed() -> [f64; 2] {
     [0.1, 0.5]
@@ -553,48 +269,6 @@ fn default_collision_distance() -> f64 {
 }
 fn default_margin() -> f64 {
     6.0
-}
-fn default_w_exposure() -> f64 {
-    1000.0
-}
-fn default_w_current() -> f64 {
-    1.0
-}
-fn default_goal_gain() -> f64 {
-    0.5
-}
-fn default_course_gain() -> f64 {
-    1.0
-}
-fn default_repulsion() -> RepulsionParams {
-    RepulsionParams { eta: 200.0, rho0_km: 5.0 }
-}
-fn default_window() -> f64 {
-    600.0
-}
-fn default_min_progress() -> f64 {
-    0.1
-}
-fn default_max_flips() -> usize {
-    30
-}
-fn default_escape_duration() -> f64 {
-    600.0
-}
-fn default_escape_gain() -> f64 {
-    5.0
-}
-fn default_walk_sigma() -> f64 {
-    0.5
-}
-fn default_max_escapes() -> usize {
-    10
-}
-fn default_gyre_epsilon() -> f64 {
-    0.25
-}
-fn default_gyre_period() -> f64 {
-    43_200.0
 }
 
 impl ScenarioSpec {
@@ -635,6 +309,20 @@ impl ScenarioSpec {
     /// The scenario as TOML (what `scenario.resolved.toml` holds).
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a scenario always serialises")
+    }
+
+    /// S in metres.
+    pub fn region(&self) -> Region {
+        Region { width: km_to_m(self.region.width_km), height: km_to_m(self.region.height_km) }
+    }
+
+    /// Where and when the scenario needs its current field.
+    pub fn current_domain(&self) -> Domain {
+        let centre = match (self.region.centre_lat_deg, self.region.centre_lon_deg) {
+            (Some(lat_deg), Some(lon_deg)) => Some(LatLon { lat_deg, lon_deg }),
+            _ => None,
+        };
+        Domain { region: self.region(), centre, start_s: self.time.start_s, end_s: self.time.end_s }
     }
 
     /// Number of vehicles, explicit and random.

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::rng::{Purpose, stream};
 use crate::sensors::SensorNetwork;
-use crate::sim::sensor_from_spec;
+use crate::sensors::SensorPathSpec;
 use crate::units::{km_to_m, m_to_km};
 use rand::Rng;
 use std::f64::consts::TAU;
@@ -24,12 +24,20 @@ const MIN_OBSTACLE_GAP_KM: f64 = 1.0;
 /// A validated scenario without random blocks: every sensor, obstacle and
 /// vehicle is listed.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ExplicitScenario(ScenarioSpec);
+pub struct ExplicitScenario {
+    spec: ScenarioSpec,
+    file: String,
+}
 
 impl ExplicitScenario {
     /// The explicit spec.
     pub fn spec(&self) -> &ScenarioSpec {
-        &self.0
+        &self.spec
+    }
+
+    /// The file it was drawn from, for messages.
+    pub fn file(&self) -> &str {
+        &self.file
     }
 }
 
@@ -108,7 +116,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         let free = |p: [f64; 2]| explicit_obstacles.iter().all(|o| m_to_km(o.distance(km(p))) >= clearance.max(1e-3));
         // A vehicle must enter the network undetected: its start sees less
         // than half the threshold at t0 (noise-free).
-        let network = SensorNetwork { sensors: out.sensors.list.iter().map(sensor_from_spec).collect() };
+        let network = SensorNetwork { sensors: out.sensors.list.iter().map(SensorSpec::to_sensor).collect() };
         let at_start = network.snapshot(spec.time.start_s);
         let quiet = |p: [f64; 2]| at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold;
         for _ in 0..r.count {
@@ -178,7 +186,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
     }
 
     validate(&out).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
-    Ok(ExplicitScenario(out))
+    Ok(ExplicitScenario { spec: out, file: file.to_string() })
 }
 
 #[cfg(test)]

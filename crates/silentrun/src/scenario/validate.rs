@@ -2,34 +2,9 @@
 //! says what is allowed.
 
 use super::*;
+use crate::checks::{Check, finite, non_negative, point, positive, range};
 use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Region};
-use crate::units::km_to_m;
-
-type Check = std::result::Result<(), FieldError>;
-
-fn finite(field: &str, v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(FieldError::new(field, format!("{v} is not a finite number"), "give a finite number (no nan or inf)"))
-    }
-}
-
-fn positive(field: &str, v: f64) -> Check {
-    finite(field, v)?;
-    if v > 0.0 { Ok(()) } else { Err(FieldError::new(field, format!("{v} is not positive"), "give a value > 0")) }
-}
-
-fn non_negative(field: &str, v: f64) -> Check {
-    finite(field, v)?;
-    if v >= 0.0 { Ok(()) } else { Err(FieldError::new(field, format!("{v} is negative"), "give a value >= 0")) }
-}
-
-fn point(field: &str, p: [f64; 2]) -> Check {
-    finite(&format!("{field}[0]"), p[0])?;
-    finite(&format!("{field}[1]"), p[1])
-}
 
 use crate::units::km_point as km;
 
@@ -43,16 +18,6 @@ fn inside_region(field: &str, p: [f64; 2], region: &Region) -> Check {
             format!("[{}, {}] km lies outside S", p[0], p[1]),
             format!("give a point in [0, {}] x [0, {}] km", region.width / 1000.0, region.height / 1000.0),
         ))
-    }
-}
-
-fn range(field: &str, r: [f64; 2]) -> Check {
-    non_negative(&format!("{field}[0]"), r[0])?;
-    non_negative(&format!("{field}[1]"), r[1])?;
-    if r[0] <= r[1] {
-        Ok(())
-    } else {
-        Err(FieldError::new(field, format!("min {} exceeds max {}", r[0], r[1]), "give [min, max] with min <= max"))
     }
 }
 
@@ -76,7 +41,7 @@ pub(crate) fn obstacle_polygons(list: &[ObstacleSpec]) -> std::result::Result<Ve
 pub fn validate(s: &ScenarioSpec) -> Check {
     positive("region.width_km", s.region.width_km)?;
     positive("region.height_km", s.region.height_km)?;
-    let region = Region { width: km_to_m(s.region.width_km), height: km_to_m(s.region.height_km) };
+    let region = s.region();
     match (s.region.centre_lat_deg, s.region.centre_lon_deg) {
         (None, None) => {}
         (Some(lat), Some(lon)) => {
@@ -125,48 +90,9 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         ));
     }
 
-    positive("detection.threshold", s.detection.threshold)?;
-    if s.detection.exposure_cap.is_nan() || s.detection.exposure_cap <= 0.0 {
-        return Err(FieldError::new(
-            "detection.exposure_cap",
-            format!("{} is not a positive cap", s.detection.exposure_cap),
-            "give a value > 0, or inf for no cap",
-        ));
-    }
-
+    s.detection.validate()?;
     for (i, sensor) in s.sensors.list.iter().enumerate() {
-        let f = format!("sensors.list[{i}]");
-        positive(&format!("{f}.k"), sensor.k)?;
-        positive(&format!("{f}.alpha"), sensor.alpha)?;
-        non_negative(&format!("{f}.noise_sigma"), sensor.noise_sigma)?;
-        match &sensor.path {
-            SensorPathSpec::Fixed { at_km } => point(&format!("{f}.path.at_km"), *at_km)?,
-            SensorPathSpec::Linear { from_km, velocity_mps, t_ref_s } => {
-                point(&format!("{f}.path.from_km"), *from_km)?;
-                point(&format!("{f}.path.velocity_mps"), *velocity_mps)?;
-                finite(&format!("{f}.path.t_ref_s"), *t_ref_s)?;
-            }
-            SensorPathSpec::Waypoints { points } => {
-                if points.is_empty() {
-                    return Err(FieldError::new(
-                        format!("{f}.path.points"),
-                        "no waypoints",
-                        "list at least one waypoint",
-                    ));
-                }
-                for (j, w) in points.iter().enumerate() {
-                    finite(&format!("{f}.path.points[{j}].t_s"), w.t_s)?;
-                    point(&format!("{f}.path.points[{j}].at_km"), w.at_km)?;
-                    if j > 0 && w.t_s <= points[j - 1].t_s {
-                        return Err(FieldError::new(
-                            format!("{f}.path.points[{j}].t_s"),
-                            "waypoint times do not increase",
-                            "list waypoints in strictly increasing t_s",
-                        ));
-                    }
-                }
-            }
-        }
+        sensor.validate(&format!("sensors.list[{i}]"))?;
     }
     if let Some(r) = &s.sensors.random {
         positive("sensors.random.k", r.k)?;
@@ -289,96 +215,7 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         }
     }
 
-    let p = &s.planner;
-    non_negative("planner.w_exposure", p.w_exposure)?;
-    non_negative("planner.w_current", p.w_current)?;
-    non_negative("planner.goal_gain", p.goal_gain)?;
-    non_negative("planner.course_gain", p.course_gain)?;
-    for (name, r) in [
-        ("planner.vehicle_repulsion", &p.vehicle_repulsion),
-        ("planner.obstacle_repulsion", &p.obstacle_repulsion),
-        ("planner.boundary_repulsion", &p.boundary_repulsion),
-    ] {
-        positive(&format!("{name}.eta"), r.eta)?;
-        positive(&format!("{name}.rho0_km"), r.rho0_km)?;
-    }
-    let g = &p.guided;
-    positive("planner.guided.resolution_m", g.resolution_m)?;
-    non_negative("planner.guided.clearance_km", g.clearance_km)?;
-    non_negative("planner.guided.lookahead_km", g.lookahead_km)?;
-    positive("planner.guided.gain", g.gain)?;
-    non_negative("planner.guided.detection_margin_sigma", g.detection_margin_sigma)?;
-    if g.resolution_m < 50.0 {
-        return Err(FieldError::new(
-            "planner.guided.resolution_m",
-            "below 50 m the space-time grid of S grows past millions of nodes",
-            "use 250-1000 m",
-        ));
-    }
-    let lm = &p.local_minima;
-    positive("planner.local_minima.window_s", lm.window_s)?;
-    non_negative("planner.local_minima.min_progress_fraction", lm.min_progress_fraction)?;
-    positive("planner.local_minima.escape_duration_s", lm.escape_duration_s)?;
-    non_negative("planner.local_minima.escape_gain", lm.escape_gain)?;
-    non_negative("planner.local_minima.walk_sigma_deg", lm.walk_sigma_deg)?;
-    if lm.max_heading_flips == 0 {
-        return Err(FieldError::new(
-            "planner.local_minima.max_heading_flips",
-            "0 would flag every step",
-            "give a count >= 1",
-        ));
-    }
-
-    match &s.currents {
-        CurrentsSpec::None => {}
-        CurrentsSpec::Uniform { velocity_mps } => point("currents.velocity_mps", *velocity_mps)?,
-        CurrentsSpec::DoubleGyre { peak_speed_mps, epsilon, period_s } => {
-            non_negative("currents.peak_speed_mps", *peak_speed_mps)?;
-            non_negative("currents.epsilon", *epsilon)?;
-            positive("currents.period_s", *period_s)?;
-        }
-        CurrentsSpec::File { paths, model, start_time, grid_spacing_m, hidden, network_file, .. } => {
-            if s.region.centre_lat_deg.is_none() {
-                return Err(FieldError::new(
-                    "region.centre_lat_deg",
-                    "currents from files need S placed on the Earth",
-                    "give region.centre_lat_deg and region.centre_lon_deg",
-                ));
-            }
-            if paths.is_empty() && network_file.is_none() {
-                return Err(FieldError::new("currents.paths", "no data files", "list NetCDF, CODAR or CSV files"));
-            }
-            for (i, p) in paths.iter().enumerate() {
-                let ext = std::path::Path::new(p).extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
-                if !matches!(ext.as_str(), "nc" | "nc4" | "ruv" | "tuv" | "csv") {
-                    return Err(FieldError::new(
-                        format!("currents.paths[{i}]"),
-                        format!("`{p}` has no known extension"),
-                        "give .nc (CF NetCDF grid), .ruv/.tuv (CODAR LLUV) or .csv (samples) files",
-                    ));
-                }
-                if *model == CurrentModelKind::Grid && !matches!(ext.as_str(), "nc" | "nc4") {
-                    return Err(FieldError::new(
-                        format!("currents.paths[{i}]"),
-                        format!("`{p}` holds scattered samples, not a grid"),
-                        "use model = \"network\" for CODAR and CSV samples, or give NetCDF grids",
-                    ));
-                }
-            }
-            if let Some(t) = start_time {
-                if crate::currents::netcdf::parse_utc(t).is_none() {
-                    return Err(FieldError::new(
-                        "currents.start_time",
-                        format!("`{t}` is not a UTC time"),
-                        "give ISO 8601, e.g. 2022-02-21T12:00:00Z",
-                    ));
-                }
-            }
-            positive("currents.grid_spacing_m", *grid_spacing_m)?;
-            if *hidden == 0 {
-                return Err(FieldError::new("currents.hidden", "0 hidden units", "give s >= 1"));
-            }
-        }
-    }
+    s.planner.validate()?;
+    s.currents.validate(s.region.centre_lat_deg.is_some())?;
     Ok(())
 }

@@ -2,9 +2,12 @@
 //! a known trajectory s_i(t). Models are a trait, so heterogeneous sensors mix.
 
 mod network;
+mod settings;
 mod trajectory;
 
 pub use network::{SensorNetwork, SensorSnapshot};
+pub use settings::{DetectionSpec, SensorPathSpec, SensorSpec, WaypointSpec};
+pub(crate) use settings::{default_alpha, default_k, default_noise};
 pub use trajectory::SensorTrajectory;
 
 use crate::geometry::Vec2;

@@ -26,7 +26,7 @@ impl SensorNetwork {
         let mut snap = SensorSnapshot {
             network: self,
             positions: Vec::with_capacity(self.sensors.len()),
-            total_noise_sigma: self.sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt(),
+            total_noise_sigma: self.total_noise_sigma(),
         };
         self.snapshot_into(t, &mut snap);
         snap
@@ -40,6 +40,11 @@ impl SensorNetwork {
 }
 
 impl SensorNetwork {
+    /// Standard deviation of the summed noise Σ N_i (independent AWGN).
+    pub fn total_noise_sigma(&self) -> f64 {
+        self.sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt()
+    }
+
     /// Noise-free E_tot(q, t) without building a snapshot (for solvers that
     /// evaluate the field at arbitrary times).
     pub fn total_energy_at(&self, q: Vec2, t: f64) -> f64 {

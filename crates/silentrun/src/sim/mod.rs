@@ -1,11 +1,18 @@
-//! The simulator: composes world, planners, vehicle models and metrics, and
-//! steps the fleet synchronously at the planner step ts.
+//! The simulator: composes the world, the vehicles' steerings and vehicle
+//! models, and steps the fleet synchronously at the planner step ts.
+//! Everything computed from a run — metrics, trajectory rows, probes — is an
+//! [`Observer`] of its events.
 
-mod record;
+mod metrics;
+mod observer;
+mod probe;
 mod run;
+mod trajectory;
 mod world;
 
-pub use record::{NoRecording, Recorder, TrajectoryLog, TrajectoryRow};
-pub use run::{RunOutcome, simulate, simulate_with};
-pub(crate) use world::sensor_from_spec;
+pub use metrics::MetricsObserver;
+pub use observer::{Detected, Escaped, Moved, Observer, Sensed, Steered, Stepped, Stopped};
+pub use probe::{SteeringProbe, steering_potentials};
+pub use run::{RunOutcome, simulate};
+pub use trajectory::{TrajectoryLog, TrajectoryRow};
 pub use world::{VehicleSetup, World};

@@ -1,11 +1,16 @@
 //! The explicit scenario turned into runtime objects, in SI units.
 
 use crate::currents::CurrentField;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::{ConvexPolygon, Region, Vec2};
-use crate::scenario::{ExplicitScenario, PlannerSpec, ScenarioSpec, SensorPathSpec, SensorSpec};
-use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
+use crate::optimal::reference::{ReferenceScene, ReferenceVehicle};
+use crate::planner::{PlannerSpec, SteeringSetup, Strategy};
+use crate::registry::Registry;
+use crate::scenario::{ExplicitScenario, ScenarioSpec};
+use crate::sensors::{SensorNetwork, SensorSpec};
+use crate::units::km_point as km;
 use crate::units::km_to_m;
+use crate::vehicle::{VehicleInit, VehicleModel};
 use std::sync::Arc;
 
 /// One vehicle's fixed data.
@@ -28,6 +33,8 @@ pub struct VehicleSetup {
 pub struct World {
     /// The explicit scenario it was built from.
     pub spec: ScenarioSpec,
+    /// The scenario's file, for messages.
+    pub file: String,
     /// S.
     pub region: Region,
     /// t0, s.
@@ -57,105 +64,159 @@ pub struct World {
     /// Collision distance, m.
     pub collision_distance: f64,
     /// The fleet's vehicle model.
-    pub vehicle_kind: crate::scenario::VehicleKind,
+    pub vehicle_model: Arc<dyn VehicleModel>,
     /// Integration sub-step of dynamic models, s.
     pub sub_step: f64,
 }
 
-use crate::units::km_point as km;
-
-/// The runtime sensor of a sensor spec (SI units).
-pub(crate) fn sensor_from_spec(sp: &SensorSpec) -> Sensor {
-    Sensor {
-        model: Arc::new(PowerLawSensor { k: sp.k, alpha: sp.alpha, noise_sigma: sp.noise_sigma }),
-        trajectory: match &sp.path {
-            SensorPathSpec::Fixed { at_km } => SensorTrajectory::Fixed(km(*at_km)),
-            SensorPathSpec::Linear { from_km, velocity_mps, t_ref_s } => SensorTrajectory::Linear {
-                origin: km(*from_km),
-                velocity: Vec2::new(velocity_mps[0], velocity_mps[1]),
-                t_ref: *t_ref_s,
-            },
-            SensorPathSpec::Waypoints { points } => {
-                SensorTrajectory::Waypoints(points.iter().map(|w| (w.t_s, km(w.at_km))).collect())
+fn vehicle_setups(s: &ScenarioSpec) -> Vec<VehicleSetup> {
+    s.vehicles
+        .list
+        .iter()
+        .map(|v| {
+            let start = km(v.start_km);
+            let goal = v.goal_km.map(km);
+            let course = match (v.course_deg, goal) {
+                (Some(c), _) => {
+                    let a = (90.0 - c).to_radians();
+                    Vec2::new(a.cos(), a.sin())
+                }
+                (None, Some(g)) => (g - start).try_normalize(0.0).unwrap_or(Vec2::new(1.0, 0.0)),
+                (None, None) => unreachable!("validated: a goal or a course"),
+            };
+            VehicleSetup {
+                start,
+                goal,
+                course,
+                speed: v.speed_mps.unwrap_or(s.vehicles.speed_mps),
+                max_turn_rate: v.max_turn_rate_deg_s.unwrap_or(s.vehicles.max_turn_rate_deg_s).to_radians(),
             }
-        },
-    }
+        })
+        .collect()
 }
 
 impl World {
-    /// Builds the world of an explicit scenario, its current field included
-    /// (which may read data files and fit a network: see
-    /// [`crate::currents::build::build_current`]).
+    /// Builds the world of an explicit scenario with the built-in models,
+    /// its current field included (which may read data files and fit a
+    /// network: see [`crate::currents::build::build_current`]).
     pub fn build(explicit: &ExplicitScenario) -> Result<Self> {
-        let current = crate::currents::build::build_current(
-            explicit.spec(),
-            crate::scenario::DEFAULT_SCENARIO_NAME,
-            &mut |_| {},
-        )?;
+        let s = explicit.spec();
+        let current =
+            crate::currents::build::build_current(&s.currents, &s.current_domain(), explicit.file(), &mut |_| {})?;
         Self::build_with(explicit, current.field)
     }
 
     /// Builds the world of an explicit scenario around an already built
-    /// current field (built once and shared by every run of a compare).
+    /// current field (built once and shared by every run of a compare),
+    /// with the built-in vehicle models.
     pub fn build_with(explicit: &ExplicitScenario, current: Arc<dyn CurrentField>) -> Result<Self> {
+        Self::build_in(explicit, current, &Registry::builtin())
+    }
+
+    /// As [`World::build_with`], looking the vehicle model up in `registry`.
+    pub fn build_in(explicit: &ExplicitScenario, current: Arc<dyn CurrentField>, registry: &Registry) -> Result<Self> {
         let s = explicit.spec();
-        let region = Region { width: km_to_m(s.region.width_km), height: km_to_m(s.region.height_km) };
-        let sensors = s.sensors.list.iter().map(sensor_from_spec).collect();
+        let file = explicit.file().to_string();
+        let invalid = |error| Error::Invalid { file: file.clone(), error };
+        let vehicle_model = registry.vehicle_model(&s.vehicles.vehicle, "vehicles.vehicle").map_err(invalid)?;
         let obstacles = s
             .obstacles
             .list
             .iter()
             .map(|o| ConvexPolygon::new(o.vertices_km.iter().map(|v| km(*v)).collect()).expect("validated"))
             .collect();
-
-        let vehicles = s
-            .vehicles
-            .list
-            .iter()
-            .map(|v| {
-                let start = km(v.start_km);
-                let goal = v.goal_km.map(km);
-                let course = match (v.course_deg, goal) {
-                    (Some(c), _) => {
-                        let a = (90.0 - c).to_radians();
-                        Vec2::new(a.cos(), a.sin())
-                    }
-                    (None, Some(g)) => (g - start).try_normalize(0.0).unwrap_or(Vec2::new(1.0, 0.0)),
-                    (None, None) => unreachable!("validated: a goal or a course"),
-                };
-                VehicleSetup {
-                    start,
-                    goal,
-                    course,
-                    speed: v.speed_mps.unwrap_or(s.vehicles.speed_mps),
-                    max_turn_rate: v.max_turn_rate_deg_s.unwrap_or(s.vehicles.max_turn_rate_deg_s).to_radians(),
-                }
-            })
-            .collect();
         let duration = s.time.end_s - s.time.start_s;
-        Ok(Self {
+        let world = Self {
             spec: s.clone(),
-            region,
+            file: file.clone(),
+            region: s.region(),
             t0: s.time.start_s,
             dt: s.time.step_s,
             steps: (duration / s.time.step_s).round() as usize,
-            network: SensorNetwork { sensors },
+            network: SensorNetwork { sensors: s.sensors.list.iter().map(SensorSpec::to_sensor).collect() },
             obstacles,
             sensing_range: km_to_m(s.obstacles.sensing_range_km),
             current,
-            vehicles,
+            vehicles: vehicle_setups(s),
             planner: s.planner.clone(),
             threshold: s.detection.threshold,
             exposure_cap: s.detection.exposure_cap,
             goal_tolerance: s.vehicles.goal_tolerance_m,
             collision_distance: s.vehicles.collision_distance_m,
-            vehicle_kind: s.vehicles.vehicle,
+            vehicle_model,
             sub_step: s.vehicles.sub_step_s,
-        })
+        };
+        for j in 0..world.vehicles.len() {
+            world.vehicle_model.validate(&world.vehicle_init(j)).map_err(invalid)?;
+        }
+        Ok(world)
     }
 
     /// tf, s.
     pub fn t_final(&self) -> f64 {
         self.t0 + self.steps as f64 * self.dt
+    }
+
+    /// How vehicle `j` starts: at rest at its start, heading along its course.
+    pub fn vehicle_init(&self, j: usize) -> VehicleInit {
+        let v = &self.vehicles[j];
+        VehicleInit {
+            position: v.start,
+            heading: v.course.y.atan2(v.course.x),
+            speed: v.speed,
+            max_turn_rate: v.max_turn_rate,
+            sub_step_s: self.sub_step,
+        }
+    }
+
+    /// What a strategy knows of vehicle `j` when run `run` starts.
+    pub fn steering_setup(&self, j: usize, run: u64) -> SteeringSetup<'_> {
+        let v = &self.vehicles[j];
+        SteeringSetup {
+            vehicle: j,
+            goal: v.goal,
+            course: v.course,
+            speed: v.speed,
+            settings: &self.planner,
+            region: self.region,
+            network: &self.network,
+            threshold: self.threshold,
+            exposure_cap: self.exposure_cap,
+            goal_tolerance: self.goal_tolerance,
+            t0: self.t0,
+            t_final: self.t_final(),
+            dt: self.dt,
+            seed: self.spec.seed,
+            run,
+        }
+    }
+
+    /// The world as the optimal references see it (plain data).
+    pub fn reference_scene(&self) -> ReferenceScene<'_> {
+        ReferenceScene {
+            network: &self.network,
+            region: self.region,
+            obstacles: &self.obstacles,
+            exposure_cap: self.exposure_cap,
+            t0: self.t0,
+            t_final: self.t_final(),
+            goal_tolerance: self.goal_tolerance,
+        }
+    }
+
+    /// Every vehicle as the optimal references see it.
+    pub fn reference_vehicles(&self) -> Vec<ReferenceVehicle> {
+        self.vehicles
+            .iter()
+            .enumerate()
+            .map(|(vehicle, v)| ReferenceVehicle { vehicle, start: v.start, goal: v.goal, speed: v.speed })
+            .collect()
+    }
+
+    /// The strategy the scenario's `planner.strategy` names, in `registry`.
+    pub fn strategy_in(&self, registry: &Registry) -> Result<Arc<dyn Strategy>> {
+        registry
+            .strategy(&self.planner.strategy, "planner.strategy")
+            .map_err(|error| Error::Invalid { file: self.file.clone(), error })
     }
 }

@@ -1,10 +1,27 @@
 //! The kinematic vehicle: constant speed over ground, course turning towards
 //! the command at a bounded rate.
 
-use super::{Command, VehicleModel};
+use super::{Command, Vehicle, VehicleInit, VehicleModel};
 use crate::currents::CurrentField;
 use crate::geometry::Vec2;
 use crate::units::wrap_angle;
+
+/// The model's name in scenarios.
+pub const NAME: &str = "kinematic";
+
+/// The kinematic model kind (`vehicles.vehicle = "kinematic"`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Kinematic;
+
+impl VehicleModel for Kinematic {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn build(&self, init: &VehicleInit) -> Box<dyn Vehicle> {
+        Box::new(KinematicVehicle { max_turn_rate: init.max_turn_rate, position: init.position, heading: init.heading })
+    }
+}
 
 /// Constant-ground-speed point vehicle with a turn-rate limit. The current
 /// does not move it off its course (the speed-over-ground autopilot of the
@@ -13,42 +30,31 @@ use crate::units::wrap_angle;
 pub struct KinematicVehicle {
     /// Largest course change rate, rad/s.
     pub max_turn_rate: f64,
-}
-
-/// Position and course of a kinematic vehicle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KinematicState {
     /// Position, metres.
     pub position: Vec2,
     /// Course over ground, radians from east.
     pub heading: f64,
 }
 
-impl VehicleModel for KinematicVehicle {
-    type State = KinematicState;
-
-    fn initial_state(&self, position: Vec2, heading: f64) -> KinematicState {
-        KinematicState { position, heading }
-    }
-
-    fn step(&self, s: &mut KinematicState, c: Command, _current: &dyn CurrentField, _t: f64, dt: f64) {
+impl Vehicle for KinematicVehicle {
+    fn step(&mut self, c: Command, _current: &dyn CurrentField, _t: f64, dt: f64) {
         let max_turn = self.max_turn_rate * dt;
-        let turn = wrap_angle(c.heading - s.heading).clamp(-max_turn, max_turn);
-        s.heading = wrap_angle(s.heading + turn);
+        let turn = wrap_angle(c.heading - self.heading).clamp(-max_turn, max_turn);
+        self.heading = wrap_angle(self.heading + turn);
         // Exact arc for the turn (straight when turn = 0), so that the speed
         // over ground is exactly the commanded one.
         let dist = c.ground_speed * dt;
-        let mid = s.heading - 0.5 * turn;
+        let mid = self.heading - 0.5 * turn;
         let chord = if turn.abs() > 1e-9 { dist * (0.5 * turn).sin() / (0.5 * turn) } else { dist };
-        s.position += Vec2::new(mid.cos(), mid.sin()) * chord;
+        self.position += Vec2::new(mid.cos(), mid.sin()) * chord;
     }
 
-    fn position(&self, s: &KinematicState) -> Vec2 {
-        s.position
+    fn position(&self) -> Vec2 {
+        self.position
     }
 
-    fn heading(&self, s: &KinematicState) -> f64 {
-        s.heading
+    fn heading(&self) -> f64 {
+        self.heading
     }
 }
 
@@ -59,16 +65,17 @@ mod tests {
 
     #[test]
     fn turns_at_the_limit_and_keeps_speed() {
-        let v = KinematicVehicle { max_turn_rate: 0.1 };
-        let mut s = v.initial_state(Vec2::zeros(), 0.0);
+        let init =
+            VehicleInit { position: Vec2::zeros(), heading: 0.0, speed: 2.0, max_turn_rate: 0.1, sub_step_s: 0.05 };
+        let mut v = Kinematic.build(&init);
         let c = Command { heading: std::f64::consts::PI / 2.0, ground_speed: 2.0 };
-        v.step(&mut s, c, &NoCurrent, 0.0, 1.0);
-        assert!((s.heading - 0.1).abs() < 1e-12);
-        let chord = s.position.norm();
+        v.step(c, &NoCurrent, 0.0, 1.0);
+        assert!((v.heading() - 0.1).abs() < 1e-12);
+        let chord = v.position().norm();
         assert!(chord < 2.0 && chord > 1.99);
         for _ in 0..100 {
-            v.step(&mut s, c, &NoCurrent, 0.0, 1.0);
+            v.step(c, &NoCurrent, 0.0, 1.0);
         }
-        assert!((s.heading - std::f64::consts::PI / 2.0).abs() < 1e-12);
+        assert!((v.heading() - std::f64::consts::PI / 2.0).abs() < 1e-12);
     }
 }

@@ -1,17 +1,28 @@
-//! Vehicle models: how a commanded heading and ground speed become motion.
+//! Vehicle models: how a commanded course and ground speed become motion.
 //!
 //! The planner sets only the heading (paper Sec. IV); the vehicle keeps a
-//! constant speed over ground. A model owns its state type; the simulator is
-//! generic over the model, so a dynamic model (REMUS 100) plugs in without
-//! touching the planner.
+//! constant speed over ground. Two small traits, one per concept:
+//!
+//! - [`VehicleModel`] is a kind of vehicle, registered by name (one file
+//!   each: [`kinematic`], [`remus100`]); it builds the vehicles of a run;
+//! - [`Vehicle`] is one simulated vehicle, owning its state: `step` it under
+//!   a [`Command`] in a current field, read its position, heading and
+//!   telemetry.
+//!
+//! The simulator knows no model by name: the scenario's `vehicles.vehicle`
+//! is looked up in the [`crate::registry::Registry`].
 
-mod kinematic;
+pub mod kinematic;
 pub mod remus100;
 
-pub use kinematic::{KinematicState, KinematicVehicle};
+pub use kinematic::{Kinematic, KinematicVehicle};
 
+use crate::checks::Check;
 use crate::currents::CurrentField;
 use crate::geometry::Vec2;
+
+/// Name of the default vehicle model.
+pub const DEFAULT_MODEL: &str = kinematic::NAME;
 
 /// What the planner asks of a vehicle for one planner step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,22 +33,56 @@ pub struct Command {
     pub ground_speed: f64,
 }
 
-/// A vehicle's equations of motion.
+/// Everything a vehicle model needs to start one vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleInit {
+    /// Start, metres.
+    pub position: Vec2,
+    /// Initial heading (course over ground), radians counter-clockwise from east.
+    pub heading: f64,
+    /// Speed over ground it will be commanded, m/s.
+    pub speed: f64,
+    /// Largest course change rate of kinematic models, rad/s.
+    pub max_turn_rate: f64,
+    /// Integration sub-step of dynamic models (`vehicles.sub_step_s`), s.
+    pub sub_step_s: f64,
+}
+
+/// A kind of vehicle: builds the simulated vehicles of a run.
 pub trait VehicleModel: Send + Sync + std::fmt::Debug {
-    /// The model's state.
-    type State: Clone + std::fmt::Debug + Send;
-    /// The state of a vehicle at rest in the water at `position`, pointing at `heading`.
-    fn initial_state(&self, position: Vec2, heading: f64) -> Self::State;
-    /// Advances `state` by `dt` seconds under `command`, in the current field.
-    fn step(&self, state: &mut Self::State, command: Command, current: &dyn CurrentField, t: f64, dt: f64);
+    /// The name in scenarios (`vehicles.vehicle`) and on the command line.
+    fn name(&self) -> &str;
+    /// A readable name for figure titles (default: the name).
+    fn label(&self) -> &str {
+        self.name()
+    }
+    /// Checks the fleet settings this model reads (e.g. its sub-step); the
+    /// error names the field. Called when a world is built.
+    fn validate(&self, _init: &VehicleInit) -> Check {
+        Ok(())
+    }
+    /// One vehicle at rest at `init.position`, pointing at `init.heading`.
+    fn build(&self, init: &VehicleInit) -> Box<dyn Vehicle>;
+}
+
+/// One simulated vehicle: its equations of motion and its state.
+pub trait Vehicle: Send + std::fmt::Debug {
+    /// Advances the state by `dt` seconds from time `t` under `command`, in the current field.
+    fn step(&mut self, command: Command, current: &dyn CurrentField, t: f64, dt: f64);
     /// Position, metres.
-    fn position(&self, state: &Self::State) -> Vec2;
+    fn position(&self) -> Vec2;
     /// Heading (course over ground for kinematic models), radians from east.
-    fn heading(&self, state: &Self::State) -> f64;
+    fn heading(&self) -> f64;
     /// Actuators and body velocities, for dynamic models (None for kinematic ones).
-    fn telemetry(&self, _state: &Self::State) -> Option<Telemetry> {
+    fn telemetry(&self) -> Option<Telemetry> {
         None
     }
+}
+
+/// The vehicle models shipped with silentrun, in the order they are listed.
+/// Adding a model: one file implementing [`VehicleModel`], one line here.
+pub fn builtin() -> Vec<std::sync::Arc<dyn VehicleModel>> {
+    vec![std::sync::Arc::new(Kinematic), std::sync::Arc::new(remus100::Remus100::default())]
 }
 
 /// What a dynamic vehicle model reports at a planner step.

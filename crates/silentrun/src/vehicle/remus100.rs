@@ -8,7 +8,7 @@
 //! States through the water: surge `u`, sway `v`, yaw rate `r`; position north
 //! and east; heading `ψ`. Inside this module the heading is a COMPASS angle
 //! (radians clockwise from north) and `r` is positive clockwise seen from
-//! above, as in the thesis; the [`VehicleModel`] boundary converts to the
+//! above, as in the thesis; the [`Vehicle`] boundary converts to the
 //! simulator's mathematical angles (`math = π/2 − ψ`). The origin of the body
 //! frame is the centre of buoyancy, with `x_g = y_g = 0`:
 //!
@@ -52,7 +52,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Command, Telemetry, VehicleModel};
+use super::{Command, Telemetry, Vehicle, VehicleInit, VehicleModel};
 use crate::currents::{CurrentField, UniformCurrent};
 use crate::error::FieldError;
 use crate::geometry::Vec2;
@@ -254,8 +254,9 @@ impl Remus100Params {
     }
 }
 
-/// The REMUS 100 (or any vehicle described by a [`Remus100Params`] table) as a
-/// [`VehicleModel`].
+/// The REMUS 100 (or any vehicle described by a [`Remus100Params`] table):
+/// its dynamics and autopilots, and the registered [`VehicleModel`]
+/// `remus100` (whose vehicles take the scenario's `vehicles.sub_step_s`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Remus100 {
     /// Coefficients, limits and gains.
@@ -614,7 +615,7 @@ impl Remus100 {
     /// Closed loop: commanded course over ground `course_deg` (compass) and
     /// speed over ground `ground_speed` (m/s) in a uniform current
     /// `current_east_north` (m/s), from rest at the origin pointing at the
-    /// course, for `duration_s`, through [`VehicleModel::step`] with 1 s steps.
+    /// course, for `duration_s`, through [`Remus100::step`] with 1 s steps.
     /// Sampled every second from t = 0.
     pub fn closed_loop(
         &self,
@@ -652,12 +653,11 @@ impl Remus100 {
     }
 }
 
-impl VehicleModel for Remus100 {
-    type State = Remus100State;
+impl Remus100 {
 
     /// At rest in the water (u = v = r = 0, propeller stopped, rudder amidships)
     /// at `position`, pointing at the math angle `heading`.
-    fn initial_state(&self, position: Vec2, heading: f64) -> Remus100State {
+    pub fn initial_state(&self, position: Vec2, heading: f64) -> Remus100State {
         Remus100State {
             north_m: position.y,
             east_m: position.x,
@@ -678,7 +678,7 @@ impl VehicleModel for Remus100 {
     /// Runs the autopilots and RK4 at `params.sub_step_s` over `dt` (whole
     /// sub-steps, then a partial one for the remainder); the current is looked
     /// up at every RK4 stage.
-    fn step(&self, st: &mut Remus100State, command: Command, current: &dyn CurrentField, t: f64, dt: f64) {
+    pub fn step(&self, st: &mut Remus100State, command: Command, current: &dyn CurrentField, t: f64, dt: f64) {
         st.saturated_s = 0.0;
         let mut tk = t;
         for h in sub_steps(dt, self.params.sub_step_s) {
@@ -701,19 +701,21 @@ impl VehicleModel for Remus100 {
         }
     }
 
-    fn position(&self, st: &Remus100State) -> Vec2 {
+    /// Position (east, north), metres.
+    pub fn position(&self, st: &Remus100State) -> Vec2 {
         Vec2::new(st.east_m, st.north_m)
     }
 
     /// Course over ground of the last sub-step's ground velocity when moving
     /// (faster than 1e-6 m/s), else the body heading; both as math angles
     /// (radians counter-clockwise from east).
-    fn heading(&self, st: &Remus100State) -> f64 {
+    pub fn heading(&self, st: &Remus100State) -> f64 {
         let g = st.ground_velocity;
         if g.norm() > 1e-6 { g.y.atan2(g.x) } else { compass_to_math(st.psi_rad) }
     }
 
-    fn telemetry(&self, st: &Remus100State) -> Option<Telemetry> {
+    /// Actuators and body velocities of `st`.
+    pub fn telemetry(&self, st: &Remus100State) -> Option<Telemetry> {
         Some(Telemetry {
             rpm: st.rpm,
             rudder_deg: st.rudder_rad.to_degrees(),
@@ -722,6 +724,53 @@ impl VehicleModel for Remus100 {
             r_deg_s: st.r.to_degrees(),
             saturated_s: st.saturated_s,
         })
+    }
+}
+
+/// The model's name in scenarios.
+pub const NAME: &str = "remus100";
+
+impl VehicleModel for Remus100 {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn label(&self) -> &str {
+        "REMUS 100"
+    }
+
+    fn build(&self, init: &VehicleInit) -> Box<dyn Vehicle> {
+        // The turn rate comes from the dynamics; max_turn_rate_deg_s does not apply.
+        let dynamics = Remus100::new(Remus100Params { sub_step_s: init.sub_step_s, ..self.params.clone() });
+        let state = dynamics.initial_state(init.position, init.heading);
+        Box::new(Remus100Vehicle { dynamics, state })
+    }
+}
+
+/// One simulated REMUS 100: the dynamics and the state they advance.
+#[derive(Debug, Clone)]
+pub struct Remus100Vehicle {
+    /// Coefficients, limits, gains and sub-step.
+    pub dynamics: Remus100,
+    /// Body velocities, pose, actuators and autopilot memory.
+    pub state: Remus100State,
+}
+
+impl Vehicle for Remus100Vehicle {
+    fn step(&mut self, command: Command, current: &dyn CurrentField, t: f64, dt: f64) {
+        self.dynamics.step(&mut self.state, command, current, t, dt);
+    }
+
+    fn position(&self) -> Vec2 {
+        self.dynamics.position(&self.state)
+    }
+
+    fn heading(&self) -> f64 {
+        self.dynamics.heading(&self.state)
+    }
+
+    fn telemetry(&self) -> Option<Telemetry> {
+        self.dynamics.telemetry(&self.state)
     }
 }
 

@@ -1,0 +1,237 @@
+//! The command line: every command, its options and their help.
+
+use clap::{Args, Parser, Subcommand};
+use silentrun::optimal::breach::Side;
+use silentrun::registry::Registry;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "silentrun",
+    version,
+    about = "Minimum-exposure paths for vehicle fleets crossing mobile sensor networks"
+)]
+#[command(
+    after_help = "Examples:\n  silentrun compare                 # Table I on the built-in default scenario\n  silentrun run --out out/run       # one simulation, CSV and JSON outputs\n  silentrun scenario --out my.toml  # write the default scenario to edit"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Simulate one scenario with one strategy and write trajectories and metrics.
+    #[command(after_help = "Example:\n  silentrun run my.toml --strategy minimum-energy --seed 7 --out out/me\n\n\
+        Writes DIR/trajectories.csv, sensors.csv, obstacles.csv, metrics.json and scenario.resolved.toml\n\
+        (and DIR/replay.html with --replay).")]
+    Run(RunArgs),
+    /// The Table I experiment: R random scenarios × every strategy, mean ± std.
+    #[command(after_help = "Example:\n  silentrun compare --runs 20 --seed 1 --jobs 2 --out out/compare\n\n\
+        Results do not depend on --jobs. Writes DIR/compare.json, compare.md, scenario.toml and\n\
+        scenarios/run-NNN.resolved.toml (the explicit scenario of each run; `silentrun run` reruns it).")]
+    Compare(CompareArgs),
+    /// Each vehicle's globally optimal minimum-exposure path beside every strategy's exposure.
+    #[command(
+        after_help = "Example:\n  silentrun optimal --seed 1 --out out/optimal\n\n        Writes DIR/optimal.json and optimal_paths.csv (vehicle, t_s, x_m, y_m)."
+    )]
+    Optimal(OptimalArgs),
+    /// The network's worst-case coverage: least-exposure crossing and maximal breach path.
+    #[command(
+        after_help = "Example:\n  silentrun breach --from west --to east --at 7200 --out out/breach\n\n        Writes DIR/breach.json and breach_paths.csv (path, x_m, y_m)."
+    )]
+    Breach(BreachArgs),
+    /// Draw publication figures (PNG, SVG) from a `run` or `compare` output folder alone.
+    #[command(after_help = "Examples:\n  silentrun plot out/run                       # every figure of a run\n  \
+        silentrun plot out/run --kind potential,energy --times 0.5h,3h --vehicle 2\n  \
+        silentrun plot out/compare                   # the Table I comparison\n\n\
+        Kinds: currents (Fig. 1), potential (Fig. 2), energy (Fig. 3a-c), paths (Fig. 3d), surface (Fig. 4),\n\
+        timeseries, compare (from a compare folder), or all. Without --times, potential and energy are drawn\n\
+        at 0.1, 2.5 and 4 h, currents and surface at 4 h (clipped to the run). Writes DIR/figures/.")]
+    Plot(PlotArgs),
+    /// Write the built-in default scenario as commented TOML, to edit.
+    #[command(after_help = "Example:\n  silentrun scenario --out my.toml && silentrun run my.toml")]
+    Scenario {
+        /// Target file (standard output when omitted). An existing file is kept unless --force.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Real ocean currents: inspect data files, fit the paper's network, sample a source.
+    Currents {
+        #[command(subcommand)]
+        command: crate::currents_cmd::CurrentsCommand,
+    },
+    /// Standard manoeuvres of the REMUS 100 model: speed law, turning circle, step response, currents.
+    #[command(after_help = "Example:\n  silentrun vehicle --rpm 1500 --rudder 10")]
+    Vehicle(crate::vehicle_cmd::Manoeuvres),
+    /// Time the default `compare` (vehicle-steps per second) and the current models.
+    #[command(after_help = "Example:\n  silentrun bench --runs 5 --repeat 5\n  silentrun bench --suite currents")]
+    Bench(BenchArgs),
+}
+
+/// A registered strategy's name (the error lists them).
+fn strategy_name(s: &str) -> Result<String, String> {
+    Registry::builtin().strategy(s, "--strategy").map(|_| s.to_string()).map_err(|e| format!("{}; {}", e.problem, e.fix))
+}
+
+/// A registered vehicle model's name (the error lists them).
+fn vehicle_name(s: &str) -> Result<String, String> {
+    Registry::builtin()
+        .vehicle_model(s, "--vehicle")
+        .map(|_| s.to_string())
+        .map_err(|e| format!("{}; {}", e.problem, e.fix))
+}
+
+/// What `run` and `compare` may override in a scenario.
+#[derive(Args, Clone)]
+pub struct Overrides {
+    /// Scenario file (TOML); the built-in default when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Vehicle model: kinematic or remus100 (default: the scenario's).
+    #[arg(long, value_parser = vehicle_name)]
+    pub vehicle: Option<String>,
+    /// Seed of every random draw (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+#[derive(Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scenario: Overrides,
+    /// Strategy: potential-field, minimum-energy, obstacle-avoidance or guided (default: the scenario's).
+    #[arg(long, value_parser = strategy_name)]
+    pub strategy: Option<String>,
+    /// Output folder (created if missing; files in it are replaced atomically).
+    #[arg(long, default_value = "out/run")]
+    pub out: PathBuf,
+    /// Index of the random streams (scenario draws, noise, escapes); `compare` uses 0..R-1,
+    /// so `--run-index 3` on compare's scenarios/run-003.resolved.toml replays its run 3.
+    #[arg(long, default_value_t = 0)]
+    pub run_index: u64,
+    /// Also write DIR/replay.html: an interactive, self-contained replay of the run (open it in a browser).
+    #[arg(long)]
+    pub replay: bool,
+    /// Also draw every figure (PNG and SVG) into DIR/figures/, as `silentrun plot DIR` would.
+    #[arg(long)]
+    pub plots: bool,
+}
+
+#[derive(Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub scenario: Overrides,
+    /// Number of random scenarios R (the paper: 5).
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Also compute each vehicle's optimal path and every strategy's gap to it.
+    #[arg(long)]
+    pub optimal: bool,
+    /// Strategies to compare, comma-separated (default: all, Table I's three then guided).
+    #[arg(long, value_delimiter = ',', value_parser = strategy_name)]
+    pub strategies: Vec<String>,
+    /// Also write run 0 of every strategy as a full run folder DIR/runs/STRATEGY/ with its replay.html.
+    #[arg(long)]
+    pub replay: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Also draw the comparison figure (PNG and SVG) into DIR/figures/, and run 0 of every
+    /// strategy as a run folder DIR/runs/STRATEGY/ with all its figures.
+    #[arg(long)]
+    pub plots: bool,
+}
+
+#[derive(Args)]
+pub struct OptimalArgs {
+    /// Scenario file (TOML); the built-in default when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Only this vehicle.
+    #[arg(long)]
+    pub vehicle: Option<usize>,
+    /// Seed of every random draw (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Index of the random streams (a compare run).
+    #[arg(long, default_value_t = 0)]
+    pub run_index: u64,
+    /// Grid spacing of the space-time solver, m.
+    #[arg(long, default_value_t = 500.0)]
+    pub resolution_m: f64,
+    /// Local refinement sweeps of the optimal path on the continuous field.
+    #[arg(long, default_value_t = 5)]
+    pub refine: usize,
+    /// Output folder.
+    #[arg(long, default_value = "out/optimal")]
+    pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct BreachArgs {
+    /// Scenario file (TOML); the built-in default when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Side the crossing starts from: west, east, south or north.
+    #[arg(long, default_value = "west")]
+    pub from: Side,
+    /// Opposite side it must reach.
+    #[arg(long, default_value = "east")]
+    pub to: Side,
+    /// Time of the sensor positions, s (default t0).
+    #[arg(long)]
+    pub at: Option<f64>,
+    /// Seed of every random draw (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Grid spacing, m.
+    #[arg(long, default_value_t = 250.0)]
+    pub resolution_m: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/breach")]
+    pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct PlotArgs {
+    /// The --out folder of `silentrun run` or `silentrun compare`.
+    pub dir: PathBuf,
+    /// Figure kinds, comma-separated: currents, potential, energy, paths, surface, timeseries, compare or all.
+    #[arg(long, default_value = "all")]
+    pub kind: String,
+    /// Times of the time-dependent figures, comma-separated: 2.5h, 30min, 900s or seconds.
+    #[arg(long)]
+    pub times: Option<String>,
+    /// The vehicle whose potential U is drawn.
+    #[arg(long, default_value_t = 0)]
+    pub vehicle: usize,
+    /// Image formats, comma-separated: png, svg.
+    #[arg(long, default_value = "png,svg")]
+    pub format: String,
+    /// Image width, px (text is sized for 1200).
+    #[arg(long, default_value_t = 1200)]
+    pub width: u32,
+    /// Also rewrite DIR/replay.html from a run folder's files.
+    #[arg(long)]
+    pub replay: bool,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// What to time: compare, remus (compare with REMUS 100 vehicles), currents, eikonal or all.
+    #[arg(long, default_value = "all")]
+    pub suite: String,
+    /// Runs per compare.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// How many times to time it.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}

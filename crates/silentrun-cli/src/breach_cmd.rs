@@ -1,0 +1,48 @@
+//! `silentrun breach`: the network's worst-case coverage at one time.
+
+use crate::args::BreachArgs;
+use crate::run_cmd::load;
+use anyhow::{Context, Result};
+use silentrun::optimal::breach::analyse;
+use silentrun::optimal::fmm::path_length;
+use silentrun::output::csv_rows::{BreachPathRecord, to_csv};
+use silentrun::output::{KeyOrder, create_dir, write_atomic, write_json};
+use silentrun::scenario::resolve_named;
+use silentrun::sim::World;
+
+/// Least-exposure crossing and maximal breach path; writes breach.json and breach_paths.csv.
+pub fn breach(a: &BreachArgs) -> Result<()> {
+    let (from, to, h) = (a.from, a.to, a.resolution_m);
+    anyhow::ensure!(from != to, "--from and --to must be different sides");
+    anyhow::ensure!(h > 0.0 && h.is_finite(), "--resolution-m must be positive");
+    let (mut spec, file) = load(a.scenario.as_deref())?;
+    if let Some(s) = a.seed {
+        spec.seed = s;
+    }
+    let explicit = resolve_named(&spec, 0, &file)?;
+    // Breach analysis needs no currents: a still field keeps it cheap.
+    let world = World::build_with(&explicit, std::sync::Arc::new(silentrun::currents::NoCurrent))?;
+    let at = a.at.unwrap_or(world.t0);
+    let r = analyse(&world.reference_scene(), from, to, at, h)
+        .with_context(|| format!("no crossing from {from:?} to {to:?} avoids the obstacles"))?;
+    println!("silentrun breach: {file}, sensors frozen at t = {at} s, grid {h} m, {from:?} → {to:?}");
+    println!(
+        "  least exposure of any crossing: {:.1} E·m (grid value {:.1}), path {:.1} km",
+        r.least_exposure_e_m,
+        r.least_exposure_grid_e_m,
+        path_length(&r.least_exposure_path) / 1000.0
+    );
+    println!(
+        "  maximal breach: every crossing comes within {:.0} m of a sensor; the best path keeps that distance",
+        r.breach_distance_m
+    );
+    create_dir(&a.out)?;
+    write_json(&a.out.join("breach.json"), &r, KeyOrder::Declared)?;
+    let mut rows = Vec::new();
+    for (name, p) in [("least-exposure", &r.least_exposure_path), ("maximal-breach", &r.breach_path)] {
+        rows.extend(p.iter().map(|q| BreachPathRecord { path: name.to_string(), x_m: q.x, y_m: q.y }));
+    }
+    write_atomic(&a.out.join("breach_paths.csv"), to_csv(&rows).as_bytes())?;
+    println!("  outputs in {}", a.out.display());
+    Ok(())
+}

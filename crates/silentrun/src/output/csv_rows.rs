@@ -1,0 +1,278 @@
+//! The rows of every CSV file silentrun writes, as serde records read and
+//! written by the `csv` crate. Numbers are written at a fixed precision per
+//! column (positions to the millimetre, E_tot to 7 significant digits), so
+//! files are short, diff cleanly and read back to the same text.
+//!
+//! Column meanings and units are in the README ("Output files"); they are
+//! enough to recompute exposure, power and detections independently
+//! (`scripts/verify_metrics.py`).
+
+use crate::error::{Error, Result};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// How one column writes its numbers (`serialize_with` helpers).
+pub(crate) mod num {
+    use super::*;
+
+    /// The shortest text that reads back to the same number (`0`, `21600`, `0.03`).
+    pub fn plain<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(v)
+    }
+    /// Three decimals.
+    pub fn fixed3<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(&format_args!("{v:.3}"))
+    }
+    /// Four decimals.
+    pub fn fixed4<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(&format_args!("{v:.4}"))
+    }
+    /// Five decimals.
+    pub fn fixed5<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(&format_args!("{v:.5}"))
+    }
+    /// Seven significant digits, scientific.
+    pub fn sci6<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(&format_args!("{v:.6e}"))
+    }
+    /// An optional value: empty when absent.
+    fn opt<S: Serializer>(v: &Option<f64>, s: S, f: fn(&f64, S) -> std::result::Result<S::Ok, S::Error>) -> std::result::Result<S::Ok, S::Error> {
+        match v {
+            Some(x) => f(x, s),
+            None => s.serialize_none(),
+        }
+    }
+    /// Optional, one decimal.
+    pub fn opt_fixed1<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+        opt(v, s, |x, s| s.collect_str(&format_args!("{x:.1}")))
+    }
+    /// Optional, three decimals.
+    pub fn opt_fixed3<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+        opt(v, s, fixed3)
+    }
+    /// Optional, four decimals.
+    pub fn opt_fixed4<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+        opt(v, s, fixed4)
+    }
+    /// Optional, scientific.
+    pub fn opt_sci6<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+        opt(v, s, sci6)
+    }
+    /// A flag as `0` or `1`.
+    pub fn bit<S: Serializer>(v: &bool, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(if *v { "1" } else { "0" })
+    }
+    /// Reads a flag written as `0` or `1`.
+    pub fn read_bit<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<bool, D::Error> {
+        match <&str>::deserialize(d)? {
+            "0" => Ok(false),
+            "1" => Ok(true),
+            other => Err(serde::de::Error::custom(format!("`{other}` is not 0 or 1"))),
+        }
+    }
+}
+
+/// One row of trajectories.csv: vehicle `vehicle` at t_k (the velocity is
+/// that of the step to t_{k+1}; zero on a vehicle's last row).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryRecord {
+    /// t_k, s.
+    #[serde(serialize_with = "num::plain")]
+    pub t_s: f64,
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// Position east, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub x_m: f64,
+    /// Position north, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub y_m: f64,
+    /// Course over ground, degrees clockwise from north.
+    #[serde(serialize_with = "num::fixed3")]
+    pub course_deg: f64,
+    /// Speed over ground over [t_k, t_{k+1}], m/s.
+    #[serde(serialize_with = "num::fixed4")]
+    pub ground_speed_mps: f64,
+    /// Ground velocity east, m/s.
+    #[serde(serialize_with = "num::fixed5")]
+    pub vx_mps: f64,
+    /// Ground velocity north, m/s.
+    #[serde(serialize_with = "num::fixed5")]
+    pub vy_mps: f64,
+    /// Current east at (q_k, t_k), m/s.
+    #[serde(serialize_with = "num::fixed5")]
+    pub current_u_mps: f64,
+    /// Current north, m/s.
+    #[serde(serialize_with = "num::fixed5")]
+    pub current_v_mps: f64,
+    /// Noise-free E_tot(q_k, t_k), the sensors' energy units.
+    #[serde(serialize_with = "num::sci6")]
+    pub e_tot: f64,
+    /// E_tot + noise as measured (empty on a vehicle's last row).
+    #[serde(serialize_with = "num::opt_sci6")]
+    pub e_noisy: Option<f64>,
+    /// 1 on the vehicle's detection.
+    #[serde(serialize_with = "num::bit", deserialize_with = "num::read_bit")]
+    pub detection: bool,
+    /// 1 while a random-walk escape steers.
+    #[serde(serialize_with = "num::bit", deserialize_with = "num::read_bit")]
+    pub escaping: bool,
+    /// Obstacles known at t_k.
+    pub known_obstacles: usize,
+    /// 1 when a step follows (0 on the vehicle's last row).
+    #[serde(serialize_with = "num::bit", deserialize_with = "num::read_bit")]
+    pub moving: bool,
+    /// Propeller speed, rpm (dynamic models).
+    #[serde(serialize_with = "num::opt_fixed1")]
+    pub rpm: Option<f64>,
+    /// Rudder angle, degrees (dynamic models).
+    #[serde(serialize_with = "num::opt_fixed3")]
+    pub rudder_deg: Option<f64>,
+    /// Surge through the water, m/s (dynamic models).
+    #[serde(serialize_with = "num::opt_fixed4")]
+    pub u_mps: Option<f64>,
+    /// Sway through the water, m/s (dynamic models).
+    #[serde(serialize_with = "num::opt_fixed4")]
+    pub v_mps: Option<f64>,
+    /// Yaw rate, degrees per second (dynamic models).
+    #[serde(serialize_with = "num::opt_fixed3")]
+    pub r_deg_s: Option<f64>,
+}
+
+/// The header of trajectories.csv.
+pub const TRAJECTORY_HEADER: &str = "t_s,vehicle,x_m,y_m,course_deg,ground_speed_mps,vx_mps,vy_mps,current_u_mps,current_v_mps,e_tot,e_noisy,detection,escaping,known_obstacles,moving,rpm,rudder_deg,u_mps,v_mps,r_deg_s";
+
+/// One row of sensors.csv: a waypoint of sensor `sensor` with its model;
+/// the trajectory over [t0, tf] is the linear interpolation of its waypoints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensorRecord {
+    /// Sensor index.
+    pub sensor: usize,
+    /// K, energy units · km^α (the paper's kilometre convention).
+    #[serde(serialize_with = "num::plain")]
+    pub k: f64,
+    /// α.
+    #[serde(serialize_with = "num::plain")]
+    pub alpha: f64,
+    /// σ of the sensor's noise, energy units.
+    #[serde(serialize_with = "num::plain")]
+    pub noise_sigma: f64,
+    /// Waypoint time, s.
+    #[serde(serialize_with = "num::plain")]
+    pub t_s: f64,
+    /// Position east, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub x_m: f64,
+    /// Position north, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub y_m: f64,
+}
+
+/// The header of sensors.csv.
+pub const SENSOR_HEADER: &str = "sensor,k,alpha,noise_sigma,t_s,x_m,y_m";
+
+/// One row of obstacles.csv: a vertex of an obstacle, counter-clockwise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleRecord {
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// Vertex index.
+    pub vertex: usize,
+    /// East, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub x_m: f64,
+    /// North, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub y_m: f64,
+}
+
+/// The header of obstacles.csv.
+pub const OBSTACLE_HEADER: &str = "obstacle,vertex,x_m,y_m";
+
+/// One point of an optimal path (optimal_paths.csv).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimalPathRecord {
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// Time, s.
+    #[serde(serialize_with = "num::plain")]
+    pub t_s: f64,
+    /// East, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub x_m: f64,
+    /// North, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub y_m: f64,
+}
+
+/// One point of a breach-analysis path (breach_paths.csv).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BreachPathRecord {
+    /// `least-exposure` or `maximal-breach`.
+    pub path: String,
+    /// East, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub x_m: f64,
+    /// North, m.
+    #[serde(serialize_with = "num::fixed3")]
+    pub y_m: f64,
+}
+
+/// The CSV text of `rows`, with a header line.
+pub fn to_csv<T: Serialize>(rows: &[T]) -> String {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(rows.len() * 96 + 256));
+    for r in rows {
+        w.serialize(r).expect("a record of numbers and names always serialises");
+    }
+    let bytes = w.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("the records are UTF-8")
+}
+
+/// Reads the rows of `text` (with the header `header`); `file` names it in
+/// errors, which give the line, the column and the value.
+pub fn from_csv<T: DeserializeOwned>(text: &str, header: &str, file: &str) -> Result<Vec<T>> {
+    let err = |message: String| Error::Data { file: file.to_string(), message };
+    let mut r = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let found = r.headers().map_err(|e| err(format!("line 1: {e}")))?.iter().collect::<Vec<_>>().join(",");
+    if found != header {
+        return Err(err(format!("line 1: the header is `{found}`, expected `{header}` (a file of this version of silentrun)")));
+    }
+    let columns: Vec<&str> = header.split(',').collect();
+    let mut out = Vec::new();
+    let mut record = csv::StringRecord::new();
+    loop {
+        match r.read_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => {
+                let line = e.position().map_or(0, |p| p.line());
+                return Err(match e.kind() {
+                    csv::ErrorKind::UnequalLengths { len, .. } => {
+                        err(format!("line {line}: {len} cells, expected {}", columns.len()))
+                    }
+                    _ => err(format!("line {line}: {e}")),
+                });
+            }
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let row: T = record.deserialize(None).map_err(|e| {
+            let (col, what) = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => (err.field().map(|f| f as usize), err.to_string()),
+                _ => (None, e.to_string()),
+            };
+            match col {
+                Some(c) => {
+                    let name = columns.get(c).copied().unwrap_or("?");
+                    let value = record.get(c).unwrap_or("");
+                    err(format!("line {line}, column `{name}`: `{value}` is not a number or flag of that column ({what})"))
+                }
+                None => err(format!("line {line}: {what}")),
+            }
+        })?;
+        out.push(row);
+    }
+    Ok(out)
+}

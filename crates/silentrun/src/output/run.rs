@@ -1,0 +1,459 @@
+//! A run folder, written and read back by [`RunOutput`].
+//!
+//! The folder holds trajectories.csv, sensors.csv, obstacles.csv,
+//! metrics.json and scenario.resolved.toml. [`RunOutput::load`] rebuilds the
+//! [`World`] from the resolved scenario, parses the trajectories into one
+//! series per vehicle and checks the sensor and obstacle files against the
+//! world; [`RunOutput::from_simulation`] builds the same value from a run in
+//! memory, its rows at the precision the files keep, so that figures drawn
+//! from either are the same. `load` then `write` gives the same bytes.
+
+use super::csv_rows::{
+    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
+    to_csv,
+};
+use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
+use crate::error::{Error, Result};
+use crate::geometry::Vec2;
+use crate::metrics::{FleetMetrics, VehicleMetrics};
+use crate::planner::Strategy;
+use crate::potential::Potential;
+use crate::registry::Registry;
+use crate::scenario::{ScenarioSpec, resolve_named};
+use crate::sim::{RunOutcome, TrajectoryRow, World};
+use crate::units::{math_rad_to_course_deg, wrap_angle};
+use crate::vehicle::Telemetry;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The files of a run folder.
+pub const RUN_FILES: [&str; 5] =
+    ["scenario.resolved.toml", "trajectories.csv", "sensors.csv", "obstacles.csv", "metrics.json"];
+
+/// metrics.json of a run folder (keys sorted alphabetically at every level).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunMetrics {
+    /// The scenario file the run was drawn from.
+    pub scenario: String,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Index of the random streams.
+    pub run: u64,
+    /// The strategy that steered the fleet.
+    pub strategy: String,
+    /// Planner step, s.
+    pub time_step_s: f64,
+    /// Detection threshold θ.
+    pub detection_threshold: f64,
+    /// Cap of E_tot in the exposure integral (None: no cap).
+    pub exposure_cap: Option<f64>,
+    /// Fleet totals.
+    pub fleet: FleetMetrics,
+    /// Per vehicle.
+    pub vehicles: Vec<VehicleMetrics>,
+}
+
+impl RunMetrics {
+    /// The metrics of `outcome` on `world`, run `run` of the scenario file `scenario`.
+    pub fn new(world: &World, outcome: &RunOutcome, scenario: &str, run: u64) -> Self {
+        Self {
+            scenario: scenario.to_string(),
+            seed: world.spec.seed,
+            run,
+            strategy: outcome.strategy.clone(),
+            time_step_s: world.dt,
+            detection_threshold: world.threshold,
+            exposure_cap: world.exposure_cap.is_finite().then_some(world.exposure_cap),
+            fleet: outcome.fleet.clone(),
+            vehicles: outcome.vehicles.clone(),
+        }
+    }
+
+    /// The outcome these metrics describe.
+    pub fn outcome(&self) -> RunOutcome {
+        RunOutcome { strategy: self.strategy.clone(), vehicles: self.vehicles.clone(), fleet: self.fleet.clone() }
+    }
+}
+
+/// One vehicle's rows of trajectories.csv, in time order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleSeries {
+    /// Vehicle index.
+    pub vehicle: usize,
+    /// The rows (the last one has `moving == false`).
+    pub rows: Vec<TrajectoryRow>,
+}
+
+impl VehicleSeries {
+    /// The last row at or before `t` (the first row before the series starts).
+    pub fn row_at(&self, t: f64) -> Option<&TrajectoryRow> {
+        let i = self.rows.partition_point(|r| r.t <= t + 1e-9);
+        self.rows.get(i.saturating_sub(1))
+    }
+
+    /// The rows up to and including time `t`.
+    pub fn rows_until(&self, t: f64) -> &[TrajectoryRow] {
+        let i = self.rows.partition_point(|r| r.t <= t + 1e-9);
+        &self.rows[..i.max(1).min(self.rows.len())]
+    }
+
+    /// Whether the rows carry actuator telemetry (dynamic vehicle models).
+    pub fn has_telemetry(&self) -> bool {
+        self.rows.iter().any(|r| r.telemetry.is_some())
+    }
+}
+
+/// A run folder (read back, or a run in memory), ready to write or draw.
+#[derive(Debug)]
+pub struct RunOutput {
+    /// The folder it was read from (None: built in memory).
+    pub dir: Option<PathBuf>,
+    /// The world rebuilt from scenario.resolved.toml.
+    pub world: World,
+    /// The strategy that steered the run (looked up by name).
+    pub strategy: Arc<dyn Strategy>,
+    /// trajectories.csv as saved, in file order.
+    pub records: Vec<TrajectoryRecord>,
+    /// The same rows, one series per vehicle in vehicle order.
+    pub vehicles: Vec<VehicleSeries>,
+    /// metrics.json.
+    pub metrics: RunMetrics,
+}
+
+/// The record of a simulated row, at the precision trajectories.csv keeps.
+fn record_of(r: &TrajectoryRow) -> TrajectoryRecord {
+    let tel = r.telemetry;
+    TrajectoryRecord {
+        t_s: r.t,
+        vehicle: r.vehicle,
+        x_m: r.position.x,
+        y_m: r.position.y,
+        course_deg: math_rad_to_course_deg(r.heading),
+        ground_speed_mps: r.velocity.norm(),
+        vx_mps: r.velocity.x,
+        vy_mps: r.velocity.y,
+        current_u_mps: r.current.x,
+        current_v_mps: r.current.y,
+        e_tot: r.e_tot,
+        e_noisy: r.e_noisy,
+        detection: r.detection,
+        escaping: r.escaping,
+        known_obstacles: r.known_obstacles,
+        moving: r.moving,
+        rpm: tel.map(|d| d.rpm),
+        rudder_deg: tel.map(|d| d.rudder_deg),
+        u_mps: tel.map(|d| d.u_mps),
+        v_mps: tel.map(|d| d.v_mps),
+        r_deg_s: tel.map(|d| d.r_deg_s),
+    }
+}
+
+/// The row a record stands for.
+fn row_of(r: &TrajectoryRecord) -> TrajectoryRow {
+    let telemetry = match (r.rpm, r.rudder_deg, r.u_mps, r.v_mps, r.r_deg_s) {
+        (Some(rpm), Some(rudder_deg), Some(u_mps), Some(v_mps), Some(r_deg_s)) => {
+            Some(Telemetry { rpm, rudder_deg, u_mps, v_mps, r_deg_s, saturated_s: 0.0 })
+        }
+        _ => None,
+    };
+    TrajectoryRow {
+        t: r.t_s,
+        vehicle: r.vehicle,
+        position: Vec2::new(r.x_m, r.y_m),
+        heading: wrap_angle((90.0 - r.course_deg).to_radians()),
+        velocity: Vec2::new(r.vx_mps, r.vy_mps),
+        current: Vec2::new(r.current_u_mps, r.current_v_mps),
+        e_tot: r.e_tot,
+        e_noisy: r.e_noisy,
+        detection: r.detection,
+        escaping: r.escaping,
+        known_obstacles: r.known_obstacles,
+        moving: r.moving,
+        telemetry,
+    }
+}
+
+/// Parses trajectories.csv into its records and one series per vehicle of a
+/// fleet of `vehicles`; `file` names it in errors.
+pub fn parse_trajectories(text: &str, file: &str, vehicles: usize) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
+    let err = |message: String| Error::Data { file: file.to_string(), message };
+    let records: Vec<TrajectoryRecord> = from_csv(text, TRAJECTORY_HEADER, file)?;
+    let mut out: Vec<VehicleSeries> =
+        (0..vehicles).map(|vehicle| VehicleSeries { vehicle, rows: Vec::new() }).collect();
+    for (k, rec) in records.iter().enumerate() {
+        let line = k + 2;
+        if rec.vehicle >= vehicles {
+            return Err(err(format!(
+                "line {line}: vehicle {}, but scenario.resolved.toml has {vehicles} vehicles",
+                rec.vehicle
+            )));
+        }
+        let series = &mut out[rec.vehicle].rows;
+        if series.last().is_some_and(|p| p.t >= rec.t_s) {
+            return Err(err(format!("line {line}: vehicle {} goes back in time (t = {} s)", rec.vehicle, rec.t_s)));
+        }
+        series.push(row_of(rec));
+    }
+    if let Some(v) = out.iter().find(|v| v.rows.is_empty()) {
+        return Err(err(format!("no rows for vehicle {}", v.vehicle)));
+    }
+    Ok((records, out))
+}
+
+/// The tolerance of positions read back from the CSV files (written to the mm), m.
+const CSV_TOLERANCE_M: f64 = 0.01;
+
+fn data(path: &Path, message: String) -> Error {
+    Error::Data { file: path.display().to_string(), message }
+}
+
+fn read(dir: &Path, name: &str) -> Result<(PathBuf, String)> {
+    let path = dir.join(name);
+    let what = "read the run's output file (is this a `silentrun run` output folder?)";
+    std::fs::read_to_string(&path).map(|s| (path.clone(), s)).map_err(|e| Error::io(&path, what, e))
+}
+
+/// sensors.csv of `world`: each sensor's model and the waypoints that
+/// reproduce its trajectory over [t0, tf] by linear interpolation.
+fn sensor_records(world: &World) -> Vec<SensorRecord> {
+    let tf = world.t_final();
+    let mut out = Vec::new();
+    for (i, sensor) in world.network.sensors.iter().enumerate() {
+        let model = &world.spec.sensors.list[i];
+        for (t, p) in sensor.trajectory.waypoints_over(world.t0, tf) {
+            out.push(SensorRecord {
+                sensor: i,
+                k: model.k,
+                alpha: model.alpha,
+                noise_sigma: model.noise_sigma,
+                t_s: t,
+                x_m: p.x,
+                y_m: p.y,
+            });
+        }
+    }
+    out
+}
+
+/// obstacles.csv of `world`: the vertices of each obstacle, counter-clockwise.
+fn obstacle_records(world: &World) -> Vec<ObstacleRecord> {
+    let mut out = Vec::new();
+    for (i, o) in world.obstacles.iter().enumerate() {
+        for (k, v) in o.vertices().iter().enumerate() {
+            out.push(ObstacleRecord { obstacle: i, vertex: k, x_m: v.x, y_m: v.y });
+        }
+    }
+    out
+}
+
+fn check_sensors(world: &World, text: &str, path: &Path) -> Result<()> {
+    let file = path.display().to_string();
+    for (k, r) in from_csv::<SensorRecord>(text, SENSOR_HEADER, &file)?.iter().enumerate() {
+        let line = k + 2;
+        let Some(sensor) = world.network.sensors.get(r.sensor) else {
+            return Err(data(
+                path,
+                format!("line {line}: sensor {}, but scenario.resolved.toml has {}", r.sensor, world.network.sensors.len()),
+            ));
+        };
+        let p = sensor.trajectory.position(r.t_s);
+        if (p - Vec2::new(r.x_m, r.y_m)).norm() > CSV_TOLERANCE_M {
+            return Err(data(
+                path,
+                format!(
+                    "line {line}: sensor {} at t = {} s is at ({}, {}) m, but scenario.resolved.toml puts it at \
+                     ({:.3}, {:.3}) m: the folder mixes files of different runs",
+                    r.sensor, r.t_s, r.x_m, r.y_m, p.x, p.y
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_obstacles(world: &World, text: &str, path: &Path) -> Result<()> {
+    let records = from_csv::<ObstacleRecord>(text, OBSTACLE_HEADER, &path.display().to_string())?;
+    for (k, r) in records.iter().enumerate() {
+        let vertex = world.obstacles.get(r.obstacle).and_then(|o| o.vertices().get(r.vertex));
+        if !vertex.is_some_and(|q| (q - Vec2::new(r.x_m, r.y_m)).norm() <= CSV_TOLERANCE_M) {
+            return Err(data(
+                path,
+                format!(
+                    "line {}: obstacle {} vertex {} at ({}, {}) m is not in scenario.resolved.toml: the \
+                     folder mixes files of different runs",
+                    k + 2,
+                    r.obstacle,
+                    r.vertex,
+                    r.x_m,
+                    r.y_m
+                ),
+            ));
+        }
+    }
+    let expected: usize = world.obstacles.iter().map(|o| o.vertices().len()).sum();
+    if records.len() != expected {
+        return Err(data(path, format!("{} vertices, but scenario.resolved.toml has {expected}", records.len())));
+    }
+    Ok(())
+}
+
+impl RunOutput {
+    /// A run in memory: `rows` as the simulation recorded them, kept at the
+    /// precision trajectories.csv keeps (so figures drawn from it equal those
+    /// drawn from the folder).
+    pub fn from_simulation(
+        world: World,
+        strategy: Arc<dyn Strategy>,
+        rows: &[TrajectoryRow],
+        outcome: &RunOutcome,
+        scenario: &str,
+        run: u64,
+    ) -> Result<Self> {
+        let text = to_csv(&rows.iter().map(record_of).collect::<Vec<_>>());
+        let (records, vehicles) = parse_trajectories(&text, "trajectories.csv", world.vehicles.len())?;
+        let metrics = RunMetrics::new(&world, outcome, scenario, run);
+        Ok(Self { dir: None, world, strategy, records, vehicles, metrics })
+    }
+
+    /// Reads a run folder of the built-in strategies and vehicle models.
+    pub fn load(dir: &Path) -> Result<Self> {
+        Self::load_in(dir, &Registry::builtin())
+    }
+
+    /// Reads a run folder: rebuilds the world from scenario.resolved.toml
+    /// (its current field included, its vehicle model and strategy looked up
+    /// in `registry`), parses trajectories.csv and metrics.json, and checks
+    /// sensors.csv and obstacles.csv against the world.
+    pub fn load_in(dir: &Path, registry: &Registry) -> Result<Self> {
+        for name in RUN_FILES {
+            let p = dir.join(name);
+            if !p.is_file() {
+                let e = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+                return Err(Error::io(p, "read the run's output file (is this a `silentrun run` output folder?)", e));
+            }
+        }
+        let scenario_path = dir.join("scenario.resolved.toml");
+        let spec = ScenarioSpec::load(&scenario_path)?;
+        let file = scenario_path.display().to_string();
+        let explicit = resolve_named(&spec, 0, &file)?;
+        let s = explicit.spec();
+        let current = crate::currents::build::build_current(&s.currents, &s.current_domain(), &file, &mut |_| {})?;
+        let world = World::build_in(&explicit, current.field.clone(), registry)?;
+
+        let metrics_path = dir.join("metrics.json");
+        let metrics: RunMetrics = read_json(&metrics_path, "a run's metrics.json")?;
+        if metrics.vehicles.len() != world.vehicles.len() {
+            return Err(data(
+                &metrics_path,
+                format!(
+                    "{} vehicles, but scenario.resolved.toml has {}: the folder mixes files of different runs",
+                    metrics.vehicles.len(),
+                    world.vehicles.len()
+                ),
+            ));
+        }
+        let strategy = registry
+            .strategy(&metrics.strategy, "strategy")
+            .map_err(|e| data(&metrics_path, format!("{}; {}", e.problem, e.fix)))?;
+        let (path, text) = read(dir, "trajectories.csv")?;
+        let (records, vehicles) = parse_trajectories(&text, &path.display().to_string(), world.vehicles.len())?;
+        let (path, text) = read(dir, "sensors.csv")?;
+        check_sensors(&world, &text, &path)?;
+        let (path, text) = read(dir, "obstacles.csv")?;
+        check_obstacles(&world, &text, &path)?;
+        Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, vehicles, metrics })
+    }
+
+    /// Writes the run folder `dir` (created if missing; every file atomically).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        create_dir(dir)?;
+        write_atomic(&dir.join("trajectories.csv"), to_csv(&self.records).as_bytes())?;
+        write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
+        write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
+        write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
+        write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())
+    }
+
+    /// The last time in the trajectories (tf of the run), s.
+    pub fn t_end(&self) -> f64 {
+        self.vehicles.iter().filter_map(|v| v.rows.last()).map(|r| r.t).fold(self.world.t0, f64::max)
+    }
+
+    /// Whether any vehicle's rows carry actuator telemetry.
+    pub fn has_telemetry(&self) -> bool {
+        self.vehicles.iter().any(VehicleSeries::has_telemetry)
+    }
+
+    /// Every row, vehicle after vehicle.
+    pub fn rows(&self) -> Vec<TrajectoryRow> {
+        self.vehicles.iter().flat_map(|v| v.rows.iter().copied()).collect()
+    }
+
+    /// The obstacles vehicle `j` knew at time `t` (indices into
+    /// `world.obstacles`): those within the sensing range of a position it
+    /// planned from at or before `t`, the simulator's rule. Checked against
+    /// the known_obstacles column.
+    pub fn known_obstacles_at(&self, j: usize, t: f64) -> Result<Vec<usize>> {
+        let series = &self.vehicles[j];
+        let rows = series.rows_until(t);
+        let mut known = vec![false; self.world.obstacles.len()];
+        for r in rows.iter().filter(|r| r.moving) {
+            for (i, o) in self.world.obstacles.iter().enumerate() {
+                if !known[i] && o.distance(r.position) <= self.world.sensing_range {
+                    known[i] = true;
+                }
+            }
+        }
+        let ids: Vec<usize> = (0..known.len()).filter(|&i| known[i]).collect();
+        if let Some(last) = rows.last() {
+            if last.known_obstacles != ids.len() {
+                return Err(Error::Data {
+                    file: "trajectories.csv".into(),
+                    message: format!(
+                        "vehicle {j} at t = {} s: known_obstacles is {}, but its path passes within the sensing \
+                         range of {} obstacles of scenario.resolved.toml",
+                        last.t,
+                        last.known_obstacles,
+                        ids.len()
+                    ),
+                });
+            }
+        }
+        Ok(ids)
+    }
+
+    /// Whether vehicle `j` is under way at `t`: it has not arrived at or
+    /// before `t` (the simulator recovers a vehicle when it arrives).
+    pub fn under_way_at(&self, j: usize, t: f64) -> bool {
+        self.metrics.vehicles[j].arrival_time_s.is_none_or(|a| a > t + 1e-9)
+    }
+
+    /// Positions of the vehicles other than `j` still under way at `t` (the
+    /// vehicles that repel `j` then).
+    pub fn others_at(&self, j: usize, t: f64) -> Vec<Vec2> {
+        self.vehicles
+            .iter()
+            .filter(|v| v.vehicle != j && self.under_way_at(v.vehicle, t))
+            .filter_map(|v| v.row_at(t).map(|r| r.position))
+            .collect()
+    }
+
+    /// The potential U vehicle `j` followed at each of `times` (its
+    /// steering's terms with their state then), recovered by simulating the
+    /// run again up to the last time.
+    pub fn steering_potentials(&self, j: usize, times: &[f64]) -> Result<Vec<Potential>> {
+        let found =
+            crate::sim::steering_potentials(&self.world, self.strategy.as_ref(), self.metrics.run, j, times);
+        found
+            .into_iter()
+            .zip(times)
+            .map(|(p, t)| {
+                p.ok_or_else(|| Error::Data {
+                    file: self.dir.as_ref().map_or("run".into(), |d| d.display().to_string()),
+                    message: format!("vehicle {j} was not steered at or before t = {t} s"),
+                })
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,179 @@
+//! The metrics of a run, accumulated by an observer of its events (see
+//! [`crate::metrics`] for the definitions and their discretisation).
+
+use super::World;
+use super::observer::{Detected, Moved, Observer, Stepped, Stopped};
+use crate::geometry::Vec2;
+use crate::metrics::{Outcome, VehicleMetrics};
+use crate::planner::Escapes;
+
+/// One vehicle's running sums and extremes.
+#[derive(Debug, Clone, Default)]
+struct Tally {
+    exposure: f64,
+    power: f64,
+    path_length: f64,
+    detection_time: Option<f64>,
+    arrival_time: Option<f64>,
+    min_separation: Option<f64>,
+    min_clearance: Option<f64>,
+    collisions: usize,
+    obstacle_entries: usize,
+    boundary_exits: usize,
+    inside_obstacle: Vec<bool>,
+    outside_region: bool,
+    saturated_s: f64,
+    last_position: Vec2,
+}
+
+/// Accumulates [`VehicleMetrics`] from the events of a run.
+#[derive(Debug)]
+pub struct MetricsObserver<'w> {
+    world: &'w World,
+    tallies: Vec<Tally>,
+    /// Whether each pair (a < b) is within the collision distance now.
+    colliding: Vec<Vec<bool>>,
+}
+
+impl<'w> MetricsObserver<'w> {
+    /// An observer of a run on `world`.
+    pub fn new(world: &'w World) -> Self {
+        let n = world.vehicles.len();
+        let tally = Tally { inside_obstacle: vec![false; world.obstacles.len()], ..Tally::default() };
+        Self { world, tallies: vec![tally; n], colliding: vec![vec![false; n]; n] }
+    }
+
+    /// Least distance from `q` to an obstacle, folded into the vehicle's minimum.
+    fn clearance(&mut self, j: usize, q: Vec2) {
+        let tally = &mut self.tallies[j];
+        for o in &self.world.obstacles {
+            if tally.min_clearance.is_some_and(|c| o.distance_lower_bound(q) >= c) {
+                continue;
+            }
+            let d = o.distance(q);
+            tally.min_clearance = Some(tally.min_clearance.map_or(d, |c| c.min(d)));
+        }
+    }
+
+    /// The metrics of every vehicle at the end of the run, given each
+    /// vehicle's escapes.
+    pub fn finish(&self, escapes: &[Escapes]) -> Vec<VehicleMetrics> {
+        let (t0, tf) = (self.world.t0, self.world.t_final());
+        self.tallies
+            .iter()
+            .zip(escapes)
+            .enumerate()
+            .map(|(j, (tally, esc))| {
+                let goal_distance = self.world.vehicles[j].goal.map(|g| (tally.last_position - g).norm());
+                let outcome = match (tally.arrival_time, goal_distance) {
+                    (Some(_), _) => Outcome::Arrived,
+                    (None, None) => Outcome::NoGoal,
+                    (None, Some(d)) => Outcome::TimeLimit { reason: time_limit_reason(esc, d) },
+                };
+                VehicleMetrics {
+                    vehicle: j,
+                    exposure_e_m: tally.exposure,
+                    power_m2_per_s: tally.power,
+                    detected: tally.detection_time.is_some(),
+                    detection_time_s: tally.detection_time,
+                    path_length_m: tally.path_length,
+                    arrived: tally.arrival_time.is_some(),
+                    arrival_time_s: tally.arrival_time,
+                    time_under_way_s: tally.arrival_time.unwrap_or(tf) - t0,
+                    final_goal_distance_m: goal_distance,
+                    outcome,
+                    min_separation_m: tally.min_separation,
+                    min_obstacle_clearance_m: tally.min_clearance,
+                    collisions: tally.collisions,
+                    obstacle_entries: tally.obstacle_entries,
+                    boundary_exits: tally.boundary_exits,
+                    local_minimum_escapes: esc.started,
+                    gave_up_escaping: esc.gave_up,
+                    propeller_saturated_s: tally.saturated_s,
+                }
+            })
+            .collect()
+    }
+}
+
+fn time_limit_reason(esc: &Escapes, distance_m: f64) -> String {
+    if esc.gave_up {
+        format!(
+            "stuck in a local minimum: {} random-walk escapes used up; {:.2} km from the goal at tf",
+            esc.started,
+            distance_m / 1000.0
+        )
+    } else {
+        format!("tf reached {:.2} km from the goal", distance_m / 1000.0)
+    }
+}
+
+impl Observer for MetricsObserver<'_> {
+    fn started(&mut self, _world: &World, positions: &[Vec2]) {
+        for (j, &q) in positions.iter().enumerate() {
+            self.tallies[j].last_position = q;
+            self.clearance(j, q);
+        }
+    }
+
+    fn detected(&mut self, e: &Detected) {
+        self.tallies[e.vehicle].detection_time = Some(e.t);
+    }
+
+    fn moved(&mut self, e: &Moved) {
+        let world = self.world;
+        let (q0, q1) = (e.from, e.to);
+        let ds = (q1 - q0).norm();
+        let tally = &mut self.tallies[e.vehicle];
+        tally.saturated_s += e.saturated_s;
+        tally.exposure += e.e_tot.min(world.exposure_cap) * ds;
+        tally.power += (e.velocity - e.current).norm_squared() * e.dt;
+        tally.path_length += ds;
+        for (i, o) in world.obstacles.iter().enumerate() {
+            let entered =
+                o.distance_lower_bound(q0).min(o.distance_lower_bound(q1)) <= ds && o.intersects_segment(q0, q1);
+            if entered && !tally.inside_obstacle[i] {
+                tally.obstacle_entries += 1;
+            }
+            tally.inside_obstacle[i] = entered && o.contains(q1);
+        }
+        self.clearance(e.vehicle, q1);
+        let tally = &mut self.tallies[e.vehicle];
+        let outside = !world.region.contains(q1);
+        if outside && !tally.outside_region {
+            tally.boundary_exits += 1;
+        }
+        tally.outside_region = outside;
+        tally.last_position = q1;
+    }
+
+    /// Separations at t_{k+1}, among vehicles still under way.
+    fn stepped(&mut self, e: &Stepped<'_>) {
+        let n = e.positions.len();
+        for a in 0..n {
+            for b in a + 1..n {
+                if !(e.under_way[a] && e.under_way[b]) {
+                    continue;
+                }
+                let d = (e.positions[a] - e.positions[b]).norm();
+                for j in [a, b] {
+                    let m = &mut self.tallies[j].min_separation;
+                    *m = Some(m.map_or(d, |x: f64| x.min(d)));
+                }
+                let now = d < self.world.collision_distance;
+                if now && !self.colliding[a][b] {
+                    self.tallies[a].collisions += 1;
+                    self.tallies[b].collisions += 1;
+                }
+                self.colliding[a][b] = now;
+            }
+        }
+    }
+
+    fn stopped(&mut self, e: &Stopped) {
+        if e.arrived {
+            self.tallies[e.vehicle].arrival_time = Some(e.t);
+        }
+        self.tallies[e.vehicle].last_position = e.position;
+    }
+}

@@ -74,7 +74,10 @@ pub enum Command {
 
 /// A registered strategy's name (the error lists them).
 fn strategy_name(s: &str) -> Result<String, String> {
-    Registry::builtin().strategy(s, "--strategy").map(|_| s.to_string()).map_err(|e| format!("{}; {}", e.problem, e.fix))
+    Registry::builtin()
+        .strategy(s, "--strategy")
+        .map(|_| s.to_string())
+        .map_err(|e| format!("{}; {}", e.problem, e.fix))
 }
 
 /// A registered vehicle model's name (the error lists them).

@@ -1,18 +1,18 @@
 //! `silentrun bench`: speed of the default compare (kinematic and REMUS 100
 //! vehicles), of the current models and of the static eikonal solver.
 
+use crate::args::BenchArgs;
+use crate::run_cmd::run_compare;
 use anyhow::Result;
 use silentrun::currents::CurrentField;
 use silentrun::currents::build::{build_current, read_grid_path};
 use silentrun::currents::fit::{FitOptions, Holdout, fit_samples};
 use silentrun::currents::netcdf::QcRule;
 use silentrun::currents::trainbr::TrainbrOptions;
-use silentrun::geometry::Vec2;
 use silentrun::currents::{CurrentModelKind, CurrentsSpec};
-use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
-use crate::args::BenchArgs;
-use crate::run_cmd::run_compare;
+use silentrun::geometry::Vec2;
 use silentrun::registry::Registry;
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -150,7 +150,8 @@ fn compare_of(
     let best = times[0];
     let median = times[times.len() / 2];
     let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let label = Registry::builtin().vehicle_model(vehicle, "--vehicle").map_or(vehicle.to_string(), |m| m.label().to_string());
+    let label =
+        Registry::builtin().vehicle_model(vehicle, "--vehicle").map_or(vehicle.to_string(), |m| m.label().to_string());
     println!(
         "silentrun bench: default compare --runs {runs}, {what} ({label} vehicles), {threads} threads, {} repeats",
         times.len()

@@ -3,8 +3,8 @@
 use anyhow::Result;
 use silentrun::currents::UniformCurrent;
 use silentrun::geometry::Vec2;
-use silentrun::vehicle::remus100::{Remus100, Remus100Params};
 use silentrun::vehicle::Command;
+use silentrun::vehicle::remus100::{Remus100, Remus100Params};
 
 /// Options of the manoeuvres.
 #[derive(clap::Args)]

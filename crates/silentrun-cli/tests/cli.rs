@@ -37,7 +37,7 @@ fn run_writes_every_output_and_an_independent_script_agrees() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let header = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
-    assert!(header.starts_with(silentrun::io::TRAJECTORY_HEADER));
+    assert!(header.starts_with(silentrun::output::csv_rows::TRAJECTORY_HEADER));
     let script = repo_root().join("scripts/verify_metrics.py");
     let v = Command::new("python3")
         .arg(&script)

@@ -20,43 +20,9 @@ fn fails(args: &[&str]) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
-/// 2 vehicles, 3 sensors, 1 obstacle, 1 h at 1 s, a uniform current.
+/// The library's small test scenario (2 vehicles, 3 sensors, 1 obstacle, 1 h at 1 s, a uniform current).
 fn small_scenario(dir: &Path) -> PathBuf {
-    let text = r#"
-        seed = 5
-        [region]
-        width_km = 24.0
-        height_km = 20.0
-        [time]
-        end_s = 3600.0
-        step_s = 1.0
-        [[sensors.list]]
-        k = 10.0
-        alpha = 2.0
-        noise_sigma = 0.03
-        path = { kind = "fixed", at_km = [12.0, 10.0] }
-        [[sensors.list]]
-        k = 10.0
-        alpha = 2.0
-        noise_sigma = 0.03
-        path = { kind = "linear", from_km = [6.0, 16.0], velocity_mps = [0.3, -0.1], t_ref_s = 0.0 }
-        [[sensors.list]]
-        k = 10.0
-        alpha = 2.0
-        noise_sigma = 0.03
-        path = { kind = "fixed", at_km = [19.0, 5.0] }
-        [[obstacles.list]]
-        vertices_km = [[14.0, 13.0], [16.0, 13.0], [16.0, 15.0], [14.0, 15.0]]
-        [[vehicles.list]]
-        start_km = [5.0, 4.0]
-        goal_km = [10.0, 7.0]
-        [[vehicles.list]]
-        start_km = [20.0, 8.0]
-        goal_km = [16.0, 17.0]
-        [currents]
-        source = "uniform"
-        velocity_mps = [0.1, 0.05]
-    "#;
+    let text = include_str!("../../silentrun/tests/fixtures/small.toml");
     let p = dir.join("small.toml");
     std::fs::write(&p, text).unwrap();
     p

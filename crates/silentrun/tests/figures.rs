@@ -2,58 +2,22 @@
 //! and SVG, a run folder read back draws the same bytes as the run in
 //! memory, and broken folders give errors that name the file.
 
+use silentrun::experiment::OptimalSummary;
 use silentrun::figures::{FigureKind, FigureOptions, ImageFormat, render_compare, render_run, snap_times};
-use silentrun::io::{obstacles_csv, sensors_csv, trajectories_csv, write_atomic};
-use silentrun::output::{CompareOutput, RunMetrics, RunOutput};
-use silentrun::planner::Strategy;
+use silentrun::output::{CompareOutput, RunOutput};
+use silentrun::planner::potential_field::PotentialField;
+use silentrun::registry::Registry;
 use silentrun::scenario::{ScenarioSpec, resolve_named};
 use silentrun::sim::{TrajectoryLog, World, simulate};
 use std::collections::HashSet;
 use std::path::Path;
+use std::sync::Arc;
 
-/// 2 vehicles, 3 sensors (two moving), 1 obstacle, 1 h at 1 s, a uniform current.
-/// Vehicle 1 starts 1.5 km from a sensor, so it is detected at once.
-const SMALL: &str = r#"
-    seed = 3
-    [region]
-    width_km = 24.0
-    height_km = 20.0
-    [time]
-    end_s = 3600.0
-    step_s = 1.0
-    [[sensors.list]]
-    k = 10.0
-    alpha = 2.0
-    noise_sigma = 0.03
-    path = { kind = "fixed", at_km = [12.0, 10.0] }
-    [[sensors.list]]
-    k = 10.0
-    alpha = 2.0
-    noise_sigma = 0.03
-    path = { kind = "linear", from_km = [6.0, 16.0], velocity_mps = [0.3, -0.1], t_ref_s = 0.0 }
-    [[sensors.list]]
-    k = 10.0
-    alpha = 2.0
-    noise_sigma = 0.03
-    path = { kind = "linear", from_km = [19.0, 5.0], velocity_mps = [-0.2, 0.2], t_ref_s = 0.0 }
-    [[obstacles.list]]
-    vertices_km = [[14.0, 13.0], [16.0, 13.0], [16.0, 15.0], [14.0, 15.0]]
-    [[vehicles.list]]
-    start_km = [7.0, 4.0]
-    goal_km = [12.0, 7.5]
-    [[vehicles.list]]
-    start_km = [19.0, 6.0]
-    goal_km = [13.0, 16.0]
-    [currents]
-    source = "uniform"
-    velocity_mps = [0.15, 0.05]
-"#;
+/// The shared small scenario (tests/fixtures/small.toml).
+const SMALL: &str = include_str!("fixtures/small.toml");
 
 struct Run {
     output: RunOutput,
-    rows: Vec<silentrun::sim::TrajectoryRow>,
-    outcome: silentrun::sim::RunOutcome,
-    spec: ScenarioSpec,
 }
 
 fn small_run(toml: &str) -> Run {
@@ -61,20 +25,15 @@ fn small_run(toml: &str) -> Run {
     let explicit = resolve_named(&spec, 0, "small.toml").unwrap();
     let world = World::build(&explicit).unwrap();
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, Strategy::PotentialField, 0, &mut log);
-    let output = RunOutput::from_run(world, &log.rows, &outcome, "small.toml", 0).unwrap();
-    Run { output, rows: log.rows, outcome, spec: explicit.spec().clone() }
+    let outcome = simulate(&world, &PotentialField, 0, &mut log);
+    let output =
+        RunOutput::from_simulation(world, Arc::new(PotentialField), &log.rows, &outcome, "small.toml", 0).unwrap();
+    Run { output }
 }
 
 /// Writes the run folder as `silentrun run` does.
 fn write_folder(run: &Run, dir: &Path) {
-    let w = &run.output.world;
-    write_atomic(&dir.join("trajectories.csv"), trajectories_csv(&run.rows).as_bytes()).unwrap();
-    write_atomic(&dir.join("sensors.csv"), sensors_csv(w).as_bytes()).unwrap();
-    write_atomic(&dir.join("obstacles.csv"), obstacles_csv(w).as_bytes()).unwrap();
-    let metrics = RunMetrics::new(w, &run.outcome, "small.toml", 0);
-    write_atomic(&dir.join("metrics.json"), serde_json::to_string_pretty(&metrics).unwrap().as_bytes()).unwrap();
-    write_atomic(&dir.join("scenario.resolved.toml"), run.spec.to_toml().as_bytes()).unwrap();
+    run.output.write(dir).unwrap();
 }
 
 fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -156,13 +115,17 @@ fn figures_from_the_saved_folder_equal_those_from_memory() {
     let dir = tempfile::tempdir().unwrap();
     write_folder(&run, dir.path());
     let loaded = RunOutput::load(dir.path()).unwrap();
-    // The same rows (bit for bit: e_noisy is NaN on last rows, so not compared with ==).
+    // The same rows, bit for bit.
+    assert!(loaded.records == run.output.records);
     for (a, b) in loaded.vehicles.iter().zip(&run.output.vehicles) {
-        assert_eq!(a.rows.len(), b.rows.len());
-        for (x, y) in a.rows.iter().zip(&b.rows) {
-            assert!(x.t == y.t && x.position == y.position && x.e_tot == y.e_tot && x.heading == y.heading);
-            assert_eq!(x.e_noisy.to_bits(), y.e_noisy.to_bits());
-        }
+        assert!(a.rows == b.rows);
+    }
+    // Written again, the folder is the same bytes.
+    let again = tempfile::tempdir().unwrap();
+    loaded.write(again.path()).unwrap();
+    for name in silentrun::output::RUN_FILES {
+        let (x, y) = (std::fs::read(dir.path().join(name)).unwrap(), std::fs::read(again.path().join(name)).unwrap());
+        assert!(x == y, "{name} differs when a loaded folder is written again");
     }
     assert!(loaded.metrics == run.output.metrics, "metrics.json reads back as written");
     let opts = FigureOptions {
@@ -202,10 +165,11 @@ fn the_compare_figure_renders_with_the_paper_and_the_optimal_bound() {
     let spec = ScenarioSpec::from_toml_str(SMALL, "small.toml").unwrap();
     let report = silentrun::experiment::compare(&spec, "small.toml", 2, &|| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("compare.json"), serde_json::to_string_pretty(&report).unwrap()).unwrap();
+    CompareOutput::new(spec.clone(), report.clone(), None).write(dir.path()).unwrap();
     let compare = CompareOutput::load(dir.path()).unwrap();
     assert!(compare.optimal.is_none());
-    assert_eq!(compare.report.summary.len(), silentrun::planner::Strategy::ALL.len());
+    assert!(compare.report == report, "compare.json and the run scenarios read back as written");
+    assert_eq!(compare.report.summary.len(), Registry::builtin().strategies().len());
     let opts = FigureOptions::default();
     let plain = render_compare(&compare, &opts).unwrap();
     assert_eq!(plain.iter().map(|f| f.file_name.as_str()).collect::<Vec<_>>(), ["compare.png", "compare.svg"]);
@@ -214,8 +178,17 @@ fn the_compare_figure_renders_with_the_paper_and_the_optimal_bound() {
     let svg = String::from_utf8(plain[1].bytes.clone()).unwrap();
     assert!(svg.contains("paper, Table I") && svg.contains("potential") && !svg.contains("optimal exposure"));
 
-    std::fs::write(dir.path().join("optimal.json"), r#"{"h_m": 500.0, "optimum_mean_e_m": 800.0, "strategies": []}"#)
-        .unwrap();
+    let optimal = OptimalSummary {
+        h_m: 500.0,
+        optimum_e_m: vec![],
+        lower_bound_e_m: vec![],
+        free_end_h_m: 1000.0,
+        free_end_e_m: vec![],
+        free_end_lower_bound_e_m: vec![],
+        optimum_mean_e_m: 800.0,
+        strategies: vec![],
+    };
+    CompareOutput::new(spec.clone(), report, Some(optimal)).write(dir.path()).unwrap();
     let with_optimum = CompareOutput::load(dir.path()).unwrap();
     assert_eq!(with_optimum.optimal.as_ref().unwrap().optimum_mean_e_m, 800.0);
     let figs = render_compare(&with_optimum, &opts).unwrap();

@@ -3,9 +3,10 @@
 use silentrun::currents::NoCurrent;
 use silentrun::optimal::breach::{Side, analyse};
 use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum_with_bound};
-use silentrun::planner::Strategy;
+use silentrun::planner::guided;
+use silentrun::registry::Registry;
 use silentrun::scenario::{ScenarioSpec, resolve};
-use silentrun::sim::{NoRecording, World, simulate};
+use silentrun::sim::{World, simulate};
 use std::sync::Arc;
 
 fn world(spec: &ScenarioSpec) -> World {
@@ -20,12 +21,15 @@ fn no_arriving_vehicle_beats_the_optimum() {
         let mut spec = ScenarioSpec::paper_default();
         spec.seed = seed;
         let w = world(&spec);
-        let optima: Vec<_> = (0..w.vehicles.len())
-            .map(|j| vehicle_optimum_with_bound(&w, j, ReferenceOptions::default()).unwrap())
+        let scene = w.reference_scene();
+        let optima: Vec<_> = w
+            .reference_vehicles()
+            .iter()
+            .map(|v| vehicle_optimum_with_bound(&scene, v, ReferenceOptions::default()).unwrap())
             .collect();
         let mut compared = 0;
-        for s in Strategy::ALL {
-            let out = simulate(&w, s, 0, &mut NoRecording);
+        for s in Registry::builtin().strategies() {
+            let out = simulate(&w, s.as_ref(), 0, &mut ());
             for (v, (o, lower)) in out.vehicles.iter().zip(&optima) {
                 assert!(
                     o.arrival_time_s <= w.t_final() && o.length_m <= w.vehicles[v.vehicle].speed * w.t_final() + 1.0
@@ -39,7 +43,8 @@ fn no_arriving_vehicle_beats_the_optimum() {
                     // error estimated at 2h and the 16-neighbour metrication (2.75 %).
                     assert!(
                         v.exposure_e_m >= *lower,
-                        "seed {seed} {s} vehicle {}: {} < {lower} (optimum {})",
+                        "seed {seed} {} vehicle {}: {} < {lower} (optimum {})",
+                        s.name(),
                         v.vehicle,
                         v.exposure_e_m,
                         o.exposure_e_m
@@ -70,7 +75,7 @@ fn breach_of_a_single_sensor() {
     "#;
     let spec = ScenarioSpec::from_toml_str(text, "breach test").unwrap();
     let w = world(&spec);
-    let r = analyse(&w, Side::West, Side::East, 0.0, 250.0).unwrap();
+    let r = analyse(&w.reference_scene(), Side::West, Side::East, 0.0, 250.0).unwrap();
     // Sensor 12 km from the south side, 18 km from the north side: the best crossing keeps 18 km.
     assert!((r.breach_distance_m - 18_000.0).abs() <= 250.0, "{}", r.breach_distance_m);
     // Along the north side: ∫ K / (d² + x²) dx over x ∈ [−20, 20] km with d = 18 km, K = 10, in E·m.
@@ -100,7 +105,7 @@ fn compare_gaps_to_the_optimum() {
         if let Some(m) = g.mean_gap_percent {
             assert!(m > -2.75, "{}: {m}", g.strategy);
         }
-        if g.strategy == Strategy::Guided {
+        if g.strategy == guided::NAME {
             // Following the reference gets within 10 % of it.
             assert!(g.mean_gap_percent.is_some_and(|m| m < 10.0), "{g:?}");
         }

@@ -1,13 +1,15 @@
 //! The REMUS 100 model inside the simulator.
 
 use silentrun::experiment::compare;
-use silentrun::planner::Strategy;
-use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec, VehicleKind, resolve};
-use silentrun::sim::{NoRecording, TrajectoryLog, World, simulate};
+use silentrun::planner::minimum_energy;
+use silentrun::planner::obstacle_avoidance::{self, ObstacleAvoidance};
+use silentrun::planner::potential_field::{self, PotentialField};
+use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec, resolve};
+use silentrun::sim::{TrajectoryLog, World, simulate};
 
 fn remus_default() -> ScenarioSpec {
     let mut spec = ScenarioSpec::paper_default();
-    spec.vehicles.vehicle = VehicleKind::Remus100;
+    spec.vehicles.vehicle = "remus100".into();
     spec
 }
 
@@ -17,8 +19,8 @@ fn remus_fleet_meets_the_table_one_acceptance() {
     let mut spec = remus_default();
     spec.seed = 1;
     let report = compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap();
-    let by = |s: Strategy| report.summary.iter().find(|x| x.strategy == s).unwrap();
-    let (pf, me, oa) = (by(Strategy::PotentialField), by(Strategy::MinimumEnergy), by(Strategy::ObstacleAvoidance));
+    let by = |s: &str| report.summary.iter().find(|x| x.strategy == s).unwrap();
+    let (pf, me, oa) = (by(potential_field::NAME), by(minimum_energy::NAME), by(obstacle_avoidance::NAME));
     assert!(pf.exposure_mean_e_m.mean <= 0.6 * me.exposure_mean_e_m.mean.min(oa.exposure_mean_e_m.mean));
     assert!(pf.detections.mean <= 0.5 * me.detections.mean.min(oa.detections.mean));
     assert!(pf.power_total_m2_per_s.mean <= 1.15 * me.power_total_m2_per_s.mean);
@@ -37,7 +39,7 @@ fn default_sub_step_is_converged() {
         let mut s = spec.clone();
         s.vehicles.sub_step_s = sub;
         let w = World::build(&resolve(&s, 0).unwrap()).unwrap();
-        simulate(&w, Strategy::PotentialField, 0, &mut NoRecording).fleet
+        simulate(&w, &PotentialField, 0, &mut ()).fleet
     };
     let (a, b) = (metrics(0.05), metrics(0.025));
     for (name, x, y) in [
@@ -57,7 +59,7 @@ fn remus_rows_carry_telemetry_and_hold_ground_speed() {
     spec.vehicles.random.as_mut().unwrap().goal_distance_km = [3.0, 3.5];
     let w = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let mut log = TrajectoryLog::default();
-    let out = simulate(&w, Strategy::ObstacleAvoidance, 0, &mut log);
+    let out = simulate(&w, &ObstacleAvoidance, 0, &mut log);
     let settled: Vec<_> = log.rows.iter().filter(|r| r.moving && r.t > 120.0).collect();
     assert!(!settled.is_empty());
     for r in &settled {

@@ -3,7 +3,7 @@
 
 use silentrun::experiment::compare;
 use silentrun::metrics::Outcome;
-use silentrun::planner::Strategy;
+use silentrun::planner::{guided, minimum_energy, obstacle_avoidance, potential_field};
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
 
 #[test]
@@ -11,8 +11,8 @@ fn potential_field_beats_the_baselines_as_in_table_one() {
     let mut spec = ScenarioSpec::paper_default();
     spec.seed = 1;
     let report = compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap();
-    let by = |s: Strategy| report.summary.iter().find(|x| x.strategy == s).unwrap();
-    let (pf, me, oa) = (by(Strategy::PotentialField), by(Strategy::MinimumEnergy), by(Strategy::ObstacleAvoidance));
+    let by = |s: &str| report.summary.iter().find(|x| x.strategy == s).unwrap();
+    let (pf, me, oa) = (by(potential_field::NAME), by(minimum_energy::NAME), by(obstacle_avoidance::NAME));
 
     assert!(pf.exposure_mean_e_m.mean <= 0.6 * me.exposure_mean_e_m.mean, "{pf:?} vs {me:?}");
     assert!(pf.exposure_mean_e_m.mean <= 0.6 * oa.exposure_mean_e_m.mean, "{pf:?} vs {oa:?}");
@@ -22,7 +22,7 @@ fn potential_field_beats_the_baselines_as_in_table_one() {
 
     // The guided strategy (issue 5) reaches its goals on near-optimal paths: at least 25 % less
     // exposure than either baseline, no more detections, at least as many arrivals.
-    let guided = by(Strategy::Guided);
+    let guided = by(guided::NAME);
     for base in [me, oa] {
         assert!(guided.exposure_mean_e_m.mean <= 0.75 * base.exposure_mean_e_m.mean, "{guided:?} vs {base:?}");
         assert!(guided.detections.mean <= base.detections.mean, "{guided:?} vs {base:?}");

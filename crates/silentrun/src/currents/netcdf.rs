@@ -128,7 +128,7 @@ fn unit_seconds(word: &str) -> Option<f64> {
     })
 }
 
-/// Parses CF time units "UNIT since DATE[ TIME][ TZ]" into (seconds per unit, epoch in Unix seconds).
+/// Parses CF time units `UNIT since DATE[ TIME][ TZ]` into (seconds per unit, epoch in Unix seconds).
 pub fn parse_time_units(units: &str) -> Option<(f64, f64)> {
     let (unit, since) = units.split_once(" since ")?;
     let scale = unit_seconds(unit.trim())?;

@@ -112,8 +112,7 @@ impl CurrentsSpec {
                     return Err(FieldError::new("currents.paths", "no data files", "list NetCDF, CODAR or CSV files"));
                 }
                 for (i, p) in paths.iter().enumerate() {
-                    let ext =
-                        std::path::Path::new(p).extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
+                    let ext = std::path::Path::new(p).extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
                     if !matches!(ext.as_str(), "nc" | "nc4" | "ruv" | "tuv" | "csv") {
                         return Err(FieldError::new(
                             format!("currents.paths[{i}]"),

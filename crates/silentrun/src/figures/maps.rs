@@ -353,12 +353,8 @@ pub(crate) fn potential_grid(
 
 /// What U holds, in words, for the subtitle: exposure, attractions, repulsion (by source), other terms.
 pub(crate) fn potential_terms_text(potential: &Potential, boundary: bool) -> String {
-    let kinds: Vec<TermKind> = potential
-        .terms()
-        .iter()
-        .map(|t| t.kind())
-        .filter(|k| boundary || *k != TermKind::BoundaryRepulsion)
-        .collect();
+    let kinds: Vec<TermKind> =
+        potential.terms().iter().map(|t| t.kind()).filter(|k| boundary || *k != TermKind::BoundaryRepulsion).collect();
     let mut parts = vec![];
     for k in &kinds {
         if let TermKind::Exposure { weight } = k {
@@ -421,8 +417,14 @@ impl Plot for PotentialMap<'_> {
         let frame = MapFrame::new(ctx, w_km, h_km, true);
         let (nx, ny) = grid_size(ctx.format, frame.w, frame.h, w_km, h_km);
         let grid = potential_grid(run, self.vehicle, self.t, self.potential, (nx, ny), true)?;
-        let coarse =
-            potential_grid(run, self.vehicle, self.t, self.potential, (CONTOUR_COLUMNS, contour_rows(w_km, h_km)), true)?;
+        let coarse = potential_grid(
+            run,
+            self.vehicle,
+            self.t,
+            self.potential,
+            (CONTOUR_COLUMNS, contour_rows(w_km, h_km)),
+            true,
+        )?;
         let cap = potential_cap(&coarse);
         let (bounds, _) = linear_bounds(coarse.min().max(0.0), cap, 16);
         let colours = colours_for(&VIRIDIS, bounds.len() - 1, 0.0);

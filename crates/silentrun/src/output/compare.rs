@@ -3,6 +3,7 @@
 use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
 use crate::error::{Error, Result};
 use crate::experiment::{CompareReport, OptimalSummary};
+use crate::registry::Registry;
 use crate::scenario::ScenarioSpec;
 use std::path::{Path, PathBuf};
 
@@ -27,9 +28,9 @@ fn run_scenario(dir: &Path, r: usize) -> PathBuf {
     dir.join("scenarios").join(format!("run-{r:03}.resolved.toml"))
 }
 
-fn parse_toml(path: &Path) -> Result<ScenarioSpec> {
+fn parse_toml(path: &Path, registry: &Registry) -> Result<ScenarioSpec> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the compare's scenario", e))?;
-    ScenarioSpec::from_toml_str(&text, &path.display().to_string())
+    ScenarioSpec::from_toml_str_in(&text, &path.display().to_string(), registry)
 }
 
 impl CompareOutput {
@@ -63,8 +64,13 @@ impl CompareOutput {
         Ok(())
     }
 
-    /// Reads a compare folder.
+    /// Reads a compare folder of the built-in strategies and vehicle models.
     pub fn load(dir: &Path) -> Result<Self> {
+        Self::load_in(dir, &Registry::builtin())
+    }
+
+    /// Reads a compare folder, its scenarios' names checked against `registry`.
+    pub fn load_in(dir: &Path, registry: &Registry) -> Result<Self> {
         let path = dir.join("compare.json");
         if !path.is_file() {
             let e = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
@@ -72,7 +78,10 @@ impl CompareOutput {
         }
         let mut report: CompareReport = read_json(&path, "a compare report")?;
         if report.summary.is_empty() {
-            return Err(Error::Data { file: path.display().to_string(), message: "the summary lists no strategy".into() });
+            return Err(Error::Data {
+                file: path.display().to_string(),
+                message: "the summary lists no strategy".into(),
+            });
         }
         let opt_path = dir.join("optimal.json");
         let optimal = if opt_path.is_file() {
@@ -80,8 +89,9 @@ impl CompareOutput {
         } else {
             None
         };
-        let spec = parse_toml(&dir.join("scenario.toml"))?;
-        report.scenarios = (0..report.runs).map(|r| parse_toml(&run_scenario(dir, r))).collect::<Result<_>>()?;
+        let spec = parse_toml(&dir.join("scenario.toml"), registry)?;
+        report.scenarios =
+            (0..report.runs).map(|r| parse_toml(&run_scenario(dir, r), registry)).collect::<Result<_>>()?;
         Ok(Self { dir: Some(dir.to_path_buf()), spec, report, optimal })
     }
 }

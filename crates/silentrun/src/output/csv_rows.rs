@@ -15,51 +15,54 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 pub(crate) mod num {
     use super::*;
 
+    /// What a serializer returns.
+    type Out<S> = std::result::Result<<S as Serializer>::Ok, <S as Serializer>::Error>;
+
     /// The shortest text that reads back to the same number (`0`, `21600`, `0.03`).
-    pub fn plain<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn plain<S: Serializer>(v: &f64, s: S) -> Out<S> {
         s.collect_str(v)
     }
     /// Three decimals.
-    pub fn fixed3<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn fixed3<S: Serializer>(v: &f64, s: S) -> Out<S> {
         s.collect_str(&format_args!("{v:.3}"))
     }
     /// Four decimals.
-    pub fn fixed4<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn fixed4<S: Serializer>(v: &f64, s: S) -> Out<S> {
         s.collect_str(&format_args!("{v:.4}"))
     }
     /// Five decimals.
-    pub fn fixed5<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn fixed5<S: Serializer>(v: &f64, s: S) -> Out<S> {
         s.collect_str(&format_args!("{v:.5}"))
     }
     /// Seven significant digits, scientific.
-    pub fn sci6<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn sci6<S: Serializer>(v: &f64, s: S) -> Out<S> {
         s.collect_str(&format_args!("{v:.6e}"))
     }
-    /// An optional value: empty when absent.
-    fn opt<S: Serializer>(v: &Option<f64>, s: S, f: fn(&f64, S) -> std::result::Result<S::Ok, S::Error>) -> std::result::Result<S::Ok, S::Error> {
+    /// An optional value written by `f`: empty when absent.
+    fn opt<S: Serializer>(v: &Option<f64>, s: S, f: fn(&f64, S) -> Out<S>) -> Out<S> {
         match v {
             Some(x) => f(x, s),
             None => s.serialize_none(),
         }
     }
     /// Optional, one decimal.
-    pub fn opt_fixed1<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn opt_fixed1<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
         opt(v, s, |x, s| s.collect_str(&format_args!("{x:.1}")))
     }
     /// Optional, three decimals.
-    pub fn opt_fixed3<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn opt_fixed3<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
         opt(v, s, fixed3)
     }
     /// Optional, four decimals.
-    pub fn opt_fixed4<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn opt_fixed4<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
         opt(v, s, fixed4)
     }
     /// Optional, scientific.
-    pub fn opt_sci6<S: Serializer>(v: &Option<f64>, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn opt_sci6<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
         opt(v, s, sci6)
     }
     /// A flag as `0` or `1`.
-    pub fn bit<S: Serializer>(v: &bool, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn bit<S: Serializer>(v: &bool, s: S) -> Out<S> {
         s.serialize_str(if *v { "1" } else { "0" })
     }
     /// Reads a flag written as `0` or `1`.
@@ -235,7 +238,9 @@ pub fn from_csv<T: DeserializeOwned>(text: &str, header: &str, file: &str) -> Re
     let mut r = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
     let found = r.headers().map_err(|e| err(format!("line 1: {e}")))?.iter().collect::<Vec<_>>().join(",");
     if found != header {
-        return Err(err(format!("line 1: the header is `{found}`, expected `{header}` (a file of this version of silentrun)")));
+        return Err(err(format!(
+            "line 1: the header is `{found}`, expected `{header}` (a file of this version of silentrun)"
+        )));
     }
     let columns: Vec<&str> = header.split(',').collect();
     let mut out = Vec::new();
@@ -267,7 +272,9 @@ pub fn from_csv<T: DeserializeOwned>(text: &str, header: &str, file: &str) -> Re
                 Some(c) => {
                     let name = columns.get(c).copied().unwrap_or("?");
                     let value = record.get(c).unwrap_or("");
-                    err(format!("line {line}, column `{name}`: `{value}` is not a number or flag of that column ({what})"))
+                    err(format!(
+                        "line {line}, column `{name}`: `{value}` is not a number or flag of that column ({what})"
+                    ))
                 }
                 None => err(format!("line {line}: {what}")),
             }

@@ -65,7 +65,8 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) 
 /// Reads and parses a JSON file; `what` says what it should be, in errors.
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the output file", e))?;
-    serde_json::from_str(&text).map_err(|e| Error::Data { file: path.display().to_string(), message: format!("not {what}: {e}") })
+    serde_json::from_str(&text)
+        .map_err(|e| Error::Data { file: path.display().to_string(), message: format!("not {what}: {e}") })
 }
 
 /// Creates `dir` and its parents.

@@ -9,8 +9,7 @@
 //! from either are the same. `load` then `write` gives the same bytes.
 
 use super::csv_rows::{
-    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
-    to_csv,
+    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv, to_csv,
 };
 use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
 use crate::error::{Error, Result};
@@ -176,7 +175,11 @@ fn row_of(r: &TrajectoryRecord) -> TrajectoryRow {
 
 /// Parses trajectories.csv into its records and one series per vehicle of a
 /// fleet of `vehicles`; `file` names it in errors.
-pub fn parse_trajectories(text: &str, file: &str, vehicles: usize) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
+pub fn parse_trajectories(
+    text: &str,
+    file: &str,
+    vehicles: usize,
+) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
     let err = |message: String| Error::Data { file: file.to_string(), message };
     let records: Vec<TrajectoryRecord> = from_csv(text, TRAJECTORY_HEADER, file)?;
     let mut out: Vec<VehicleSeries> =
@@ -254,7 +257,11 @@ fn check_sensors(world: &World, text: &str, path: &Path) -> Result<()> {
         let Some(sensor) = world.network.sensors.get(r.sensor) else {
             return Err(data(
                 path,
-                format!("line {line}: sensor {}, but scenario.resolved.toml has {}", r.sensor, world.network.sensors.len()),
+                format!(
+                    "line {line}: sensor {}, but scenario.resolved.toml has {}",
+                    r.sensor,
+                    world.network.sensors.len()
+                ),
             ));
         };
         let p = sensor.trajectory.position(r.t_s);
@@ -334,7 +341,7 @@ impl RunOutput {
             }
         }
         let scenario_path = dir.join("scenario.resolved.toml");
-        let spec = ScenarioSpec::load(&scenario_path)?;
+        let spec = ScenarioSpec::load_in(&scenario_path, registry)?;
         let file = scenario_path.display().to_string();
         let explicit = resolve_named(&spec, 0, &file)?;
         let s = explicit.spec();
@@ -443,8 +450,7 @@ impl RunOutput {
     /// steering's terms with their state then), recovered by simulating the
     /// run again up to the last time.
     pub fn steering_potentials(&self, j: usize, times: &[f64]) -> Result<Vec<Potential>> {
-        let found =
-            crate::sim::steering_potentials(&self.world, self.strategy.as_ref(), self.metrics.run, j, times);
+        let found = crate::sim::steering_potentials(&self.world, self.strategy.as_ref(), self.metrics.run, j, times);
         found
             .into_iter()
             .zip(times)

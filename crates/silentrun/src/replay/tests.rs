@@ -1,5 +1,5 @@
 use super::*;
-use crate::planner::Strategy;
+use crate::planner::potential_field::PotentialField;
 use crate::scenario::{ScenarioSpec, resolve};
 use crate::sim::{TrajectoryLog, simulate};
 
@@ -42,7 +42,7 @@ fn tiny() -> (World, Vec<TrajectoryRow>, RunOutcome) {
     let spec = ScenarioSpec::from_toml_str(TINY, "tiny").unwrap();
     let world = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, Strategy::PotentialField, 0, &mut log);
+    let outcome = simulate(&world, &PotentialField, 0, &mut log);
     (world, log.rows, outcome)
 }
 

@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 use crate::frames::LatLon;
 use crate::geometry::Region;
 use crate::planner::PlannerSpec;
+use crate::registry::Registry;
 use crate::sensors::{DetectionSpec, SensorSpec};
 use crate::units::km_to_m;
 use serde::{Deserialize, Serialize};
@@ -272,19 +273,40 @@ fn default_margin() -> f64 {
 }
 
 impl ScenarioSpec {
-    /// Parses and validates a scenario from TOML text; `file` names it in errors.
+    /// Parses and validates a scenario from TOML text with the built-in
+    /// strategies and vehicle models; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
+        Self::from_toml_str_in(text, file, &Registry::builtin())
+    }
+
+    /// As [`ScenarioSpec::from_toml_str`], the strategy and vehicle model
+    /// names checked against `registry`.
+    pub fn from_toml_str_in(text: &str, file: &str, registry: &Registry) -> Result<Self> {
         let spec: ScenarioSpec =
             toml::from_str(text).map_err(|e| Error::Parse { file: file.to_string(), message: e.to_string() })?;
-        validate(&spec).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
+        validate(&spec)
+            .and_then(|()| spec.check_names(registry))
+            .map_err(|error| Error::Invalid { file: file.to_string(), error })?;
         Ok(spec)
     }
 
-    /// Reads, parses and validates a scenario file. Relative data paths in
-    /// `[currents]` are made relative to the file's folder.
+    /// The strategy and the vehicle model it names are registered in `registry`.
+    pub fn check_names(&self, registry: &Registry) -> std::result::Result<(), crate::error::FieldError> {
+        registry.strategy(&self.planner.strategy, "planner.strategy")?;
+        registry.vehicle_model(&self.vehicles.vehicle, "vehicles.vehicle").map(|_| ())
+    }
+
+    /// Reads, parses and validates a scenario file (built-in strategies and
+    /// vehicle models). Relative data paths in `[currents]` are made
+    /// relative to the file's folder.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_in(path, &Registry::builtin())
+    }
+
+    /// As [`ScenarioSpec::load`], the names checked against `registry`.
+    pub fn load_in(path: &Path, registry: &Registry) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read the scenario file", e))?;
-        let mut spec = Self::from_toml_str(&text, &path.display().to_string())?;
+        let mut spec = Self::from_toml_str_in(&text, &path.display().to_string(), registry)?;
         let base = path.parent().unwrap_or(Path::new(""));
         let anchor = |p: &mut String| {
             if !p.starts_with(crate::currents::BUILTIN_PREFIX) && Path::new(p.as_str()).is_relative() {

@@ -654,7 +654,6 @@ impl Remus100 {
 }
 
 impl Remus100 {
-
     /// At rest in the water (u = v = r = 0, propeller stopped, rudder amidships)
     /// at `position`, pointing at the math angle `heading`.
     pub fn initial_state(&self, position: Vec2, heading: f64) -> Remus100State {

@@ -18,6 +18,46 @@
 //! ([`local_minima`]); they differ in what else enters the force. The
 //! simulator knows no strategy by name: it asks the
 //! [`crate::registry::Registry`].
+//!
+//! # Example: a strategy of one's own
+//!
+//! ```
+//! use silentrun::geometry::Vec2;
+//! use silentrun::planner::{Steer, Steering, SteeringSetup, Strategy, attraction, safety_terms};
+//! use silentrun::potential::{Potential, Situation};
+//! use silentrun::registry::Registry;
+//!
+//! /// Repulsion plus the goal attraction, without escapes.
+//! #[derive(Debug)]
+//! struct Straight;
+//! #[derive(Debug)]
+//! struct StraightSteering(Potential);
+//!
+//! impl Strategy for Straight {
+//!     fn name(&self) -> &str {
+//!         "straight"
+//!     }
+//!     fn steering<'a>(&self, setup: &SteeringSetup<'a>) -> Box<dyn Steering + 'a> {
+//!         let mut u = safety_terms(setup);
+//!         u.push_boxed(attraction(setup));
+//!         Box::new(StraightSteering(u))
+//!     }
+//! }
+//!
+//! impl Steering for StraightSteering {
+//!     fn steer(&mut self, q: Vec2, heading: f64, s: &Situation<'_>) -> Steer {
+//!         let force = self.0.force(q, s, false);
+//!         let heading = if force.norm() > 0.0 { force.y.atan2(force.x) } else { heading };
+//!         Steer { force, heading, escaping: false, escape_started: false }
+//!     }
+//!     fn potential(&self) -> Potential {
+//!         self.0.clone()
+//!     }
+//! }
+//!
+//! let registry = Registry::builtin().with_strategy(std::sync::Arc::new(Straight));
+//! assert!(registry.strategy("straight", "planner.strategy").is_ok());
+//! ```
 
 pub mod guided;
 pub mod local_minima;

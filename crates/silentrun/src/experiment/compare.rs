@@ -1,0 +1,242 @@
+//! The Table I experiment: R random scenarios, each run with every strategy
+//! on the same draw, summarised as mean ± standard deviation.
+
+use crate::error::{Error, Result};
+use crate::metrics::FleetMetrics;
+use crate::planner::{Strategy, minimum_energy, obstacle_avoidance, potential_field};
+use crate::registry::Registry;
+use crate::scenario::{ScenarioSpec, resolve_named};
+use crate::sim::{RunOutcome, World, simulate};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// The paper's Table I by strategy name (exposure, power required, sensor detections).
+pub const PAPER_TABLE_I: [(&str, f64, f64, f64); 3] = [
+    (potential_field::NAME, 3.4e3, 0.41, 0.6),
+    (minimum_energy::NAME, 6.6e3, 0.38, 4.0),
+    (obstacle_avoidance::NAME, 6.4e3, 0.42, 4.0),
+];
+
+/// Mean and sample standard deviation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (0 for one value).
+    pub std: f64,
+    /// Least value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Stat {
+    /// Statistics of `values` (at least one).
+    pub fn of(values: &[f64]) -> Self {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var =
+            if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        Self {
+            mean,
+            std: var.sqrt(),
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// One strategy's summary over all runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrategySummary {
+    /// The strategy's name.
+    pub strategy: String,
+    /// Mean exposure per vehicle, E·m (Table I's exposure).
+    pub exposure_mean_e_m: Stat,
+    /// Fleet power, km²/s (Table I's power convention).
+    pub power_paper_km2_per_s: Stat,
+    /// Fleet power, m²/s.
+    pub power_total_m2_per_s: Stat,
+    /// Vehicles detected per run (Table I's detections).
+    pub detections: Stat,
+    /// Vehicles arrived per run.
+    pub arrivals: Stat,
+    /// Collisions, summed over runs.
+    pub collisions_total: usize,
+    /// Obstacle entries, summed over runs.
+    pub obstacle_entries_total: usize,
+    /// Exits from S, summed over runs.
+    pub boundary_exits_total: usize,
+    /// Escapes, summed over runs.
+    pub local_minimum_escapes_total: usize,
+    /// Least vehicle separation over all runs, m.
+    pub min_separation_m: Option<f64>,
+    /// Least obstacle clearance over all runs, m.
+    pub min_obstacle_clearance_m: Option<f64>,
+    /// Table I's values for this strategy (exposure, power, detections).
+    pub paper_table_i: Option<[f64; 3]>,
+}
+
+/// One scenario draw with every strategy's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareRun {
+    /// Run index (its random stream).
+    pub run: u64,
+    /// One outcome per strategy, in [`CompareReport::strategies`] order.
+    pub outcomes: Vec<RunOutcome>,
+}
+
+/// The whole experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareReport {
+    /// Seed of every draw.
+    pub seed: u64,
+    /// Number of runs R.
+    pub runs: usize,
+    /// Vehicle steps simulated (vehicles × steps × strategies × runs).
+    pub vehicle_steps: u64,
+    /// The strategies compared (names), in the order of every per-strategy list.
+    pub strategies: Vec<String>,
+    /// Per strategy, in [`Self::strategies`] order.
+    pub summary: Vec<StrategySummary>,
+    /// What building the current field found (coverage, fit, warnings).
+    pub currents: Vec<String>,
+    /// Every run.
+    pub per_run: Vec<CompareRun>,
+    /// The explicit scenario each run drew, in run order (written as TOML beside the report).
+    #[serde(skip)]
+    pub scenarios: Vec<ScenarioSpec>,
+}
+
+/// Runs the Table I experiment on `spec` (its random blocks drawn anew in
+/// each run, from run `r`'s own stream) with every built-in strategy, on the
+/// current rayon pool. `progress` is called once per finished (run,
+/// strategy) pair.
+pub fn compare(spec: &ScenarioSpec, file: &str, runs: usize, progress: &(dyn Fn() + Sync)) -> Result<CompareReport> {
+    let registry = Registry::builtin();
+    compare_in(&registry, spec, file, runs, registry.strategies(), progress)
+}
+
+/// The strategies called `names` in `registry` (all of them when
+/// `names` is empty), for `compare --strategies`.
+pub fn strategies_named(registry: &Registry, names: &[String], file: &str) -> Result<Vec<Arc<dyn Strategy>>> {
+    if names.is_empty() {
+        return Ok(registry.strategies().to_vec());
+    }
+    registry.strategies_named(names, "--strategies").map_err(|error| Error::Invalid { file: file.to_string(), error })
+}
+
+/// [`compare`] with `strategies` (in the report in that order), the worlds'
+/// vehicle models looked up in `registry`.
+pub fn compare_in(
+    registry: &Registry,
+    spec: &ScenarioSpec,
+    file: &str,
+    runs: usize,
+    strategies: &[Arc<dyn Strategy>],
+    progress: &(dyn Fn() + Sync),
+) -> Result<CompareReport> {
+    // The current field does not change between runs: build (and fit) it once.
+    let current = crate::currents::build::build_current(&spec.currents, &spec.current_domain(), file, &mut |_| {})?;
+    let worlds: Vec<World> = (0..runs as u64)
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_in(&e, current.field.clone(), registry)))
+        .collect::<Result<_>>()?;
+    let jobs: Vec<(usize, &Arc<dyn Strategy>)> =
+        (0..runs).flat_map(|r| strategies.iter().map(move |s| (r, s))).collect();
+    let outcomes: Vec<RunOutcome> = jobs
+        .par_iter()
+        .map(|&(r, s)| {
+            let out = simulate(&worlds[r], s.as_ref(), r as u64, &mut ());
+            progress();
+            out
+        })
+        .collect();
+    let per_run: Vec<CompareRun> = outcomes
+        .chunks(strategies.len().max(1))
+        .enumerate()
+        .map(|(r, c)| CompareRun { run: r as u64, outcomes: c.to_vec() })
+        .collect();
+    let vehicle_steps =
+        worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * strategies.len() as u64;
+    let names: Vec<String> = strategies.iter().map(|s| s.name().to_string()).collect();
+    let summary = names
+        .iter()
+        .enumerate()
+        .map(|(si, strategy)| {
+            let fleets: Vec<&FleetMetrics> = per_run.iter().map(|r| &r.outcomes[si].fleet).collect();
+            let stat = |f: &dyn Fn(&FleetMetrics) -> f64| Stat::of(&fleets.iter().map(|m| f(m)).collect::<Vec<_>>());
+            let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy);
+            StrategySummary {
+                strategy: strategy.clone(),
+                exposure_mean_e_m: stat(&|m| m.exposure_mean_e_m),
+                power_paper_km2_per_s: stat(&|m| m.power_paper_km2_per_s),
+                power_total_m2_per_s: stat(&|m| m.power_total_m2_per_s),
+                detections: stat(&|m| m.detections as f64),
+                arrivals: stat(&|m| m.arrivals as f64),
+                collisions_total: fleets.iter().map(|m| m.collisions).sum(),
+                obstacle_entries_total: fleets.iter().map(|m| m.obstacle_entries).sum(),
+                boundary_exits_total: fleets.iter().map(|m| m.boundary_exits).sum(),
+                local_minimum_escapes_total: fleets.iter().map(|m| m.local_minimum_escapes).sum(),
+                min_separation_m: fleets.iter().filter_map(|m| m.min_separation_m).reduce(f64::min),
+                min_obstacle_clearance_m: fleets.iter().filter_map(|m| m.min_obstacle_clearance_m).reduce(f64::min),
+                paper_table_i: paper.map(|p| [p.1, p.2, p.3]),
+            }
+        })
+        .collect();
+    let scenarios = worlds.into_iter().map(|w| w.spec).collect();
+    Ok(CompareReport {
+        seed: spec.seed,
+        runs,
+        vehicle_steps,
+        strategies: names,
+        summary,
+        currents: current.notes,
+        per_run,
+        scenarios,
+    })
+}
+
+impl CompareReport {
+    /// The summary as a Markdown table beside the paper's Table I.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!(
+            "# Table I reproduction\n\n{} random scenarios (seed {}), every strategy on the same draws. \
+             Mean ± standard deviation over runs; the paper's Table I in brackets.\n\n",
+            self.runs, self.seed
+        );
+        s.push_str("| metric | ");
+        s.push_str(&self.summary.iter().map(|x| x.strategy.as_str()).collect::<Vec<_>>().join(" | "));
+        s.push_str(" |\n|---|");
+        s.push_str(&"---|".repeat(self.summary.len()));
+        s.push('\n');
+        // The paper's value of metric `i` in brackets (guided is not in Table I).
+        let paper = |x: &StrategySummary, i: usize, digits: usize| {
+            x.paper_table_i.map_or(String::new(), |p| {
+                if i == 0 { format!(" [{:.1e}]", p[0]) } else { format!(" [{:.*}]", digits, p[i]) }
+            })
+        };
+        let row = |name: &str, f: &dyn Fn(&StrategySummary) -> String| {
+            format!("| {name} | {} |\n", self.summary.iter().map(f).collect::<Vec<_>>().join(" | "))
+        };
+        s += &row("exposure per vehicle (E·m)", &|x| {
+            format!("{:.0} ± {:.0}{}", x.exposure_mean_e_m.mean, x.exposure_mean_e_m.std, paper(x, 0, 1))
+        });
+        s += &row("power required, fleet (km²/s)", &|x| {
+            format!("{:.3} ± {:.3}{}", x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, paper(x, 1, 2))
+        });
+        s += &row("sensor detections per run", &|x| {
+            format!("{:.2} ± {:.2}{}", x.detections.mean, x.detections.std, paper(x, 2, 1))
+        });
+        s += &row("arrivals per run", &|x| format!("{:.2} ± {:.2}", x.arrivals.mean, x.arrivals.std));
+        s += &row("collisions (all runs)", &|x| x.collisions_total.to_string());
+        s += &row("obstacle entries (all runs)", &|x| x.obstacle_entries_total.to_string());
+        s += &row("exits from S (all runs)", &|x| x.boundary_exits_total.to_string());
+        s += &row("local-minimum escapes (all runs)", &|x| x.local_minimum_escapes_total.to_string());
+        s += &row("least separation (m)", &|x| x.min_separation_m.map_or("-".into(), |v| format!("{v:.0}")));
+        s += &row("least obstacle clearance (m)", &|x| {
+            x.min_obstacle_clearance_m.map_or("-".into(), |v| format!("{v:.0}"))
+        });
+        s
+    }
+}

@@ -1,0 +1,186 @@
+//! The optimal reference of a compare: every run's vehicles' optima (with
+//! lower bounds) and each strategy's gap to them.
+
+use super::CompareReport;
+use crate::error::Result;
+use crate::registry::Registry;
+use crate::scenario::{ScenarioSpec, resolve_named};
+use crate::sim::World;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The optimal reference of a compare: per run and vehicle the optimum over
+/// goal-reaching paths, and per strategy the gap of its arrived vehicles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimalSummary {
+    /// Grid spacing of the space–time solver, m.
+    pub h_m: f64,
+    /// Optimal exposure per run and vehicle, E·m (None: no path within tf).
+    pub optimum_e_m: Vec<Vec<Option<f64>>>,
+    /// Per run and vehicle, the least exposure the continuous optimum can
+    /// have: the optimum less its error estimated from the solve at 2h
+    /// (first order: J_h − (J_2h − J_h)), divided by the 16-neighbour
+    /// metrication bound 1.0275. A strategy below it would be a bug.
+    pub lower_bound_e_m: Vec<Vec<Option<f64>>>,
+    /// Grid spacing of the free-end solver, m.
+    pub free_end_h_m: f64,
+    /// Per run and vehicle, the least exposure of moving for the whole of
+    /// [t0, tf] from the start and ending anywhere, E·m: the reference of a
+    /// vehicle that did not arrive.
+    pub free_end_e_m: Vec<Vec<Option<f64>>>,
+    /// Its lower bound, built as [`Self::lower_bound_e_m`].
+    pub free_end_lower_bound_e_m: Vec<Vec<Option<f64>>>,
+    /// Mean optimal exposure per vehicle over all runs, E·m.
+    pub optimum_mean_e_m: f64,
+    /// Per strategy, in the report's order.
+    pub strategies: Vec<StrategyGap>,
+}
+
+/// One strategy's distance to the optimum.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrategyGap {
+    /// The strategy's name.
+    pub strategy: String,
+    /// Vehicles that reached their goal (the paths the optimum ranges over).
+    pub arrived: usize,
+    /// Mean gap (exposure − optimum) / optimum of those vehicles, percent.
+    pub mean_gap_percent: Option<f64>,
+    /// Per run: mean gap of its arrived vehicles, percent.
+    pub gap_percent_per_run: Vec<Option<f64>>,
+    /// Vehicles that ran out of time (compared with the free-end reference).
+    pub not_arrived: usize,
+    /// Their mean gap (exposure − free-end optimum) / free-end optimum, percent.
+    pub free_end_gap_percent: Option<f64>,
+    /// Vehicles below their reference's lower bound (arrived: the optimum's,
+    /// [`OptimalSummary::lower_bound_e_m`]; not arrived: the free-end
+    /// optimum's): each would be a bug.
+    pub violations: usize,
+}
+
+/// Grid spacing of the free-end reference, m (its backward table covers
+/// every node and time slot of S, so it runs coarser than the goal-reaching
+/// solve).
+pub const FREE_END_H_M: f64 = 1000.0;
+
+/// Computes the optimal reference of every run of `report` (the same draws:
+/// `spec`, `file` and the run indices) and the strategies' gaps.
+pub fn optimal_gaps(
+    spec: &ScenarioSpec,
+    file: &str,
+    report: &CompareReport,
+    options: crate::optimal::reference::ReferenceOptions,
+) -> Result<OptimalSummary> {
+    use crate::optimal::reference::{free_end_with_bound, vehicle_optimum_with_bound};
+    // Exposure does not depend on the currents: a still field keeps the worlds cheap.
+    let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
+    let registry = Registry::builtin();
+    let worlds: Vec<World> = (0..report.runs as u64)
+        .map(|r| resolve_named(spec, r, file).and_then(|e| World::build_in(&e, still.clone(), &registry)))
+        .collect::<Result<_>>()?;
+    let pairs: Vec<(usize, usize)> =
+        worlds.iter().enumerate().flat_map(|(r, w)| (0..w.vehicles.len()).map(move |j| (r, j))).collect();
+    let values: Vec<Option<(f64, f64)>> = pairs
+        .par_iter()
+        .map(|&(r, j)| {
+            let (scene, vehicle) = (worlds[r].reference_scene(), worlds[r].reference_vehicles()[j]);
+            vehicle_optimum_with_bound(&scene, &vehicle, options).ok().map(|(o, low)| (o.exposure_e_m, low))
+        })
+        .collect();
+    let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
+    let mut lower = optimum.clone();
+    for (&(r, j), v) in pairs.iter().zip(values) {
+        optimum[r][j] = v.map(|v| v.0);
+        lower[r][j] = v.map(|v| v.1);
+    }
+    let free_end: Vec<Vec<Option<(f64, f64)>>> = worlds
+        .par_iter()
+        .map(|w| free_end_with_bound(&w.reference_scene(), &w.reference_vehicles(), FREE_END_H_M))
+        .collect();
+    let all: Vec<f64> = optimum.iter().flatten().flatten().copied().collect();
+    let strategies = report
+        .strategies
+        .iter()
+        .enumerate()
+        .map(|(si, strategy)| {
+            let (mut arrived, mut violations, mut gaps) = (0, 0, Vec::new());
+            let mut free_gaps = Vec::new();
+            for run in &report.per_run {
+                for v in run.outcomes[si].vehicles.iter().filter(|v| !v.arrived) {
+                    if let Some((o, low)) = free_end[run.run as usize][v.vehicle] {
+                        if v.exposure_e_m < low {
+                            violations += 1;
+                        }
+                        free_gaps.push(100.0 * (v.exposure_e_m - o) / o);
+                    }
+                }
+            }
+            let per_run = report
+                .per_run
+                .iter()
+                .map(|run| {
+                    let mut g = Vec::new();
+                    for v in run.outcomes[si].vehicles.iter().filter(|v| v.arrived) {
+                        let (r, j) = (run.run as usize, v.vehicle);
+                        if let (Some(o), Some(low)) = (optimum[r][j], lower[r][j]) {
+                            arrived += 1;
+                            if v.exposure_e_m < low {
+                                violations += 1;
+                            }
+                            g.push(100.0 * (v.exposure_e_m - o) / o);
+                        }
+                    }
+                    gaps.extend(&g);
+                    (!g.is_empty()).then(|| g.iter().sum::<f64>() / g.len() as f64)
+                })
+                .collect();
+            StrategyGap {
+                strategy: strategy.clone(),
+                arrived,
+                mean_gap_percent: (!gaps.is_empty()).then(|| gaps.iter().sum::<f64>() / gaps.len() as f64),
+                gap_percent_per_run: per_run,
+                not_arrived: free_gaps.len(),
+                free_end_gap_percent: (!free_gaps.is_empty())
+                    .then(|| free_gaps.iter().sum::<f64>() / free_gaps.len() as f64),
+                violations,
+            }
+        })
+        .collect();
+    Ok(OptimalSummary {
+        h_m: options.h,
+        optimum_mean_e_m: all.iter().sum::<f64>() / all.len().max(1) as f64,
+        optimum_e_m: optimum,
+        lower_bound_e_m: lower,
+        free_end_h_m: FREE_END_H_M,
+        free_end_e_m: free_end.iter().map(|r| r.iter().map(|v| v.map(|v| v.0)).collect()).collect(),
+        free_end_lower_bound_e_m: free_end.iter().map(|r| r.iter().map(|v| v.map(|v| v.1)).collect()).collect(),
+        strategies,
+    })
+}
+
+impl OptimalSummary {
+    /// The summary as Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!(
+            "\n## Optimal reference\n\nSpace–time optimum per vehicle (alone, obstacles known, grid {} m): mean {:.0} E·m per vehicle. \
+             Gaps are over the vehicles that reached their goal, the paths the optimum ranges over; \
+             a violation is an arrived vehicle below the lower bound (the optimum less its error estimated at 2h, over 1.0275).\n\n\
+             Vehicles that ran out of time are compared with the free-end optimum (moving from the start for the \
+             whole of tf, ending anywhere; grid {} m).\n\n\
+             | strategy | arrived vehicles | mean gap | not arrived | gap to free-end optimum | violations |\n\
+             |---|---|---|---|---|---|\n",
+            self.h_m, self.optimum_mean_e_m, self.free_end_h_m
+        );
+        for g in &self.strategies {
+            s += &format!(
+                "| {} | {} | {} | {} | {} | {} |\n",
+                g.strategy,
+                g.arrived,
+                g.mean_gap_percent.map_or("-".into(), |x| format!("{x:+.1} %")),
+                g.not_arrived,
+                g.free_end_gap_percent.map_or("-".into(), |x| format!("{x:+.1} %")),
+                g.violations
+            );
+        }
+        s
+    }
+}

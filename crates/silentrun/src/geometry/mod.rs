@@ -1,9 +1,11 @@
-//! Plane geometry: points, the rectangular region S and convex obstacles.
-//! Geometry knows nothing of time, sensors or vehicles.
+//! Plane geometry: points, the rectangular region S, convex obstacles and
+//! regular grids. Geometry knows nothing of time, sensors or vehicles.
 
+mod grid;
 mod polygon;
 mod region;
 
+pub use grid::{Grid, Lattice};
 pub use polygon::{ConvexPolygon, PolygonError};
 pub use region::Region;
 

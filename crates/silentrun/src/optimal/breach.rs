@@ -10,7 +10,7 @@
 //!   path reaching it, settled in decreasing order.
 
 use super::CostGrid;
-use crate::geometry::Vec2;
+use crate::geometry::{Lattice, Vec2};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -42,8 +42,9 @@ impl std::str::FromStr for Side {
 }
 
 impl Side {
-    /// The nodes of a grid on this side.
-    pub fn nodes(self, nx: usize, ny: usize) -> Vec<(usize, usize)> {
+    /// The nodes (i, j) of a lattice's outer column or row on this side.
+    pub fn nodes(self, lattice: &Lattice) -> Vec<(usize, usize)> {
+        let (nx, ny) = (lattice.nx(), lattice.ny());
         match self {
             Side::West => (0..ny).map(|j| (0, j)).collect(),
             Side::East => (0..ny).map(|j| (nx - 1, j)).collect(),
@@ -68,28 +69,31 @@ impl Ord for Widest {
 }
 
 /// The maximal breach path across a field whose "clearance" at each node is
-/// `clearance.cost` (e.g. distance to the nearest sensor; INFINITY-free,
+/// the grid's value there (e.g. distance to the nearest sensor; INFINITY-free,
 /// impassable nodes marked by a negative value): the 8-connected node path
-/// from `from` to `to` maximising its smallest clearance. Returns the breach
-/// distance and the path (node positions), or None when no path exists.
+/// from `from` to `to` (the outer columns or rows of the grid) maximising its
+/// smallest clearance. Returns the breach distance and the path (node
+/// positions), or None when no path exists.
 pub fn maximal_breach(clearance: &CostGrid, from: Side, to: Side) -> Option<(f64, Vec<Vec2>)> {
-    let (nx, ny) = (clearance.nx, clearance.ny);
+    let lattice = clearance.lattice();
+    let (nx, ny) = (lattice.nx(), lattice.ny());
+    let c = clearance.as_slice();
     let n = nx * ny;
     let mut best = vec![f64::NEG_INFINITY; n];
     let mut parent = vec![usize::MAX; n];
     let mut done = vec![false; n];
     let mut heap = BinaryHeap::new();
-    for (i, j) in from.nodes(nx, ny) {
-        let k = clearance.index(i, j);
-        if clearance.cost[k] >= 0.0 {
-            best[k] = clearance.cost[k];
+    for (i, j) in from.nodes(lattice) {
+        let k = lattice.index(i, j);
+        if c[k] >= 0.0 {
+            best[k] = c[k];
             heap.push(Widest(best[k], k));
         }
     }
     let target: Vec<bool> = {
         let mut t = vec![false; n];
-        for (i, j) in to.nodes(nx, ny) {
-            t[clearance.index(i, j)] = true;
+        for (i, j) in to.nodes(lattice) {
+            t[lattice.index(i, j)] = true;
         }
         t
     };
@@ -100,10 +104,10 @@ pub fn maximal_breach(clearance: &CostGrid, from: Side, to: Side) -> Option<(f64
         done[k] = true;
         if target[k] {
             let mut path = Vec::new();
-            let mut c = k;
-            while c != usize::MAX {
-                path.push(clearance.node(c % nx, c / nx));
-                c = parent[c];
+            let mut at = k;
+            while at != usize::MAX {
+                path.push(lattice.node_at(at));
+                at = parent[at];
             }
             path.reverse();
             return Some((w, path));
@@ -115,10 +119,10 @@ pub fn maximal_breach(clearance: &CostGrid, from: Side, to: Side) -> Option<(f64
                 continue;
             }
             let m = b as usize * nx + a as usize;
-            if done[m] || clearance.cost[m] < 0.0 {
+            if done[m] || c[m] < 0.0 {
                 continue;
             }
-            let cand = w.min(clearance.cost[m]);
+            let cand = w.min(c[m]);
             if cand > best[m] {
                 best[m] = cand;
                 parent[m] = k;
@@ -138,7 +142,7 @@ mod tests {
         // Two sensors at (5, 3) and (5, 7) on a 10 × 10 field: between them a
         // west–east path keeps only 2 from each; along an edge it keeps 3.
         let sensors = [Vec2::new(5.0, 3.0), Vec2::new(5.0, 7.0)];
-        let g = CostGrid::from_fn(101, 101, 0.1, Vec2::zeros(), |q| {
+        let g = CostGrid::from_fn(Lattice::new(101, 101, Vec2::zeros(), 0.1), |q| {
             sensors.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min)
         });
         let (d, path) = maximal_breach(&g, Side::West, Side::East).unwrap();
@@ -150,7 +154,7 @@ mod tests {
         }
         // Sensors on both edges and in the middle leave two gaps of half-width 2.5.
         let sensors = [Vec2::new(5.0, 0.0), Vec2::new(5.0, 5.0), Vec2::new(5.0, 10.0)];
-        let g = CostGrid::from_fn(101, 101, 0.1, Vec2::zeros(), |q| {
+        let g = CostGrid::from_fn(Lattice::new(101, 101, Vec2::zeros(), 0.1), |q| {
             sensors.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min)
         });
         let (d, _) = maximal_breach(&g, Side::West, Side::East).unwrap();
@@ -159,7 +163,7 @@ mod tests {
 
     #[test]
     fn walls_block_the_breach() {
-        let g = CostGrid::from_fn(11, 11, 1.0, Vec2::zeros(), |q| if q.x == 5.0 { -1.0 } else { 1.0 });
+        let g = CostGrid::from_fn(Lattice::new(11, 11, Vec2::zeros(), 1.0), |q| if q.x == 5.0 { -1.0 } else { 1.0 });
         assert!(maximal_breach(&g, Side::West, Side::East).is_none());
     }
 }
@@ -196,31 +200,30 @@ pub fn analyse(world: &crate::sim::World, from: Side, to: Side, at: f64, h: f64)
     use super::fmm::{Order, descend, fast_marching_from_nodes, path_integral};
     let r = world.region;
     let (nx, ny) = ((r.width / h).floor() as usize + 1, (r.height / h).floor() as usize + 1);
+    let lattice = Lattice::new(nx, ny, Vec2::zeros(), h);
     let snapshot = world.network.snapshot(at);
     let cap = world.exposure_cap;
     let blocked = |q: Vec2| world.obstacles.iter().any(|b| b.contains(q));
     let exposure = |q: Vec2| snapshot.total_energy(q).min(cap);
-    let cost = CostGrid::from_fn(nx, ny, h, Vec2::zeros(), |q| if blocked(q) { f64::INFINITY } else { exposure(q) });
+    let cost = CostGrid::from_fn(lattice, |q| if blocked(q) { f64::INFINITY } else { exposure(q) });
     let seeds: Vec<(usize, usize, f64)> = from
-        .nodes(nx, ny)
+        .nodes(&lattice)
         .into_iter()
-        .filter(|&(i, j)| cost.cost[cost.index(i, j)].is_finite())
+        .filter(|&(i, j)| cost.at(i, j).is_finite())
         .map(|(i, j)| (i, j, 0.0))
         .collect();
     let arrival = fast_marching_from_nodes(&cost, &seeds, Order::Second);
-    let (bi, bj) = to
-        .nodes(nx, ny)
-        .into_iter()
-        .min_by(|a, b| arrival.t[cost.index(a.0, a.1)].total_cmp(&arrival.t[cost.index(b.0, b.1)]))?;
-    let best = arrival.t[cost.index(bi, bj)];
+    let (bi, bj) =
+        to.nodes(&lattice).into_iter().min_by(|a, b| arrival.at(a.0, a.1).total_cmp(&arrival.at(b.0, b.1)))?;
+    let best = arrival.at(bi, bj);
     if !best.is_finite() {
         return None;
     }
-    let mut path = descend(&arrival, &cost, cost.node(bi, bj), None, h / 4.0)?;
+    let mut path = descend(&arrival, &cost, lattice.node(bi, bj), None, h / 4.0)?;
     path.reverse(); // from the `from` side to the `to` side
     let least = path_integral(&path, h / 4.0, exposure);
     let positions = snapshot.positions().to_vec();
-    let clearance = CostGrid::from_fn(nx, ny, h, Vec2::zeros(), |q| {
+    let clearance = CostGrid::from_fn(lattice, |q| {
         if blocked(q) { -1.0 } else { positions.iter().map(|s| (q - s).norm()).fold(f64::INFINITY, f64::min).min(1e12) }
     });
     let (breach, breach_path) = maximal_breach(&clearance, from, to)?;

@@ -1,5 +1,7 @@
 //! Static eikonal solvers on a [`CostGrid`]: the minimal exposure
-//! `T(x) = min ∫ c(q) ds` from a set of sources solves `|∇T| = c`.
+//! `T(x) = min ∫ c(q) ds` from a set of sources solves `|∇T| = c`. The
+//! grid's [`Lattice`] must have square cells ([`Lattice::h`]; the solvers
+//! panic otherwise).
 //!
 //! * [`fast_marching`] / [`fast_marching_from_nodes`]: Sethian's fast marching
 //!   method, first or second order ([`Order`]), with a binary heap and lazy
@@ -17,7 +19,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::{Arrival, CostGrid};
-use crate::geometry::Vec2;
+use crate::geometry::{Grid, Lattice, Vec2};
 
 /// Accuracy of the fast-marching update.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -116,8 +118,8 @@ struct Marcher {
 
 impl Marcher {
     fn new(grid: &CostGrid, order: Order) -> Self {
-        let (nx, ny) = (grid.nx, grid.ny);
-        assert_eq!(grid.cost.len(), nx * ny, "CostGrid: cost has {} values for {nx}×{ny} nodes", grid.cost.len());
+        let (nx, ny, h) = (grid.nx(), grid.ny(), grid.lattice().h());
+        let cost = grid.as_slice();
         let w = nx + 2 * PAD;
         let hgt = ny + 2 * PAD;
         let len = w * hgt;
@@ -125,13 +127,13 @@ impl Marcher {
         let mut ch = vec![f64::INFINITY; len];
         let mut status = vec![BLOCKED; len];
         for j in 0..ny {
-            let src = &grid.cost[j * nx..(j + 1) * nx];
+            let src = &cost[j * nx..(j + 1) * nx];
             let row = (j + PAD) * w + PAD;
             for (i, &c) in src.iter().enumerate() {
                 // NaN and non-positive costs are treated as impassable / invalid:
                 // only finite, non-negative costs are marched over.
                 if c.is_finite() && c >= 0.0 {
-                    ch[row + i] = c * grid.h;
+                    ch[row + i] = c * h;
                     status[row + i] = FAR;
                 }
             }
@@ -243,69 +245,13 @@ impl Marcher {
             let row = self.pidx(0, j);
             t.extend_from_slice(&self.t[row..row + self.nx]);
         }
-        Arrival { nx: grid.nx, ny: grid.ny, h: grid.h, origin: grid.origin, t }
+        Grid::from_vec(*grid.lattice(), t)
     }
-}
-
-/// Bilinear interpolation of node values `v` (layout of [`CostGrid`]) at `p`.
-/// Corners with zero weight are ignored; `INFINITY` if `p` is outside the grid
-/// or any corner with non-zero weight is infinite.
-fn bilinear(nx: usize, ny: usize, h: f64, origin: Vec2, v: &[f64], p: Vec2) -> f64 {
-    match cell_weights(nx, ny, h, origin, p) {
-        None => f64::INFINITY,
-        Some(corners) => {
-            let mut acc = 0.0;
-            for (k, wgt) in corners {
-                if wgt > 0.0 {
-                    let x = v[k];
-                    if !x.is_finite() {
-                        return f64::INFINITY;
-                    }
-                    acc += wgt * x;
-                }
-            }
-            acc
-        }
-    }
-}
-
-/// The cell containing `p`: its four corner indices with bilinear weights
-/// (corners beyond a 1-node-wide grid get weight 0 and index of a valid node).
-fn cell_weights(nx: usize, ny: usize, h: f64, origin: Vec2, p: Vec2) -> Option<[(usize, f64); 4]> {
-    let (i0, fx) = axis_cell((p.x - origin.x) / h, nx)?;
-    let (j0, fy) = axis_cell((p.y - origin.y) / h, ny)?;
-    let i1 = (i0 + 1).min(nx - 1);
-    let j1 = (j0 + 1).min(ny - 1);
-    Some([
-        (j0 * nx + i0, (1.0 - fx) * (1.0 - fy)),
-        (j0 * nx + i1, fx * (1.0 - fy)),
-        (j1 * nx + i0, (1.0 - fx) * fy),
-        (j1 * nx + i1, fx * fy),
-    ])
-}
-
-/// Cell index and fraction along one axis of `n` nodes, for a coordinate in
-/// node units; `None` outside `[0, n − 1]` (with a round-off tolerance).
-fn axis_cell(x: f64, n: usize) -> Option<(usize, f64)> {
-    const TOL: f64 = 1e-9;
-    if n == 0 || !x.is_finite() {
-        return None;
-    }
-    let max = (n - 1) as f64;
-    if x < -TOL || x > max + TOL {
-        return None;
-    }
-    let x = x.clamp(0.0, max);
-    if n == 1 {
-        return Some((0, 0.0));
-    }
-    let i0 = (x.floor() as usize).min(n - 2);
-    Some((i0, x - i0 as f64))
 }
 
 /// Bilinear interpolation of the cost at `p` (`INFINITY` near impassable nodes).
 fn cost_at(grid: &CostGrid, p: Vec2) -> f64 {
-    bilinear(grid.nx, grid.ny, grid.h, grid.origin, &grid.cost, p)
+    grid.value_at(p)
 }
 
 #[inline]
@@ -313,32 +259,24 @@ fn passable(c: f64) -> bool {
     c.is_finite() && c >= 0.0
 }
 
-/// Nearest node `(i, j)` to `p`, if `p` lies within the grid rectangle.
-fn nearest_node(nx: usize, ny: usize, h: f64, origin: Vec2, p: Vec2) -> Option<(usize, usize)> {
-    let (i0, fx) = axis_cell((p.x - origin.x) / h, nx)?;
-    let (j0, fy) = axis_cell((p.y - origin.y) / h, ny)?;
-    let i = if fx > 0.5 { i0 + 1 } else { i0 };
-    let j = if fy > 0.5 { j0 + 1 } else { j0 };
-    Some((i.min(nx - 1), j.min(ny - 1)))
-}
-
 /// Relative cost gradient `|∇c|/c` at the node nearest `p` (central
 /// differences, one-sided next to impassable nodes or the border).
 fn relative_cost_gradient(grid: &CostGrid, i: usize, j: usize) -> f64 {
-    let c0 = grid.cost[grid.index(i, j)];
+    let h = grid.lattice().h();
+    let c0 = grid.at(i, j);
     let get = |a: Option<usize>, b: Option<usize>| -> Option<f64> {
-        let c = grid.cost[grid.index(a?, b?)];
+        let c = grid.at(a?, b?);
         passable(c).then_some(c)
     };
     let d = |lo: Option<f64>, hi: Option<f64>| -> f64 {
         match (lo, hi) {
-            (Some(l), Some(r)) => (r - l) / (2.0 * grid.h),
-            (Some(l), None) => (c0 - l) / grid.h,
-            (None, Some(r)) => (r - c0) / grid.h,
+            (Some(l), Some(r)) => (r - l) / (2.0 * h),
+            (Some(l), None) => (c0 - l) / h,
+            (None, Some(r)) => (r - c0) / h,
             (None, None) => 0.0,
         }
     };
-    let (nx, ny) = (grid.nx, grid.ny);
+    let (nx, ny) = (grid.nx(), grid.ny());
     let gx = d(get(i.checked_sub(1), Some(j)), get((i + 1 < nx).then_some(i + 1), Some(j)));
     let gy = d(get(Some(i), j.checked_sub(1)), get(Some(i), (j + 1 < ny).then_some(j + 1)));
     if c0 > 0.0 { gx.hypot(gy) / c0 } else { 0.0 }
@@ -349,14 +287,15 @@ fn relative_cost_gradient(grid: &CostGrid, i: usize, j: usize) -> f64 {
 fn source_radius(grid: &CostGrid, i: usize, j: usize) -> f64 {
     let g = relative_cost_gradient(grid, i, j);
     let rho = if g > 0.0 { SOURCE_GAMMA / g } else { f64::INFINITY };
-    rho.clamp(SOURCE_MIN_CELLS * grid.h, SOURCE_MAX_CELLS * grid.h)
+    let h = grid.lattice().h();
+    rho.clamp(SOURCE_MIN_CELLS * h, SOURCE_MAX_CELLS * h)
 }
 
 /// Straight-line exposure estimate from source `s` to node `(i, j)`, `None`
 /// where the segment passes an impassable node (see [`fast_marching`]).
 fn straight_exposure(grid: &CostGrid, s: Vec2, c_s: f64, i: usize, j: usize, in_cell: bool) -> Option<f64> {
-    let node = grid.node(i, j);
-    let c_n = grid.cost[grid.index(i, j)];
+    let node = grid.lattice().node(i, j);
+    let c_n = grid.at(i, j);
     if !passable(c_n) {
         return None;
     }
@@ -367,7 +306,7 @@ fn straight_exposure(grid: &CostGrid, s: Vec2, c_s: f64, i: usize, j: usize, in_
     if !in_cell {
         // Composite Simpson (pieces ≤ h, samples every h/2) along the segment
         // on the bilinear cost; an impassable node next to it makes it infinite.
-        let e = path_integral(&[s, node], grid.h, |q| cost_at(grid, q));
+        let e = path_integral(&[s, node], grid.lattice().h(), |q| cost_at(grid, q));
         return e.is_finite().then_some(e);
     }
     let c_m = cost_at(grid, 0.5 * (node + s));
@@ -390,16 +329,16 @@ fn straight_exposure(grid: &CostGrid, s: Vec2, c_s: f64, i: usize, j: usize, in_
 /// Initial values around point sources: `(node index, T)`. See
 /// [`fast_marching`] for the rule.
 fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
-    let (nx, ny, h) = (grid.nx, grid.ny, grid.h);
+    let lattice = grid.lattice();
+    let (nx, ny, h, origin) = (lattice.nx(), lattice.ny(), lattice.h(), lattice.origin());
     // (node, estimate, inside this source's disk or cell)
     let mut cand: Vec<(usize, f64, bool)> = Vec::new();
     for &s in sources {
-        let Some((ni, nj)) = nearest_node(nx, ny, h, grid.origin, s) else { continue };
-        if !passable(grid.cost[grid.index(ni, nj)]) {
+        let Some((ni, nj)) = lattice.nearest_node(s) else { continue };
+        if !passable(grid.at(ni, nj)) {
             continue;
         }
-        let Some((i0, _)) = axis_cell((s.x - grid.origin.x) / h, nx) else { continue };
-        let Some((j0, _)) = axis_cell((s.y - grid.origin.y) / h, ny) else { continue };
+        let Some((i0, j0, _, _)) = lattice.cell(s) else { continue };
         let c_s = cost_at(grid, s);
         let rho = source_radius(grid, ni, nj);
         // With several sources, estimates out to 2ρ, so that a node in another
@@ -407,8 +346,8 @@ fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
         // first.
         let reach_len = if sources.len() > 1 { 2.0 * rho } else { rho };
         let reach = reach_len / h;
-        let rx = (s.x - grid.origin.x) / h;
-        let ry = (s.y - grid.origin.y) / h;
+        let rx = (s.x - origin.x) / h;
+        let ry = (s.y - origin.y) / h;
         let ilo = (rx - reach).floor().max(0.0) as usize;
         let ihi = ((rx + reach).ceil().max(0.0) as usize).min(nx - 1);
         let jlo = (ry - reach).floor().max(0.0) as usize;
@@ -416,12 +355,12 @@ fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
         for j in jlo..=jhi {
             for i in ilo..=ihi {
                 let in_cell = (i == i0 || i == i0 + 1) && (j == j0 || j == j0 + 1);
-                let d = (grid.node(i, j) - s).norm();
+                let d = (lattice.node(i, j) - s).norm();
                 if !in_cell && d > reach_len {
                     continue;
                 }
                 if let Some(e) = straight_exposure(grid, s, c_s, i, j, in_cell) {
-                    cand.push((grid.index(i, j), e, in_cell || d <= rho));
+                    cand.push((lattice.index(i, j), e, in_cell || d <= rho));
                 }
             }
         }
@@ -436,8 +375,8 @@ fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
     out
 }
 
-/// Fast marching from point sources (positions in the frame of
-/// `grid.origin`).
+/// Fast marching from point sources (positions in the grid's frame, metres
+/// for the scenarios).
 ///
 /// Initialisation: around each source `s`, every passable node of the cell
 /// containing it and every passable node within a radius `ρ` of it gets the
@@ -461,7 +400,7 @@ fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
 pub fn fast_marching(grid: &CostGrid, sources: &[Vec2], order: Order) -> Arrival {
     let mut m = Marcher::new(grid, order);
     let init = point_source_init(grid, sources);
-    let nx = grid.nx;
+    let nx = grid.nx();
     let mut frozen = Vec::with_capacity(init.len());
     for &(k, t) in &init {
         let pk = m.pidx(k % nx, k / nx);
@@ -485,7 +424,7 @@ pub fn fast_marching(grid: &CostGrid, sources: &[Vec2], order: Order) -> Arrival
 pub fn fast_marching_from_nodes(grid: &CostGrid, seeds: &[(usize, usize, f64)], order: Order) -> Arrival {
     let mut m = Marcher::new(grid, order);
     for &(i, j, t0) in seeds {
-        if i >= grid.nx || j >= grid.ny || !t0.is_finite() {
+        if i >= grid.nx() || j >= grid.ny() || !t0.is_finite() {
             continue;
         }
         let pk = m.pidx(i, j);
@@ -509,10 +448,9 @@ pub fn fast_marching_from_nodes(grid: &CostGrid, seeds: &[(usize, usize, f64)], 
 /// between is impassable. Sources are initialised as in [`fast_marching`]
 /// (but as tentative values, not frozen).
 pub fn dijkstra(grid: &CostGrid, sources: &[Vec2], connectivity: Connectivity) -> Arrival {
-    let (nx, ny, h) = (grid.nx, grid.ny, grid.h);
-    assert_eq!(grid.cost.len(), nx * ny, "CostGrid: cost has {} values for {nx}×{ny} nodes", grid.cost.len());
+    let (nx, ny, h) = (grid.nx(), grid.ny(), grid.lattice().h());
     let n = nx * ny;
-    let cost = &grid.cost;
+    let cost = grid.as_slice();
     let mut t = vec![f64::INFINITY; n];
     let mut done = vec![false; n];
     let mut heap = BinaryHeap::new();
@@ -570,55 +508,44 @@ pub fn dijkstra(grid: &CostGrid, sources: &[Vec2], connectivity: Connectivity) -
             }
         }
     }
-    Arrival { nx, ny, h, origin: grid.origin, t }
+    Grid::from_vec(*grid.lattice(), t)
 }
 
-impl Arrival {
-    /// T at an arbitrary point by bilinear interpolation of the node values.
-    /// `INFINITY` outside the grid or if any cell corner with non-zero weight
-    /// is unreachable (at a node or on a cell edge, only the nodes it touches
-    /// count).
-    pub fn value_at(&self, p: Vec2) -> f64 {
-        bilinear(self.nx, self.ny, self.h, self.origin, &self.t, p)
+/// Gradient of T at node (i, j): central differences, one-sided where a
+/// neighbour is missing or unreachable, 0 along an axis with neither.
+fn node_gradient(a: &Arrival, i: usize, j: usize) -> Option<Vec2> {
+    let h = a.lattice().h();
+    let t0 = a.at(i, j);
+    if !t0.is_finite() {
+        return None;
     }
-
-    fn at(&self, i: usize, j: usize) -> f64 {
-        self.t[j * self.nx + i]
-    }
-
-    /// Gradient of T at node (i, j): central differences, one-sided where a
-    /// neighbour is missing or unreachable, 0 along an axis with neither.
-    fn node_gradient(&self, i: usize, j: usize) -> Option<Vec2> {
-        let t0 = self.at(i, j);
-        if !t0.is_finite() {
-            return None;
+    let d = |lo: Option<f64>, hi: Option<f64>| -> f64 {
+        let lo = lo.filter(|v| v.is_finite());
+        let hi = hi.filter(|v| v.is_finite());
+        match (lo, hi) {
+            (Some(a), Some(b)) => (b - a) / (2.0 * h),
+            (Some(a), None) => (t0 - a) / h,
+            (None, Some(b)) => (b - t0) / h,
+            (None, None) => 0.0,
         }
-        let d = |lo: Option<f64>, hi: Option<f64>| -> f64 {
-            let lo = lo.filter(|v| v.is_finite());
-            let hi = hi.filter(|v| v.is_finite());
-            match (lo, hi) {
-                (Some(a), Some(b)) => (b - a) / (2.0 * self.h),
-                (Some(a), None) => (t0 - a) / self.h,
-                (None, Some(b)) => (b - t0) / self.h,
-                (None, None) => 0.0,
-            }
-        };
-        let gx = d((i > 0).then(|| self.at(i - 1, j)), (i + 1 < self.nx).then(|| self.at(i + 1, j)));
-        let gy = d((j > 0).then(|| self.at(i, j - 1)), (j + 1 < self.ny).then(|| self.at(i, j + 1)));
-        Some(Vec2::new(gx, gy))
-    }
+    };
+    let gx = d((i > 0).then(|| a.at(i - 1, j)), (i + 1 < a.nx()).then(|| a.at(i + 1, j)));
+    let gy = d((j > 0).then(|| a.at(i, j - 1)), (j + 1 < a.ny()).then(|| a.at(i, j + 1)));
+    Some(Vec2::new(gx, gy))
+}
 
-    /// Gradient at `p`: bilinear interpolation of the node gradients.
-    fn gradient_at(&self, p: Vec2) -> Option<Vec2> {
-        let corners = cell_weights(self.nx, self.ny, self.h, self.origin, p)?;
-        let mut g = Vec2::zeros();
-        for (k, wgt) in corners {
-            if wgt > 0.0 {
-                g += wgt * self.node_gradient(k % self.nx, k / self.nx)?;
-            }
+/// Gradient of T at `p`: bilinear interpolation of the node gradients.
+fn gradient_at(a: &Arrival, p: Vec2) -> Option<Vec2> {
+    let lattice: &Lattice = a.lattice();
+    let corners = lattice.cell_weights(p)?;
+    let mut g = Vec2::zeros();
+    for (k, wgt) in corners {
+        if wgt > 0.0 {
+            let (i, j) = lattice.coords(k);
+            g += wgt * node_gradient(a, i, j)?;
         }
-        Some(g)
     }
+    Some(g)
 }
 
 /// Path of steepest descent on T from `from` to the source(s).
@@ -643,26 +570,28 @@ impl Arrival {
 pub fn descend(arrival: &Arrival, cost: &CostGrid, from: Vec2, to: Option<Vec2>, step: f64) -> Option<Vec<Vec2>> {
     // T is INFINITY on impassable nodes already; the cost grid is checked too
     // (when it matches the arrival grid) in case T came from elsewhere.
-    let same_grid = cost.nx == arrival.nx && cost.ny == arrival.ny && cost.cost.len() == arrival.t.len();
+    let same_grid = cost.nx() == arrival.nx() && cost.ny() == arrival.ny();
     let free = |q: Vec2| arrival.value_at(q).is_finite() && (!same_grid || cost_at(cost, q).is_finite());
-    let h = arrival.h;
+    let lattice = arrival.lattice();
+    let h = lattice.h();
     let step = if step.is_finite() && step > 0.0 { step } else { 0.25 * h };
     let mut tp = arrival.value_at(from);
     if !tp.is_finite() {
         return None;
     }
-    let (nx, ny) = (arrival.nx, arrival.ny);
-    let t_floor = arrival.t.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
+    let (nx, ny) = (arrival.nx(), arrival.ny());
+    let t = arrival.as_slice();
+    let t_floor = t.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
     let t_stop = to.and_then(|q| {
-        let corners = cell_weights(nx, ny, h, arrival.origin, q)?;
-        let m = corners.iter().map(|&(k, _)| arrival.t[k]).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        let corners = lattice.cell_weights(q)?;
+        let m = corners.iter().map(|&(k, _)| t[k]).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
         m.is_finite().then_some(m)
     });
     let mut path = vec![from];
     let mut p = from;
     let max_iter = 50 * (nx + ny) * ((h / step).ceil() as usize).max(1) + 10_000;
     let dir = |q: Vec2| -> Option<Vec2> {
-        let g = arrival.gradient_at(q)?;
+        let g = gradient_at(arrival, q)?;
         let n = g.norm();
         (n > 0.0 && n.is_finite()).then(|| -g / n)
     };
@@ -707,9 +636,10 @@ pub fn descend(arrival: &Arrival, cost: &CostGrid, from: Vec2, to: Option<Vec2>,
 
 /// One discrete descent move (see [`descend`]): `None` if no lower node.
 fn discrete_move(a: &Arrival, p: Vec2, tp: f64) -> Option<(Vec2, f64)> {
-    let (nx, ny, h) = (a.nx, a.ny, a.h);
-    let (ni, nj) = nearest_node(nx, ny, h, a.origin, p)?;
-    let node = a.origin + Vec2::new(ni as f64 * h, nj as f64 * h);
+    let lattice = a.lattice();
+    let (nx, ny, h) = (lattice.nx(), lattice.ny(), lattice.h());
+    let (ni, nj) = lattice.nearest_node(p)?;
+    let node = lattice.node(ni, nj);
     if (p - node).norm() <= 1e-9 * h {
         // At a node: the lowest reachable 8-neighbour.
         let mut best: Option<(usize, usize, f64)> = None;
@@ -733,16 +663,17 @@ fn discrete_move(a: &Arrival, p: Vec2, tp: f64) -> Option<(Vec2, f64)> {
                 best = Some((i, j, t));
             }
         }
-        best.map(|(i, j, t)| (a.origin + Vec2::new(i as f64 * h, j as f64 * h), t))
+        best.map(|(i, j, t)| (lattice.node(i, j), t))
     } else {
         // Inside a cell: its lowest reachable corner.
-        let corners = cell_weights(nx, ny, h, a.origin, p)?;
+        let corners = lattice.cell_weights(p)?;
+        let values = a.as_slice();
         let (k, t) = corners
             .iter()
-            .map(|&(k, _)| (k, a.t[k]))
+            .map(|&(k, _)| (k, values[k]))
             .filter(|&(_, t)| t.is_finite())
             .min_by(|x, y| x.1.total_cmp(&y.1))?;
-        (t <= tp).then(|| (a.origin + Vec2::new((k % nx) as f64 * h, (k / nx) as f64 * h), t))
+        (t <= tp).then(|| (lattice.node_at(k), t))
     }
 }
 
@@ -794,7 +725,7 @@ const ANALYTIC_K: f64 = 10.0;
 pub fn analytic_benchmark_case(n: usize) -> (CostGrid, Vec2, Vec2, f64) {
     assert!(n >= 2, "analytic_benchmark_case needs at least 2 nodes per side");
     let h = 4.0 / (n - 1) as f64;
-    let grid = CostGrid::from_fn(n, n, h, Vec2::new(-2.0, 0.2), |q| ANALYTIC_K / q.norm_squared());
+    let grid = CostGrid::from_fn(Lattice::new(n, n, Vec2::new(-2.0, 0.2), h), |q| ANALYTIC_K / q.norm_squared());
     let p = Vec2::new(-1.0, 1.0);
     let q = Vec2::new(1.0, 1.0);
     let exact = ANALYTIC_K * (p - q).norm() / (p.norm() * q.norm());
@@ -807,16 +738,16 @@ mod tests {
 
     fn unit_grid(n: usize) -> CostGrid {
         let h = 1.0 / (n - 1) as f64;
-        CostGrid::from_fn(n, n, h, Vec2::zeros(), |_| 1.0)
+        CostGrid::from_fn(Lattice::new(n, n, Vec2::zeros(), h), |_| 1.0)
     }
 
     fn max_rel_error_far(a: &Arrival, grid: &CostGrid, s: Vec2, rmin: f64) -> f64 {
         let mut worst: f64 = 0.0;
-        for j in 0..grid.ny {
-            for i in 0..grid.nx {
-                let d = (grid.node(i, j) - s).norm();
+        for j in 0..grid.ny() {
+            for i in 0..grid.nx() {
+                let d = (grid.lattice().node(i, j) - s).norm();
                 if d > rmin {
-                    worst = worst.max((a.t[grid.index(i, j)] - d).abs() / d);
+                    worst = worst.max((a.at(i, j) - d).abs() / d);
                 }
             }
         }
@@ -825,11 +756,11 @@ mod tests {
 
     fn mean_rel_error_far(a: &Arrival, grid: &CostGrid, s: Vec2, rmin: f64) -> f64 {
         let (mut sum, mut n) = (0.0, 0usize);
-        for j in 0..grid.ny {
-            for i in 0..grid.nx {
-                let d = (grid.node(i, j) - s).norm();
+        for j in 0..grid.ny() {
+            for i in 0..grid.nx() {
+                let d = (grid.lattice().node(i, j) - s).norm();
                 if d > rmin {
-                    sum += (a.t[grid.index(i, j)] - d).abs() / d;
+                    sum += (a.at(i, j) - d).abs() / d;
                     n += 1;
                 }
             }
@@ -863,30 +794,17 @@ mod tests {
 
         let a = fast_marching(&grid, &[s], Order::Second);
         let from = Vec2::new(0.95, 0.9);
-        let path = descend(&a, &grid, from, Some(s), grid.h / 4.0).expect("reachable");
+        let path = descend(&a, &grid, from, Some(s), grid.lattice().h() / 4.0).expect("reachable");
         assert_eq!(path[0], from);
         assert_eq!(*path.last().unwrap(), s);
         let len = path_length(&path);
         let straight = (from - s).norm();
         println!("constant cost path: length {len:.6} vs straight {straight:.6}");
         assert!((len - straight).abs() / straight < 0.005, "{len} vs {straight}");
-        let ex = path_integral(&path, grid.h, |_| 1.0);
+        let ex = path_integral(&path, grid.lattice().h(), |_| 1.0);
         assert!((ex - len).abs() < 1e-12 * len);
         // Average of T at the far point.
         assert!((a.value_at(from) - straight).abs() / straight < 0.005);
-    }
-
-    #[test]
-    fn value_at_interpolates_and_rejects_outside() {
-        let grid = CostGrid::from_fn(3, 2, 1.0, Vec2::new(1.0, 2.0), |_| 1.0);
-        let a = Arrival { nx: 3, ny: 2, h: 1.0, origin: grid.origin, t: vec![0.0, 1.0, 2.0, 3.0, 4.0, f64::INFINITY] };
-        assert_eq!(a.value_at(Vec2::new(1.5, 2.5)), 2.0);
-        assert_eq!(a.value_at(Vec2::new(2.0, 2.0)), 1.0);
-        assert_eq!(a.value_at(Vec2::new(1.0, 3.0)), 3.0);
-        assert_eq!(a.value_at(Vec2::new(2.5, 2.0)), 1.5); // on an edge: the INF corner has weight 0
-        assert!(a.value_at(Vec2::new(2.5, 2.5)).is_infinite());
-        assert!(a.value_at(Vec2::new(0.9, 2.5)).is_infinite());
-        assert!(a.value_at(Vec2::new(1.5, 3.1)).is_infinite());
     }
 
     #[test]
@@ -909,7 +827,8 @@ mod tests {
         let n = 201;
         let h = 1.0 / (n - 1) as f64;
         let in_wall = |q: Vec2| (0.5..=0.52).contains(&q.x) && !(0.75..=0.85).contains(&q.y);
-        let grid = CostGrid::from_fn(n, n, h, Vec2::zeros(), |q| if in_wall(q) { f64::INFINITY } else { 1.0 });
+        let grid =
+            CostGrid::from_fn(Lattice::new(n, n, Vec2::zeros(), h), |q| if in_wall(q) { f64::INFINITY } else { 1.0 });
         let s = Vec2::new(0.2, 0.3);
         let target = Vec2::new(0.8, 0.3);
         // Shortest path hugs the gap's lower corners.
@@ -918,9 +837,9 @@ mod tests {
         let around = (c1 - s).norm() + (c2 - c1).norm() + (target - c2).norm();
         for order in [Order::First, Order::Second] {
             let a = fast_marching(&grid, &[s], order);
-            for (k, &c) in grid.cost.iter().enumerate() {
+            for (k, &c) in grid.as_slice().iter().enumerate() {
                 if c.is_infinite() {
-                    assert!(a.t[k].is_infinite());
+                    assert!(a.as_slice()[k].is_infinite());
                 }
             }
             let tt = a.value_at(target);
@@ -933,8 +852,8 @@ mod tests {
             for seg in path.windows(2) {
                 for k in 0..=8 {
                     let q = seg[0] + (seg[1] - seg[0]) * (k as f64 / 8.0);
-                    let (i, j) = nearest_node(n, n, h, grid.origin, q).unwrap();
-                    assert!(grid.cost[grid.index(i, j)].is_finite(), "path enters a masked node at {q:?}");
+                    let (i, j) = grid.lattice().nearest_node(q).unwrap();
+                    assert!(grid.at(i, j).is_finite(), "path enters a masked node at {q:?}");
                 }
                 if (0.5..=0.52).contains(&seg[0].x) {
                     assert!((0.75..=0.85).contains(&seg[0].y));
@@ -956,11 +875,11 @@ mod tests {
         let srcs = [Vec2::new(0.3, 0.5), Vec2::new(0.37, 0.52), Vec2::new(0.8, 0.2)];
         let a = fast_marching(&grid, &srcs, Order::Second);
         let mut worst: f64 = 0.0;
-        for j in 0..grid.ny {
-            for i in 0..grid.nx {
-                let x = grid.node(i, j);
+        for j in 0..grid.ny() {
+            for i in 0..grid.nx() {
+                let x = grid.lattice().node(i, j);
                 let d = srcs.iter().map(|s| (x - s).norm()).fold(f64::INFINITY, f64::min);
-                worst = worst.max((a.t[grid.index(i, j)] - d).abs() / d.max(0.05));
+                worst = worst.max((a.at(i, j) - d).abs() / d.max(0.05));
             }
         }
         assert!(worst < 0.01, "{worst}");
@@ -999,8 +918,8 @@ mod tests {
             assert!(path_integral(&pts, 1e-3, c) > exact + 1e-3);
         }
         // The arc lies inside the benchmark domain.
-        let lo = grid.origin;
-        let hi = grid.node(grid.nx - 1, grid.ny - 1);
+        let lo = grid.lattice().origin();
+        let hi = grid.lattice().node(grid.nx() - 1, grid.ny() - 1);
         assert!(arc.iter().all(|x| x.x > lo.x && x.y > lo.y && x.x < hi.x && x.y < hi.y));
     }
 
@@ -1021,8 +940,8 @@ mod tests {
                 errs.push(e);
                 if n == 1000 {
                     assert!(e < 0.01, "{order:?} at n=1000: {e}");
-                    let path = descend(&a, &grid, q, Some(p), grid.h / 4.0).expect("reachable");
-                    let ex = path_integral(&path, grid.h, c);
+                    let path = descend(&a, &grid, q, Some(p), grid.lattice().h() / 4.0).expect("reachable");
+                    let ex = path_integral(&path, grid.lattice().h(), c);
                     let top = path.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
                     println!(
                         "    descended path: exposure {ex:.6} (rel {:.3e}), top y = {top:.4}",
@@ -1060,16 +979,17 @@ mod tests {
     fn edge_cases() {
         // Source on an impassable node: ignored, everything unreachable.
         let mut grid = unit_grid(21);
-        let k = grid.index(10, 10);
-        grid.cost[k] = f64::INFINITY;
-        let s = grid.node(10, 10);
+        *grid.get_mut(10, 10) = f64::INFINITY;
+        let s = grid.lattice().node(10, 10);
         for order in [Order::First, Order::Second] {
-            assert!(fast_marching(&grid, &[s], order).t.iter().all(|t| t.is_infinite()));
+            assert!(fast_marching(&grid, &[s], order).as_slice().iter().all(|t| t.is_infinite()));
         }
-        assert!(dijkstra(&grid, &[s], Connectivity::Sixteen).t.iter().all(|t| t.is_infinite()));
+        assert!(dijkstra(&grid, &[s], Connectivity::Sixteen).as_slice().iter().all(|t| t.is_infinite()));
         // No sources / sources outside the grid.
-        assert!(fast_marching(&grid, &[], Order::Second).t.iter().all(|t| t.is_infinite()));
-        assert!(fast_marching(&grid, &[Vec2::new(-1.0, 0.5)], Order::Second).t.iter().all(|t| t.is_infinite()));
+        assert!(fast_marching(&grid, &[], Order::Second).as_slice().iter().all(|t| t.is_infinite()));
+        assert!(
+            fast_marching(&grid, &[Vec2::new(-1.0, 0.5)], Order::Second).as_slice().iter().all(|t| t.is_infinite())
+        );
         let a = fast_marching(&grid, &[Vec2::new(0.1, 0.1)], Order::Second);
         assert!(descend(&a, &grid, s, None, 0.0).is_none());
         assert!(descend(&a, &grid, Vec2::new(2.0, 0.0), None, 0.0).is_none());
@@ -1084,8 +1004,7 @@ mod tests {
         for j in 0..n {
             for i in 0..n {
                 if ring(i, j) {
-                    let k = grid.index(i, j);
-                    grid.cost[k] = f64::INFINITY;
+                    *grid.get_mut(i, j) = f64::INFINITY;
                 }
             }
         }
@@ -1098,7 +1017,7 @@ mod tests {
             for j in 0..n {
                 for i in 0..n {
                     let inside = (11..30).contains(&i) && (11..30).contains(&j);
-                    let t = a.t[grid.index(i, j)];
+                    let t = a.at(i, j);
                     assert_eq!(t.is_infinite(), inside || ring(i, j), "({i}, {j}): {t}");
                 }
             }
@@ -1106,7 +1025,7 @@ mod tests {
         // From the west edge with constant cost, T = x exactly (first order) away from the ring.
         let a = fast_marching_from_nodes(&grid, &seeds, Order::First);
         for i in 0..n {
-            assert!((a.t[grid.index(i, 2)] - i as f64 * h).abs() < 1e-12);
+            assert!((a.at(i, 2) - i as f64 * h).abs() < 1e-12);
         }
         let path = descend(&a, &grid, Vec2::new(0.9, 0.5), None, h / 4.0).unwrap();
         let end = *path.last().unwrap();
@@ -1115,29 +1034,33 @@ mod tests {
 
         // Degenerate shapes.
         for (nx, ny) in [(1, 30), (30, 1), (1, 1), (2, 1)] {
-            let grid = CostGrid::from_fn(nx, ny, 0.1, Vec2::zeros(), |_| 2.0);
+            let grid = CostGrid::from_fn(Lattice::new(nx, ny, Vec2::zeros(), 0.1), |_| 2.0);
             let s = Vec2::zeros();
             for order in [Order::First, Order::Second] {
                 let a = fast_marching(&grid, &[s], order);
                 for j in 0..ny {
                     for i in 0..nx {
-                        let d = (grid.node(i, j) - s).norm();
-                        assert!((a.t[grid.index(i, j)] - 2.0 * d).abs() < 1e-9);
+                        let d = (grid.lattice().node(i, j) - s).norm();
+                        assert!((a.at(i, j) - 2.0 * d).abs() < 1e-9);
                     }
                 }
-                let far = grid.node(nx - 1, ny - 1);
+                let far = grid.lattice().node(nx - 1, ny - 1);
                 let path = descend(&a, &grid, far, Some(s), 0.025).unwrap();
                 assert_eq!(*path.last().unwrap(), s);
                 let _ = descend(&a, &grid, far, None, 0.025).unwrap();
                 let b = fast_marching_from_nodes(&grid, &[(0, 0, 1.0)], order);
-                assert!((b.t[grid.index(nx - 1, ny - 1)] - (1.0 + 2.0 * (far - s).norm())).abs() < 1e-9);
+                assert!((b.at(nx - 1, ny - 1) - (1.0 + 2.0 * (far - s).norm())).abs() < 1e-9);
             }
             let d = dijkstra(&grid, &[s], Connectivity::Sixteen);
-            assert!((d.value_at(grid.node(nx - 1, ny - 1)) - 2.0 * grid.node(nx - 1, ny - 1).norm()).abs() < 1e-9);
+            assert!(
+                (d.value_at(grid.lattice().node(nx - 1, ny - 1)) - 2.0 * grid.lattice().node(nx - 1, ny - 1).norm())
+                    .abs()
+                    < 1e-9
+            );
         }
-        let empty = CostGrid { nx: 0, ny: 0, h: 1.0, origin: Vec2::zeros(), cost: vec![] };
-        assert!(fast_marching(&empty, &[Vec2::zeros()], Order::Second).t.is_empty());
-        assert!(dijkstra(&empty, &[Vec2::zeros()], Connectivity::Eight).t.is_empty());
+        let empty = CostGrid::from_vec(Lattice::new(0, 0, Vec2::zeros(), 1.0), vec![]);
+        assert!(fast_marching(&empty, &[Vec2::zeros()], Order::Second).as_slice().is_empty());
+        assert!(dijkstra(&empty, &[Vec2::zeros()], Connectivity::Eight).as_slice().is_empty());
     }
 
     /// Timing of the eikonal solve against scikit-fmm (scripts/bench_skfmm.py):

@@ -32,19 +32,15 @@
 //! [`super::reference::free_end_with_bound`] for the lower bound used to
 //! check strategies.
 
-use crate::geometry::Vec2;
+use crate::geometry::{Lattice, Vec2};
 use rayon::prelude::*;
 
-/// A free-end problem on a grid over `[origin, origin + (nx−1, ny−1)·h]`.
+/// A free-end problem on the nodes of a lattice.
 pub struct FreeEndProblem<'a> {
-    /// Nodes along x (≥ 2).
-    pub nx: usize,
-    /// Nodes along y (≥ 2).
-    pub ny: usize,
-    /// Node spacing, m (> 0).
-    pub h: f64,
-    /// Position of node (0, 0).
-    pub origin: Vec2,
+    /// The grid's nodes: at least 2 × 2, square cells of spacing `h > 0`
+    /// metres; usually [`Lattice::covering`] S, with the nodes outside S
+    /// blocked.
+    pub lattice: Lattice,
     /// `true` where a point is blocked (obstacles, outside S).
     pub blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
     /// Cost per unit length `c(q, t) ≥ 0`.
@@ -62,10 +58,7 @@ pub struct FreeEndProblem<'a> {
 /// The cost-to-go table of a [`FreeEndProblem`].
 #[derive(Debug, Clone)]
 pub struct FreeEndTable {
-    nx: usize,
-    ny: usize,
-    h: f64,
-    origin: Vec2,
+    lattice: Lattice,
     speed: f64,
     dt: f64,
     slots: usize,
@@ -98,27 +91,30 @@ const MOVES: [(i32, i32); 16] = [
 /// Solves the backward programme.
 ///
 /// # Panics
-/// On parameters out of range (nx, ny < 2; h, speed ≤ 0; t_end ≤ t0).
+/// On parameters out of range (nx, ny < 2; cells not square; h, speed ≤ 0;
+/// t_end ≤ t0).
 pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
-    assert!(p.nx >= 2 && p.ny >= 2 && p.h > 0.0 && p.speed > 0.0 && p.t_end > p.t0 && p.time_refinement >= 1);
-    let n = p.nx * p.ny;
-    let dt = p.h / (p.speed * p.time_refinement as f64);
+    let lattice = p.lattice;
+    let (nx, ny, h) = (lattice.nx(), lattice.ny(), lattice.h());
+    assert!(nx >= 2 && ny >= 2 && h > 0.0 && p.speed > 0.0 && p.t_end > p.t0 && p.time_refinement >= 1);
+    let n = nx * ny;
+    let dt = h / (p.speed * p.time_refinement as f64);
     let slots = ((p.t_end - p.t0) / dt).ceil() as usize;
-    let node = |k: usize| p.origin + Vec2::new((k % p.nx) as f64 * p.h, (k / p.nx) as f64 * p.h);
+    let node = |k: usize| lattice.node_at(k);
     let free: Vec<bool> = (0..n).map(|k| !(p.blocked)(node(k))).collect();
     // Per move: whether it is allowed from each node, and its duration in slots.
     let moves: Vec<(i32, i32, usize, Vec<bool>)> = MOVES
         .iter()
         .map(|&(di, dj)| {
-            let len = p.h * ((di * di + dj * dj) as f64).sqrt();
+            let len = h * ((di * di + dj * dj) as f64).sqrt();
             let k = ((len / p.speed / dt).round() as usize).max(1);
             let ok = (0..n)
                 .map(|a| {
-                    let (i, j) = ((a % p.nx) as i32 + di, (a / p.nx) as i32 + dj);
-                    if !free[a] || i < 0 || j < 0 || i >= p.nx as i32 || j >= p.ny as i32 {
+                    let (i, j) = ((a % nx) as i32 + di, (a / nx) as i32 + dj);
+                    if !free[a] || i < 0 || j < 0 || i >= nx as i32 || j >= ny as i32 {
                         return false;
                     }
-                    let b = j as usize * p.nx + i as usize;
+                    let b = j as usize * nx + i as usize;
                     free[b] && !(p.blocked)(0.5 * (node(a) + node(b)))
                 })
                 .collect();
@@ -155,7 +151,7 @@ pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
                 if !ok[a] {
                     continue;
                 }
-                let b = (a as i64 + *dj as i64 * p.nx as i64 + *di as i64) as usize;
+                let b = (a as i64 + *dj as i64 * nx as i64 + *di as i64) as usize;
                 // The move lasts k whole slots; it is charged at its mean cost per metre for the
                 // distance flown in that time (v·k·Δt), so that rounding durations neither gains
                 // nor loses time: a constant cost c gives exactly c·v·(t_end − t0).
@@ -176,7 +172,7 @@ pub fn solve_free_end(p: &FreeEndProblem<'_>) -> FreeEndTable {
         });
     }
     values.truncate((slots + 1) * n);
-    FreeEndTable { nx: p.nx, ny: p.ny, h: p.h, origin: p.origin, speed: p.speed, dt, slots, values, node_cost }
+    FreeEndTable { lattice, speed: p.speed, dt, slots, values, node_cost }
 }
 
 impl FreeEndTable {
@@ -185,16 +181,17 @@ impl FreeEndTable {
     /// cheapest), then the table's value there. `None` if no node of the
     /// cell is free.
     pub fn value_from(&self, start: Vec2) -> Option<f64> {
-        let n = self.nx * self.ny;
-        let rel = (start - self.origin) / self.h;
+        let l = &self.lattice;
+        let n = l.len();
+        let rel = (start - l.origin()) / l.h();
         let (i0, j0) = (rel.x.floor().max(0.0) as usize, rel.y.floor().max(0.0) as usize);
         let mut best: Option<f64> = None;
         for (i, j) in [(i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1)] {
-            if i >= self.nx || j >= self.ny {
+            if i >= l.nx() || j >= l.ny() {
                 continue;
             }
-            let k = j * self.nx + i;
-            let q = self.origin + Vec2::new(i as f64 * self.h, j as f64 * self.h);
+            let k = l.index(i, j);
+            let q = l.node(i, j);
             let d = (q - start).norm();
             let s = ((d / self.speed / self.dt).round() as usize).min(self.slots);
             let v = self.values[s * n + k];
@@ -225,10 +222,7 @@ mod tests {
         t_end: f64,
     ) -> FreeEndProblem<'a> {
         FreeEndProblem {
-            nx: (10_000.0 / h) as usize + 1,
-            ny: (10_000.0 / h) as usize + 1,
-            h,
-            origin: Vec2::zeros(),
+            lattice: Lattice::new((10_000.0 / h) as usize + 1, (10_000.0 / h) as usize + 1, Vec2::zeros(), h),
             blocked,
             cost,
             speed: 2.0,

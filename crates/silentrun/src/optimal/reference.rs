@@ -5,7 +5,7 @@
 //! capped, noise-free, arc length in metres).
 
 use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve, timed_path_cost};
-use crate::geometry::Vec2;
+use crate::geometry::{Lattice, Vec2};
 use crate::sim::World;
 
 /// The cost of the references: noise-free E_tot capped as in the exposure metric.
@@ -57,12 +57,13 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
     let v = &world.vehicles[j];
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked) = (reference_cost(world), reference_blocked(world));
-    let region = world.region;
     let problem = SpaceTimeProblem {
-        nx: (region.width / o.h).floor() as usize + 1,
-        ny: (region.height / o.h).floor() as usize + 1,
-        h: o.h,
-        origin: Vec2::zeros(),
+        lattice: Lattice::new(
+            (world.region.width / o.h).floor() as usize + 1,
+            (world.region.height / o.h).floor() as usize + 1,
+            Vec2::zeros(),
+            o.h,
+        ),
         blocked: &blocked,
         cost: &cost,
         power: None,
@@ -117,13 +118,14 @@ pub fn vehicle_optimum_with_bound(
 pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
     use super::free_end::{FreeEndProblem, solve_free_end};
     let (cost, blocked) = (reference_cost(world), reference_blocked(world));
-    let region = world.region;
     let table = |h: f64, speed: f64| {
         solve_free_end(&FreeEndProblem {
-            nx: (region.width / h).floor() as usize + 1,
-            ny: (region.height / h).floor() as usize + 1,
-            h,
-            origin: Vec2::zeros(),
+            lattice: Lattice::new(
+                (world.region.width / h).floor() as usize + 1,
+                (world.region.height / h).floor() as usize + 1,
+                Vec2::zeros(),
+                h,
+            ),
             blocked: &blocked,
             cost: &cost,
             speed,

@@ -82,7 +82,7 @@
 //! of one slot are expanded in parallel (rayon) and merged in a fixed order,
 //! so the result does not depend on the number of threads.
 
-use crate::geometry::Vec2;
+use crate::geometry::{Lattice, Vec2};
 use rayon::prelude::*;
 
 /// Recommended [`SpaceTimeProblem::time_refinement`]: 4 slots per `h/v`.
@@ -94,14 +94,10 @@ pub const MAX_LENGTH_RATIO: f64 = 1.027_486_296_746_015_7;
 
 /// A time-dependent minimum-cost path problem at constant speed.
 pub struct SpaceTimeProblem<'a> {
-    /// Nodes along x (≥ 2).
-    pub nx: usize,
-    /// Nodes along y (≥ 2).
-    pub ny: usize,
-    /// Node spacing, metres (> 0).
-    pub h: f64,
-    /// Position of node (0, 0); node (i, j) sits at `origin + (i·h, j·h)`.
-    pub origin: Vec2,
+    /// The grid's nodes: at least 2 × 2, square cells of spacing `h > 0`
+    /// metres (node (i, j) at `origin + (i·h, j·h)`); usually
+    /// [`Lattice::covering`] S, with the nodes outside S blocked.
+    pub lattice: Lattice,
     /// Obstacle predicate: `true` where a point is blocked. Evaluated at the
     /// nodes and at the midpoint of every move.
     pub blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
@@ -307,44 +303,23 @@ struct Best {
     segment: bool,
 }
 
-/// The grid geometry.
-#[derive(Clone, Copy)]
-struct Grid {
-    nx: usize,
-    ny: usize,
-    h: f64,
-    origin: Vec2,
-}
-
-impl Grid {
-    #[inline]
-    fn pos(&self, idx: usize) -> Vec2 {
-        let i = idx % self.nx;
-        let j = idx / self.nx;
-        self.origin + Vec2::new(i as f64 * self.h, j as f64 * self.h)
-    }
-
-    fn contains(&self, q: Vec2) -> bool {
-        let eps = 1e-9 * self.h;
-        let d = q - self.origin;
-        let wx = (self.nx - 1) as f64 * self.h;
-        let wy = (self.ny - 1) as f64 * self.h;
-        d.x >= -eps && d.y >= -eps && d.x <= wx + eps && d.y <= wy + eps
-    }
-}
-
 fn validate(p: &SpaceTimeProblem<'_>) -> Result<(), SpaceTimeError> {
     let bad = |m: &str| Err(SpaceTimeError::InvalidParameters(m.to_string()));
-    if p.nx < 2 || p.ny < 2 {
+    let l = &p.lattice;
+    if l.nx() < 2 || l.ny() < 2 {
         return bad("the grid needs at least 2 × 2 nodes");
     }
-    if p.nx.checked_mul(p.ny).is_none_or(|n| n >= NONE as usize) {
+    if l.nx().checked_mul(l.ny()).is_none_or(|n| n >= NONE as usize) {
         return bad("too many grid nodes");
     }
-    if !(p.h.is_finite() && p.h > 0.0) {
+    if !(l.dx().is_finite() && l.dx() > 0.0) {
         return bad("h must be finite and positive");
     }
-    if !(p.origin.x.is_finite() && p.origin.y.is_finite()) {
+    if !l.is_square() {
+        return bad("the grid's cells must be square (dx = dy)");
+    }
+    let origin = l.origin();
+    if !(origin.x.is_finite() && origin.y.is_finite()) {
         return bad("origin must be finite");
     }
     if !(p.speed.is_finite() && p.speed > 0.0) {
@@ -364,7 +339,7 @@ fn validate(p: &SpaceTimeProblem<'_>) -> Result<(), SpaceTimeError> {
     {
         return bad("power weight must be finite and non-negative");
     }
-    let slots = (p.t_max - p.t0) * p.speed * p.time_refinement as f64 / p.h;
+    let slots = (p.t_max - p.t0) * p.speed * p.time_refinement as f64 / l.h();
     if slots > 1e12 {
         return bad("too many time slots ((t_max − t0)·v·m/h > 1e12)");
     }
@@ -378,12 +353,12 @@ fn validate(p: &SpaceTimeProblem<'_>) -> Result<(), SpaceTimeError> {
 
 /// The nearest free node to `q` whose connecting segment has a free midpoint
 /// (ties: lowest index).
-fn nearest_free(grid: &Grid, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool + Sync), q: Vec2) -> Option<usize> {
+fn nearest_free(grid: &Lattice, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool + Sync), q: Vec2) -> Option<usize> {
     let mut cands: Vec<(f64, usize)> =
-        (0..free.len()).filter(|&k| free[k]).map(|k| ((grid.pos(k) - q).norm_squared(), k)).collect();
+        (0..free.len()).filter(|&k| free[k]).map(|k| ((grid.node_at(k) - q).norm_squared(), k)).collect();
     let ok = |k: usize| {
-        let p = grid.pos(k);
-        (p - q).norm() <= 1e-12 * grid.h || !blocked((p + q) * 0.5)
+        let p = grid.node_at(k);
+        (p - q).norm() <= 1e-12 * grid.h() || !blocked((p + q) * 0.5)
     };
     let first = cands.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
     if ok(first.1) {
@@ -399,8 +374,8 @@ fn nearest_free(grid: &Grid, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool + Sy
 pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
     validate(problem)?;
     let p = problem;
-    let grid = Grid { nx: p.nx, ny: p.ny, h: p.h, origin: p.origin };
-    let (nx, ny, h, v) = (p.nx, p.ny, p.h, p.speed);
+    let grid = p.lattice;
+    let (nx, ny, h, v) = (grid.nx(), grid.ny(), grid.h(), p.speed);
     let n_nodes = nx * ny;
     if !grid.contains(p.start) {
         return Err(SpaceTimeError::StartOutsideGrid { x: p.start.x, y: p.start.y });
@@ -430,7 +405,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
     }
 
     // Free nodes and allowed moves (bit d of `moves[k]`), in parallel by row.
-    let free: Vec<bool> = (0..n_nodes).into_par_iter().map(|k| !(p.blocked)(grid.pos(k))).collect();
+    let free: Vec<bool> = (0..n_nodes).into_par_iter().map(|k| !(p.blocked)(grid.node_at(k))).collect();
     let moves: Vec<u16> = (0..n_nodes)
         .into_par_iter()
         .map(|k| {
@@ -438,7 +413,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
                 return 0;
             }
             let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            let q = grid.pos(k);
+            let q = grid.node_at(k);
             let mut mask = 0u16;
             for (d, &(di, dj)) in MOVES.iter().enumerate() {
                 let (i1, j1) = (i + di as i64, j + dj as i64);
@@ -472,7 +447,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
     let goal = p.goal;
     // Lower bound on the time still needed from q.
     let remaining = move |q: Vec2| ((q - goal).norm() - tol).max(0.0) / v;
-    let at_goal = |k: usize| (grid.pos(k) - goal).norm() <= tol;
+    let at_goal = |k: usize| (grid.node_at(k) - goal).norm() <= tol;
 
     let offsets: Vec<(isize, Vec2, f64, Vec2)> = MOVES
         .iter()
@@ -493,7 +468,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
     let mut expanded = 0usize;
 
     // The start label.
-    let q_start = grid.pos(start_node);
+    let q_start = grid.node_at(start_node);
     let l_start = (q_start - p.start).norm();
     let t_start = p.t0 + l_start / v;
     let c_start = field.segment(p.start, p.t0, q_start);
@@ -532,7 +507,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
                 continue;
             }
             if node == goal_node {
-                let q = grid.pos(node);
+                let q = grid.node_at(node);
                 let tg = l.time + (goal - q).norm() / v;
                 let cg = l.cost + field.segment(q, l.time, goal);
                 if tg <= t_max && cg < best_cost {
@@ -548,7 +523,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
         let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
         let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>| {
             let node = l.node as usize;
-            let q0 = grid.pos(node);
+            let q0 = grid.node_at(node);
             let s0 = field.sample(q0, l.time);
             let mask = moves[node];
             for (d, &(doff, off, len, tau)) in offsets.iter().enumerate() {
@@ -609,7 +584,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
     let mut a = best.last;
     while a != NONE {
         let s = arena[a as usize];
-        rev.push((s.time, grid.pos(s.node as usize)));
+        rev.push((s.time, grid.node_at(s.node as usize)));
         a = s.parent;
     }
     let mut points = Vec::with_capacity(rev.len() + 2);
@@ -617,7 +592,7 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
         points.push((p.t0, p.start));
     }
     points.extend(rev.into_iter().rev());
-    if best.segment && (grid.pos(goal_node) - goal).norm() > 1e-12 * h {
+    if best.segment && (grid.node_at(goal_node) - goal).norm() > 1e-12 * h {
         points.push((best.time, goal));
     }
     let length = points.windows(2).map(|w| (w[1].1 - w[0].1).norm()).sum();
@@ -683,10 +658,11 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
     if n < 3 || validate(p).is_err() {
         return path.clone();
     }
-    let grid = Grid { nx: p.nx, ny: p.ny, h: p.h, origin: p.origin };
+    let grid = p.lattice;
+    let h = grid.h();
     let field = Field { cost: p.cost, power: p.power.as_ref(), speed: p.speed };
     let v = p.speed;
-    let piece = 0.5 * p.h;
+    let piece = 0.5 * h;
     let seg = |a: Vec2, ta: f64, b: Vec2| -> f64 {
         let l = (b - a).norm();
         let k = (l / piece).ceil().max(1.0) as usize;
@@ -730,7 +706,7 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
         }
     }
     for s in strides {
-        let mut step = 0.25 * p.h;
+        let mut step = 0.25 * h;
         for _ in 0..max_sweeps {
             let mut improved = false;
             for i in (s..n - 1).step_by(s) {
@@ -766,7 +742,7 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
             }
             if !improved {
                 step *= 0.5;
-                if step < p.h / 1024.0 {
+                if step < h / 1024.0 {
                     break;
                 }
             }
@@ -790,12 +766,8 @@ mod tests {
         1.0
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn problem<'a>(
-        nx: usize,
-        ny: usize,
-        h: f64,
-        origin: Vec2,
+        lattice: Lattice,
         blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
         cost: &'a (dyn Fn(Vec2, f64) -> f64 + Sync),
         speed: f64,
@@ -804,10 +776,7 @@ mod tests {
         goal: Vec2,
     ) -> SpaceTimeProblem<'a> {
         SpaceTimeProblem {
-            nx,
-            ny,
-            h,
-            origin,
+            lattice,
             blocked,
             cost,
             power: None,
@@ -862,10 +831,7 @@ mod tests {
         for goal in [vec2(40.0, 0.0), vec2(40.0, 20.0), vec2(40.0, 10.0), vec2(40.0, 40.0), vec2(13.0, 37.0)] {
             let d = goal.norm();
             let pb = problem(
-                41,
-                41,
-                1.0,
-                vec2(0.0, 0.0),
+                Lattice::new(41, 41, vec2(0.0, 0.0), 1.0),
                 &never,
                 &unit_cost,
                 v,
@@ -891,7 +857,15 @@ mod tests {
         println!("worst ratio {worst:.5} (bound {MAX_LENGTH_RATIO:.5})");
         assert!(worst > 1.02);
         // Off-node start and goal: joined to the nearest nodes.
-        let pb = problem(41, 41, 1.0, vec2(0.0, 0.0), &never, &unit_cost, v, 100.0, vec2(0.3, 0.2), vec2(39.6, 0.1));
+        let pb = problem(
+            Lattice::new(41, 41, vec2(0.0, 0.0), 1.0),
+            &never,
+            &unit_cost,
+            v,
+            100.0,
+            vec2(0.3, 0.2),
+            vec2(39.6, 0.1),
+        );
         let path = solve(&pb).unwrap();
         assert_eq!(path.points[0], (0.0, vec2(0.3, 0.2)));
         assert_eq!(path.points[1].1, vec2(0.0, 0.0));
@@ -910,7 +884,15 @@ mod tests {
         let ny = (2.0 / h).round() as usize + 1;
         let pb = SpaceTimeProblem {
             time_refinement: 1,
-            ..problem(nx, ny, h, vec2(-2.0, 0.5), &never, &cost, 1.0, 3.6, vec2(-1.0, 1.0), vec2(1.0, 1.0))
+            ..problem(
+                Lattice::new(nx, ny, vec2(-2.0, 0.5), h),
+                &never,
+                &cost,
+                1.0,
+                3.6,
+                vec2(-1.0, 1.0),
+                vec2(1.0, 1.0),
+            )
         };
         let path = solve(&pb).unwrap();
         let cont = timed_path_cost(&path.points, h / 20.0, &cost);
@@ -962,10 +944,7 @@ mod tests {
         let nx = (14000.0 / h).round() as usize + 1;
         let ny = (12000.0 / h).round() as usize + 1;
         problem(
-            nx,
-            ny,
-            h,
-            vec2(-2000.0, -6000.0),
+            Lattice::new(nx, ny, vec2(-2000.0, -6000.0), h),
             &never,
             &moving_cost,
             2.0,
@@ -1031,7 +1010,15 @@ mod tests {
     fn obstacle_is_avoided_and_horizon_enforced() {
         let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
         let mk = |t_max: f64| {
-            problem(51, 41, 1.0, vec2(-5.0, -20.0), &square, &unit_cost, 1.0, t_max, vec2(0.0, 0.0), vec2(40.0, 0.0))
+            problem(
+                Lattice::new(51, 41, vec2(-5.0, -20.0), 1.0),
+                &square,
+                &unit_cost,
+                1.0,
+                t_max,
+                vec2(0.0, 0.0),
+                vec2(40.0, 0.0),
+            )
         };
         let path = solve(&mk(60.0)).unwrap();
         println!("detour length {:.3} (straight 40), cost {:.3}", path.length, path.cost);
@@ -1071,7 +1058,15 @@ mod tests {
         let zero = |_: Vec2, _: f64| 0.0;
         let pb = SpaceTimeProblem {
             power: Some(PowerTerm { weight: 1.0, current: &current }),
-            ..problem(41, 21, 1.0, vec2(0.0, -10.0), &never, &zero, 2.0, 40.0, vec2(0.0, -0.5), vec2(40.0, -0.5))
+            ..problem(
+                Lattice::new(41, 21, vec2(0.0, -10.0), 1.0),
+                &never,
+                &zero,
+                2.0,
+                40.0,
+                vec2(0.0, -0.5),
+                vec2(40.0, -0.5),
+            )
         };
         let path = solve(&pb).unwrap();
         // Along +x in the upper half: ‖2 − 1.5‖²/2 = 0.125 per unit length.
@@ -1123,13 +1118,13 @@ mod tests {
         for (h, sep) in
             [(1000.0, 40_000.0), (500.0, 40_000.0), (250.0, 40_000.0), (1000.0, 20_000.0), (500.0, 20_000.0)]
         {
-            let nx = (wx / h).floor() as usize + 1;
-            let ny = (wy / h).floor() as usize + 1;
+            let lattice = Lattice::new((wx / h).floor() as usize + 1, (wy / h).floor() as usize + 1, vec2(0.0, 0.0), h);
+            let (nx, ny) = (lattice.nx(), lattice.ny());
             let start = vec2(45_000.0 - sep / 2.0, 41_000.0);
             let goal = vec2(45_000.0 + sep / 2.0, 41_000.0);
             let pb = SpaceTimeProblem {
                 goal_tolerance: 100.0,
-                ..problem(nx, ny, h, vec2(0.0, 0.0), &never, &cost, 2.0, 6.0 * 3600.0, start, goal)
+                ..problem(lattice, &never, &cost, 2.0, 6.0 * 3600.0, start, goal)
             };
             let t = std::time::Instant::now();
             let path = solve(&pb).unwrap();

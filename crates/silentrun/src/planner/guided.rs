@@ -15,7 +15,7 @@
 //! obstacle: the repulsion acts within ρ0 of them and would otherwise push the
 //! vehicle off a path that hugs them.
 
-use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
 use crate::potential::{PotentialTerm, Situation};
 use crate::scenario::GuidedSpec;
@@ -151,10 +151,12 @@ pub fn plan(
                 || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
         };
         let problem = SpaceTimeProblem {
-            nx: (region.width / h).floor() as usize + 1,
-            ny: (region.height / h).floor() as usize + 1,
-            h,
-            origin: Vec2::zeros(),
+            lattice: Lattice::new(
+                (region.width / h).floor() as usize + 1,
+                (region.height / h).floor() as usize + 1,
+                Vec2::zeros(),
+                h,
+            ),
             blocked: &blocked,
             cost: &cost,
             power: None,

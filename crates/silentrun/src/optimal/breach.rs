@@ -195,12 +195,14 @@ pub struct BreachReport {
 
 /// Breach analysis of `world`'s sensor field frozen at time `at`: least
 /// exposure (E_tot capped as in the exposure metric) and maximal breach from
-/// side `from` to side `to`, on a grid of spacing `h` over S; obstacles are impassable.
+/// side `from` to side `to`, on the grid covering S at spacing `h`
+/// ([`Lattice::covering`]); obstacles are impassable. The paths run between
+/// the grid's outer columns or rows: on the west and south sides of S, and on
+/// or up to `h` beyond its east and north sides (the last column and row of
+/// the covering grid), where the field is evaluated as inside.
 pub fn analyse(world: &crate::sim::World, from: Side, to: Side, at: f64, h: f64) -> Option<BreachReport> {
     use super::fmm::{Order, descend, fast_marching_from_nodes, path_integral};
-    let r = world.region;
-    let (nx, ny) = ((r.width / h).floor() as usize + 1, (r.height / h).floor() as usize + 1);
-    let lattice = Lattice::new(nx, ny, Vec2::zeros(), h);
+    let lattice = Lattice::covering(world.region, h);
     let snapshot = world.network.snapshot(at);
     let cap = world.exposure_cap;
     let blocked = |q: Vec2| world.obstacles.iter().any(|b| b.contains(q));

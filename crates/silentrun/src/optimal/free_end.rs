@@ -222,7 +222,7 @@ mod tests {
         t_end: f64,
     ) -> FreeEndProblem<'a> {
         FreeEndProblem {
-            lattice: Lattice::new((10_000.0 / h) as usize + 1, (10_000.0 / h) as usize + 1, Vec2::zeros(), h),
+            lattice: Lattice::covering(crate::geometry::Region { width: 10_000.0, height: 10_000.0 }, h),
             blocked,
             cost,
             speed: 2.0,

@@ -38,7 +38,7 @@ pub struct VehicleOptimum {
 /// Grid spacing and options of the reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceOptions {
-    /// Grid spacing, m.
+    /// Spacing of the grid covering S ([`Lattice::covering`]), m.
     pub h: f64,
     /// Local refinement sweeps on the continuous field (0: none).
     pub refine_sweeps: usize,
@@ -58,12 +58,7 @@ pub fn vehicle_optimum(world: &World, j: usize, o: ReferenceOptions) -> Result<V
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked) = (reference_cost(world), reference_blocked(world));
     let problem = SpaceTimeProblem {
-        lattice: Lattice::new(
-            (world.region.width / o.h).floor() as usize + 1,
-            (world.region.height / o.h).floor() as usize + 1,
-            Vec2::zeros(),
-            o.h,
-        ),
+        lattice: Lattice::covering(world.region, o.h),
         blocked: &blocked,
         cost: &cost,
         power: None,
@@ -120,12 +115,7 @@ pub fn free_end_with_bound(world: &World, h: f64) -> Vec<Option<(f64, f64)>> {
     let (cost, blocked) = (reference_cost(world), reference_blocked(world));
     let table = |h: f64, speed: f64| {
         solve_free_end(&FreeEndProblem {
-            lattice: Lattice::new(
-                (world.region.width / h).floor() as usize + 1,
-                (world.region.height / h).floor() as usize + 1,
-                Vec2::zeros(),
-                h,
-            ),
+            lattice: Lattice::covering(world.region, h),
             blocked: &blocked,
             cost: &cost,
             speed,

@@ -1118,7 +1118,7 @@ mod tests {
         for (h, sep) in
             [(1000.0, 40_000.0), (500.0, 40_000.0), (250.0, 40_000.0), (1000.0, 20_000.0), (500.0, 20_000.0)]
         {
-            let lattice = Lattice::new((wx / h).floor() as usize + 1, (wy / h).floor() as usize + 1, vec2(0.0, 0.0), h);
+            let lattice = Lattice::covering(crate::geometry::Region { width: wx, height: wy }, h);
             let (nx, ny) = (lattice.nx(), lattice.ny());
             let start = vec2(45_000.0 - sep / 2.0, 41_000.0);
             let goal = vec2(45_000.0 + sep / 2.0, 41_000.0);

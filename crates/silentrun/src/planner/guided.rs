@@ -151,12 +151,7 @@ pub fn plan(
                 || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
         };
         let problem = SpaceTimeProblem {
-            lattice: Lattice::new(
-                (region.width / h).floor() as usize + 1,
-                (region.height / h).floor() as usize + 1,
-                Vec2::zeros(),
-                h,
-            ),
+            lattice: Lattice::covering(region, h),
             blocked: &blocked,
             cost: &cost,
             power: None,

@@ -17,18 +17,20 @@
 
 use super::{CurrentField, GriddedCurrents};
 use crate::frames::LocalFrame;
-use crate::geometry::{Region, Vec2};
+use crate::geometry::{Grid, Lattice, Region, Vec2};
 
-/// The resampled field.
+/// The resampled field: u and v (m/s) on the grid covering S at the
+/// resampling spacing ([`Lattice::covering`]), one [`Grid`] per time slice.
 #[derive(Debug, Clone)]
 pub struct GridField {
-    spacing: f64,
-    nx: usize,
-    ny: usize,
+    /// The nodes, metres in S's frame (those of every slice's grids).
+    lattice: Lattice,
     /// Slice times in simulation seconds.
     times: Vec<f64>,
-    u: Vec<f64>,
-    v: Vec<f64>,
+    /// Eastward velocity per slice, m/s.
+    u: Vec<Grid>,
+    /// Northward velocity per slice, m/s.
+    v: Vec<Grid>,
 }
 
 /// What building the field found.
@@ -56,26 +58,26 @@ impl GridField {
         t0_unix_s: f64,
         sim_interval: (f64, f64),
     ) -> (Self, GridFieldReport) {
-        let nx = (region.width / spacing).ceil() as usize + 1;
-        let ny = (region.height / spacing).ceil() as usize + 1;
+        let lattice = Lattice::covering(region, spacing);
         let centre = region.centre();
         // Geographic position of every node (geodesics, once).
-        let nodes: Vec<_> = (0..ny)
-            .flat_map(|j| (0..nx).map(move |i| (i, j)))
-            .map(|(i, j)| frame.to_geographic(Vec2::new(i as f64 * spacing, j as f64 * spacing) - centre))
-            .collect();
+        let nodes = Grid::from_fn(lattice, |q| frame.to_geographic(q - centre));
         let slices = data.times_unix_s.len();
-        let mut u = vec![0.0; slices * nx * ny];
-        let mut v = vec![0.0; slices * nx * ny];
+        let mut u = Vec::with_capacity(slices);
+        let mut v = Vec::with_capacity(slices);
         let mut covered = 0usize;
         for k in 0..slices {
-            for (n, p) in nodes.iter().enumerate() {
+            let (mut uk, mut vk) = (Grid::filled(lattice, 0.0), Grid::filled(lattice, 0.0));
+            let (us, vs) = (uk.as_mut_slice(), vk.as_mut_slice());
+            for (n, p) in nodes.as_slice().iter().enumerate() {
                 if let Some((uu, vv)) = data.interpolate_slice(k, *p) {
-                    u[k * nx * ny + n] = uu;
-                    v[k * nx * ny + n] = vv;
+                    us[n] = uu;
+                    vs[n] = vv;
                     covered += 1;
                 }
             }
+            u.push(uk);
+            v.push(vk);
         }
         let times: Vec<f64> = data.times_unix_s.iter().map(|t| t - t0_unix_s).collect();
         let mut warnings = Vec::new();
@@ -86,7 +88,7 @@ impl GridField {
                 data.source, sim_interval.0, sim_interval.1
             ));
         }
-        let coverage = covered as f64 / (slices * nx * ny) as f64;
+        let coverage = covered as f64 / (slices * lattice.len()) as f64;
         if coverage < 1.0 {
             warnings.push(format!(
                 "{}: {:.1} % of the region has no data within one grid cell; the current is zero there",
@@ -94,39 +96,47 @@ impl GridField {
                 100.0 * (1.0 - coverage)
             ));
         }
-        let report = GridFieldReport { coverage, nodes: nx * ny, slices, warnings };
-        (Self { spacing, nx, ny, times, u, v }, report)
+        let report = GridFieldReport { coverage, nodes: lattice.len(), slices, warnings };
+        (Self { lattice, times, u, v }, report)
     }
 
+    /// The cell of the lattice holding `q` (clamped onto the lattice): the
+    /// index of its south-west node and the fractions across it.
     #[inline]
-    fn slice_value(&self, k: usize, q: Vec2) -> Vec2 {
-        let gx = (q.x / self.spacing).clamp(0.0, (self.nx - 1) as f64);
-        let gy = (q.y / self.spacing).clamp(0.0, (self.ny - 1) as f64);
-        let i = (gx as usize).min(self.nx - 2);
-        let j = (gy as usize).min(self.ny - 2);
-        let (fx, fy) = (gx - i as f64, gy - j as f64);
-        let base = k * self.nx * self.ny;
-        let at = |jj: usize, ii: usize| {
-            let n = base + jj * self.nx + ii;
-            Vec2::new(self.u[n], self.v[n])
-        };
-        (at(j, i) * (1.0 - fx) + at(j, i + 1) * fx) * (1.0 - fy)
-            + (at(j + 1, i) * (1.0 - fx) + at(j + 1, i + 1) * fx) * fy
+    fn cell(&self, q: Vec2) -> (usize, f64, f64) {
+        let l = &self.lattice;
+        let (nx, ny) = (l.nx(), l.ny());
+        let d = q - l.origin();
+        let gx = (d.x / l.dx()).clamp(0.0, (nx - 1) as f64);
+        let gy = (d.y / l.dy()).clamp(0.0, (ny - 1) as f64);
+        let i = (gx as usize).min(nx - 2);
+        let j = (gy as usize).min(ny - 2);
+        (l.index(i, j), gx - i as f64, gy - j as f64)
+    }
+
+    /// Bilinear interpolation of slice `k` in the cell `(n, fx, fy)` of [`Self::cell`].
+    #[inline]
+    fn slice_value(&self, k: usize, (n, fx, fy): (usize, f64, f64)) -> Vec2 {
+        let nx = self.lattice.nx();
+        let (u, v) = (self.u[k].as_slice(), self.v[k].as_slice());
+        let at = |m: usize| Vec2::new(u[m], v[m]);
+        (at(n) * (1.0 - fx) + at(n + 1) * fx) * (1.0 - fy) + (at(n + nx) * (1.0 - fx) + at(n + nx + 1) * fx) * fy
     }
 }
 
 impl CurrentField for GridField {
     fn velocity(&self, q: Vec2, t: f64) -> Vec2 {
+        let cell = self.cell(q);
         let n = self.times.len();
         if n == 1 || t <= self.times[0] {
-            return self.slice_value(0, q);
+            return self.slice_value(0, cell);
         }
         if t >= self.times[n - 1] {
-            return self.slice_value(n - 1, q);
+            return self.slice_value(n - 1, cell);
         }
         let k = self.times.partition_point(|&x| x <= t) - 1;
         let f = (t - self.times[k]) / (self.times[k + 1] - self.times[k]);
-        self.slice_value(k, q) * (1.0 - f) + self.slice_value(k + 1, q) * f
+        self.slice_value(k, cell) * (1.0 - f) + self.slice_value(k + 1, cell) * f
     }
 }
 

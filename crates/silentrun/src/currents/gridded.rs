@@ -14,6 +14,13 @@ pub(crate) fn bracket(axis: &[f64], x: f64) -> Option<(usize, f64)> {
 
 /// u, v on a lon × lat grid at several times; NaN where there are no data
 /// (land, no coverage, or rejected by quality control).
+///
+/// Not a [`crate::geometry::Grid`]: that type is a regular grid in metres
+/// (uniform spacing from an origin), while these are the data's own axes as
+/// read from NetCDF — longitudes and latitudes in degrees, strictly
+/// increasing but possibly non-uniform — plus a time axis, kept exactly as
+/// read so that no interpolation happens before [`super::GridField`]
+/// resamples them onto a metric `Grid` over S.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GriddedCurrents {
     /// Where the data came from (file names), for messages.

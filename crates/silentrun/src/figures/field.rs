@@ -1,64 +1,49 @@
-//! Scalar fields over S: sampling on a grid, filled levels drawn as runs of
-//! cells, and contour lines by marching squares joined into polylines.
+//! Scalar fields over S: sampling on a grid of cell centres, filled levels
+//! drawn as runs of cells, and contour lines by marching squares joined into
+//! polylines. The grids are [`Grid`]s in metres; the drawing is in km,
+//! converted here.
 
 use super::draw::{Drawn, rgb};
-use crate::geometry::Vec2;
+use crate::geometry::{Grid, Lattice, Region, Vec2};
+use crate::units::m_to_km;
 use plotters::prelude::*;
-use rayon::prelude::*;
 use std::collections::HashMap;
 
-/// Samples at cell centres of an `nx × ny` grid over [0, w] × [0, h] (km).
-#[derive(Debug, Clone)]
-pub(crate) struct Grid {
-    pub nx: usize,
-    pub ny: usize,
-    pub dx: f64,
-    pub dy: f64,
-    /// Row-major, row j (south to north) then column i.
-    pub v: Vec<f64>,
+/// `f` (position in metres) sampled at the centres of the `nx × ny` cells
+/// tiling S ([`Lattice::cell_centres`]), rows in parallel.
+pub(crate) fn sample(region: Region, nx: usize, ny: usize, f: impl Fn(Vec2) -> f64 + Sync) -> Grid {
+    Grid::from_fn_par(Lattice::cell_centres(region, nx, ny), f)
 }
 
-impl Grid {
-    /// Samples `f` (position in metres) at the cell centres.
-    pub fn sample(nx: usize, ny: usize, w_km: f64, h_km: f64, f: impl Fn(Vec2) -> f64 + Sync) -> Self {
-        let (dx, dy) = (w_km / nx as f64, h_km / ny as f64);
-        let v: Vec<f64> = (0..ny)
-            .into_par_iter()
-            .flat_map_iter(|j| {
-                let y = (j as f64 + 0.5) * dy * 1000.0;
-                let f = &f;
-                (0..nx).map(move |i| f(Vec2::new((i as f64 + 0.5) * dx * 1000.0, y)))
-            })
-            .collect();
-        Self { nx, ny, dx, dy, v }
-    }
+/// The centre of cell (i, j) of a grid of cell centres, km.
+pub(crate) fn centre_km(grid: &Grid, i: usize, j: usize) -> (f64, f64) {
+    let p = grid.lattice().node(i, j);
+    (m_to_km(p.x), m_to_km(p.y))
+}
 
-    pub fn at(&self, i: usize, j: usize) -> f64 {
-        self.v[j * self.nx + i]
-    }
+/// The cell size (along x, along y) of a grid of cell centres, km.
+fn cell_km(grid: &Grid) -> (f64, f64) {
+    (m_to_km(grid.lattice().dx()), m_to_km(grid.lattice().dy()))
+}
 
-    /// The centre of cell (i, j), km.
-    pub fn centre(&self, i: usize, j: usize) -> (f64, f64) {
-        ((i as f64 + 0.5) * self.dx, (j as f64 + 0.5) * self.dy)
+/// The `q`-quantile of the grid's finite values.
+pub(crate) fn quantile(grid: &Grid, q: f64) -> f64 {
+    let mut v: Vec<f64> = grid.as_slice().iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return 0.0;
     }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize]
+}
 
-    /// The `q`-quantile of the finite values.
-    pub fn quantile(&self, q: f64) -> f64 {
-        let mut v: Vec<f64> = self.v.iter().copied().filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            return 0.0;
-        }
-        v.sort_by(f64::total_cmp);
-        v[((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize]
-    }
+/// The least of the grid's finite values (`INFINITY` if none).
+pub(crate) fn finite_min(grid: &Grid) -> f64 {
+    grid.as_slice().iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min)
+}
 
-    pub fn min(&self) -> f64 {
-        self.v.iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min)
-    }
-
-    pub fn max(&self) -> f64 {
-        self.v.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max)
-    }
+/// The greatest of the grid's finite values (`-INFINITY` if none).
+pub(crate) fn finite_max(grid: &Grid) -> f64 {
+    grid.as_slice().iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Grid size for a plot area `w_px × h_px`: cells of about 2 px in PNG, a
@@ -82,8 +67,8 @@ pub(crate) fn band(bounds: &[f64], v: f64) -> usize {
     bounds[1..n].partition_point(|b| *b <= v).min(n - 1)
 }
 
-/// Fills the grid's cells with the colours of their bands, merging runs of
-/// equal bands along rows (one rectangle per run).
+/// Fills the cells of a grid of cell centres with the colours of their
+/// bands, merging runs of equal bands along rows (one rectangle per run).
 pub(crate) fn fill_levels<DB: DrawingBackend, CT: CoordTranslate<From = (f64, f64)>>(
     area: &DrawingArea<DB, CT>,
     grid: &Grid,
@@ -94,16 +79,18 @@ where
     DB::ErrorType: 'static,
 {
     let mut rects = Vec::new();
-    for j in 0..grid.ny {
-        let (y0, y1) = (j as f64 * grid.dy, (j + 1) as f64 * grid.dy);
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let (dx, dy) = cell_km(grid);
+    for j in 0..ny {
+        let (y0, y1) = (j as f64 * dy, (j + 1) as f64 * dy);
         let mut i = 0;
-        while i < grid.nx {
+        while i < nx {
             let b = band(bounds, grid.at(i, j));
             let mut e = i + 1;
-            while e < grid.nx && band(bounds, grid.at(e, j)) == b {
+            while e < nx && band(bounds, grid.at(e, j)) == b {
                 e += 1;
             }
-            rects.push(Rectangle::new([(i as f64 * grid.dx, y1), (e as f64 * grid.dx, y0)], rgb(colours[b]).filled()));
+            rects.push(Rectangle::new([(i as f64 * dx, y1), (e as f64 * dx, y0)], rgb(colours[b]).filled()));
             i = e;
         }
     }
@@ -113,9 +100,10 @@ where
     Ok(())
 }
 
-/// Contour lines of the grid at `level`, as polylines in km.
+/// Contour lines of a grid of cell centres at `level`, as polylines in km.
 pub(crate) fn contours(grid: &Grid, level: f64) -> Vec<Vec<(f64, f64)>> {
-    let (nx, ny) = (grid.nx, grid.ny);
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let (dx, dy) = cell_km(grid);
     if nx < 2 || ny < 2 {
         return Vec::new();
     }
@@ -127,8 +115,8 @@ pub(crate) fn contours(grid: &Grid, level: f64) -> Vec<Vec<(f64, f64)>> {
         let (i, j) = (k % nx, k / nx);
         let (a, b) = if e % 2 == 0 { (grid.at(i, j), grid.at(i + 1, j)) } else { (grid.at(i, j), grid.at(i, j + 1)) };
         let f = if b != a { ((level - a) / (b - a)).clamp(0.0, 1.0) } else { 0.5 };
-        let (x, y) = grid.centre(i, j);
-        if e % 2 == 0 { (x + f * grid.dx, y) } else { (x, y + f * grid.dy) }
+        let (x, y) = centre_km(grid, i, j);
+        if e % 2 == 0 { (x + f * dx, y) } else { (x, y + f * dy) }
     };
     let mut segments: Vec<(usize, usize)> = Vec::new();
     for j in 0..ny - 1 {
@@ -212,8 +200,8 @@ mod tests {
 
     #[test]
     fn a_circle_contour_is_one_closed_line_of_the_right_radius() {
-        let g =
-            Grid::sample(60, 60, 60.0, 60.0, |q| ((q.x - 30_000.0).powi(2) + (q.y - 30_000.0).powi(2)).sqrt() / 1000.0);
+        let s = Region { width: 60_000.0, height: 60_000.0 };
+        let g = sample(s, 60, 60, |q| ((q.x - 30_000.0).powi(2) + (q.y - 30_000.0).powi(2)).sqrt() / 1000.0);
         let lines = contours(&g, 10.0);
         assert_eq!(lines.len(), 1);
         let l = &lines[0];

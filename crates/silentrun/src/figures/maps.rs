@@ -4,8 +4,8 @@
 use super::Plot;
 use super::colormap::{CIVIDIS, OKABE_ITO, VIRIDIS};
 use super::draw::*;
-use super::field::{Grid, contours, fill_levels, grid_size};
-use crate::geometry::Vec2;
+use super::field::{contours, fill_levels, finite_max, finite_min, grid_size, quantile, sample};
+use crate::geometry::{Grid, Vec2};
 use crate::output::RunOutput;
 use crate::planner::Strategy;
 use crate::potential::{
@@ -254,9 +254,8 @@ impl CurrentsMap<'_> {
     }
 
     fn max_speed(&self) -> f64 {
-        let (w_km, h_km) = region_km(self.run);
-        let g = Grid::sample(90, 82, w_km, h_km, |q| self.run.world.current.velocity(q, self.t).norm());
-        g.max().max(0.0)
+        let g = sample(self.run.world.region, 90, 82, |q| self.run.world.current.velocity(q, self.t).norm());
+        finite_max(&g).max(0.0)
     }
 }
 
@@ -289,7 +288,7 @@ impl Plot for CurrentsMap<'_> {
         )?;
         let chart = frame.chart(root, ctx, w_km, h_km)?;
         let (nx, ny) = grid_size(ctx.format, frame.w, frame.h, w_km, h_km);
-        let grid = Grid::sample(nx, ny, w_km, h_km, |q| run.world.current.velocity(q, self.t).norm());
+        let grid = sample(run.world.region, nx, ny, |q| run.world.current.velocity(q, self.t).norm());
         let (bounds, step) = linear_bounds(0.0, if still { 0.1 } else { max_speed }, 8);
         let colours = colours_for(&CIVIDIS, bounds.len() - 1, 0.45);
         fill_levels(chart.plotting_area(), &grid, &bounds, &colours)?;
@@ -365,8 +364,7 @@ pub(crate) fn potential_grid(
         current: Vec2::zeros(),
     };
     let terms = potential_terms(run, j, boundary);
-    let (w_km, h_km) = region_km(run);
-    Ok(Grid::sample(nx, ny, w_km, h_km, |q| terms.iter().map(|term| term.value(q, &situation)).sum()))
+    Ok(sample(w.region, nx, ny, |q| terms.iter().map(|term| term.value(q, &situation)).sum()))
 }
 
 /// A short description of what U holds for the subtitle.
@@ -389,7 +387,7 @@ pub(crate) fn potential_terms_text(run: &RunOutput, boundary: bool) -> String {
 
 /// The upper end of U's colour scale: its 90 % quantile, rounded up to a nice number.
 pub(crate) fn potential_cap(grid: &Grid) -> f64 {
-    let q = grid.quantile(0.9).max(1e-9);
+    let q = quantile(grid, 0.9).max(1e-9);
     let step = nice_step(q, 4);
     (q / step).ceil() * step
 }
@@ -418,7 +416,7 @@ impl Plot for PotentialMap<'_> {
         let grid = potential_grid(run, self.vehicle, self.t, nx, ny, true)?;
         let coarse = potential_grid(run, self.vehicle, self.t, CONTOUR_COLUMNS, contour_rows(w_km, h_km), true)?;
         let cap = potential_cap(&coarse);
-        let (bounds, _) = linear_bounds(coarse.min().max(0.0), cap, 16);
+        let (bounds, _) = linear_bounds(finite_min(&coarse).max(0.0), cap, 16);
         let colours = colours_for(&VIRIDIS, bounds.len() - 1, 0.0);
         let arrived = run.metrics.vehicles[self.vehicle].arrival_time_s.is_some_and(|a| a <= self.t + 1e-6);
         let status = if arrived { " (arrived)" } else { "" };
@@ -490,10 +488,10 @@ impl Plot for EnergyMap<'_> {
         let frame = MapFrame::new(ctx, w_km, h_km, true);
         let (nx, ny) = grid_size(ctx.format, frame.w, frame.h, w_km, h_km);
         let log_e = |q: Vec2| run.world.network.total_energy_at(q, self.t).max(1e-300).log10();
-        let grid = Grid::sample(nx, ny, w_km, h_km, log_e);
-        let coarse = Grid::sample(CONTOUR_COLUMNS, contour_rows(w_km, h_km), w_km, h_km, log_e);
+        let grid = sample(run.world.region, nx, ny, log_e);
+        let coarse = sample(run.world.region, CONTOUR_COLUMNS, contour_rows(w_km, h_km), log_e);
         let theta = run.metrics.detection_threshold;
-        let lo = coarse.min().floor().max(-12.0);
+        let lo = finite_min(&coarse).floor().max(-12.0);
         let hi = (theta.log10().ceil() + 1.0).max(lo + 1.0);
         let per_decade = 4.0;
         let bands = ((hi - lo) * per_decade).round() as usize;

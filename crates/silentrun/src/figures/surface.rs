@@ -3,6 +3,7 @@
 use super::Plot;
 use super::colormap::VIRIDIS;
 use super::draw::*;
+use super::field::{centre_km, finite_min};
 use super::maps::{hours, potential_cap, potential_grid, potential_terms_text};
 use crate::output::RunOutput;
 use crate::units::m_to_km;
@@ -45,7 +46,7 @@ impl Plot for SurfacePlot<'_> {
         let cap = potential_cap(&grid);
         let lo = {
             let step = nice_step(cap, 6);
-            ((grid.min().max(0.0) / step).floor() * step).min(cap - step)
+            ((finite_min(&grid).max(0.0) / step).floor() * step).min(cap - step)
         };
         title(
             root,
@@ -70,10 +71,11 @@ impl Plot for SurfacePlot<'_> {
         // right of north as seen from above (no mirror image).
         let quarter_mean = |east: bool| {
             let (mut sum, mut n) = (0.0, 0usize);
-            for j in 0..grid.ny {
-                for i in 0..grid.nx {
-                    let ne = i >= grid.nx / 2 && j >= grid.ny / 2;
-                    let sw = i < grid.nx / 2 && j < grid.ny / 2;
+            let (nx, ny) = (grid.nx(), grid.ny());
+            for j in 0..ny {
+                for i in 0..nx {
+                    let ne = i >= nx / 2 && j >= ny / 2;
+                    let sw = i < nx / 2 && j < ny / 2;
                     if (east && ne) || (!east && sw) {
                         sum += grid.at(i, j).min(cap);
                         n += 1;
@@ -123,10 +125,10 @@ impl Plot for SurfacePlot<'_> {
         let z = |i: usize, j: usize| grid.at(i, j).clamp(lo, cap);
         let mut quads: Vec<Quad> = Vec::new();
         let (sx, sz) = (w_km / (cap - lo).max(1e-9), h_km / (cap - lo).max(1e-9));
-        for j in 0..grid.ny - 1 {
-            for i in 0..grid.nx - 1 {
-                let (x0, y0) = grid.centre(i, j);
-                let (x1, y1) = grid.centre(i + 1, j + 1);
+        for j in 0..grid.ny() - 1 {
+            for i in 0..grid.nx() - 1 {
+                let (x0, y0) = centre_km(&grid, i, j);
+                let (x1, y1) = centre_km(&grid, i + 1, j + 1);
                 let v = [z(i, j), z(i + 1, j), z(i + 1, j + 1), z(i, j + 1)];
                 let pts = [to3(x0, y0, v[0]), to3(x1, y0, v[1]), to3(x1, y1, v[2]), to3(x0, y1, v[3])];
                 let mean = v.iter().sum::<f64>() / 4.0;

@@ -5,7 +5,7 @@
 //! capped, noise-free, arc length in metres).
 
 use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve, timed_path_cost};
-use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::sensors::SensorNetwork;
 
 /// What the references range over: plain data, so that any caller (the
@@ -71,7 +71,7 @@ pub struct VehicleOptimum {
 /// Grid spacing and options of the reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceOptions {
-    /// Grid spacing, m.
+    /// Spacing of the grid covering S ([`Lattice::covering`]), m.
     pub h: f64,
     /// Local refinement sweeps on the continuous field (0: none).
     pub refine_sweeps: usize,
@@ -94,12 +94,8 @@ pub fn vehicle_optimum(
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
-    let region = scene.region;
     let problem = SpaceTimeProblem {
-        nx: (region.width / o.h).floor() as usize + 1,
-        ny: (region.height / o.h).floor() as usize + 1,
-        h: o.h,
-        origin: Vec2::zeros(),
+        lattice: Lattice::covering(scene.region, o.h),
         blocked: &blocked,
         cost: &cost,
         power: None,
@@ -158,13 +154,9 @@ pub fn free_end_with_bound(
 ) -> Vec<Option<(f64, f64)>> {
     use super::free_end::{FreeEndProblem, solve_free_end};
     let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
-    let region = scene.region;
     let table = |h: f64, speed: f64| {
         solve_free_end(&FreeEndProblem {
-            nx: (region.width / h).floor() as usize + 1,
-            ny: (region.height / h).floor() as usize + 1,
-            h,
-            origin: Vec2::zeros(),
+            lattice: Lattice::covering(scene.region, h),
             blocked: &blocked,
             cost: &cost,
             speed,

@@ -19,7 +19,7 @@ use super::local_minima::LocalMinima;
 use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms};
 use crate::checks::{Check, non_negative, positive};
 use crate::error::FieldError;
-use crate::geometry::{ConvexPolygon, Region, Vec2};
+use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
 use crate::potential::{CourseKeeping, Potential, PotentialTerm, Situation, TermKind};
 use crate::sensors::SensorNetwork;
@@ -328,10 +328,7 @@ pub fn plan(
                 || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
         };
         let problem = SpaceTimeProblem {
-            nx: (region.width / h).floor() as usize + 1,
-            ny: (region.height / h).floor() as usize + 1,
-            h,
-            origin: Vec2::zeros(),
+            lattice: Lattice::covering(region, h),
             blocked: &blocked,
             cost: &cost,
             power: None,

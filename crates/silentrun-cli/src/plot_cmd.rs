@@ -100,7 +100,7 @@ pub fn run(dir: &Path, opts: &FigureOptions, replay: bool) -> Result<()> {
             "silentrun plot: run folder {} ({}, {} vehicles)",
             dir.display(),
             run.metrics.strategy,
-            run.vehicles.len()
+            run.vehicles().len()
         );
         if replay {
             write_replay(dir, &run)?;

@@ -36,7 +36,7 @@ pub(crate) fn vehicle_colour(j: usize) -> RGBColor {
 
 /// Pixel polyline of a vehicle's path up to `t`, points closer than 1.5 px to the last kept dropped.
 fn path_px<DB: DrawingBackend>(chart: &Chart<'_, DB>, run: &RunOutput, j: usize, t: f64) -> Vec<(i32, i32)> {
-    let rows = run.vehicles[j].rows_until(t);
+    let rows = run.vehicles()[j].rows_until(t);
     let mut out: Vec<(i32, i32)> = Vec::new();
     for (k, r) in rows.iter().enumerate() {
         let p = chart.backend_coord(&km(r.position));
@@ -112,10 +112,10 @@ fn vehicles<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    for v in &run.vehicles {
+    for v in run.vehicles() {
         dotted_path(root, ctx, &path_px(chart, run, v.vehicle, t), BLACK)?;
     }
-    for v in &run.vehicles {
+    for v in run.vehicles() {
         let Some(r) = v.row_at(t) else { continue };
         let c = chart.backend_coord(&km(r.position));
         let len = 46.0 * ctx.s;
@@ -512,7 +512,7 @@ impl Plot for EnergyMap<'_> {
             &format!(
                 "noise-free {E_TOT} (eq. 2) of {} sensors, log scale; paths of {} vehicles so far",
                 run.world.network.sensors.len(),
-                run.vehicles.len()
+                run.vehicles().len()
             ),
         )?;
         let chart = frame.chart(root, ctx, w_km, h_km)?;
@@ -573,7 +573,7 @@ impl Plot for PathsMap<'_> {
                 "{}: {} of {} arrived, {} detected, mean exposure {:.0} E·m per vehicle",
                 run.metrics.strategy,
                 f.arrivals,
-                run.vehicles.len(),
+                run.vehicles().len(),
                 f.detections,
                 f.exposure_mean_e_m
             ),
@@ -581,13 +581,13 @@ impl Plot for PathsMap<'_> {
         let chart = frame.chart(root, ctx, w_km, h_km)?;
         obstacles(&chart, ctx, run, None)?;
         sensors(root, &chart, ctx, run, tf, Some(RGBColor(150, 150, 150)))?;
-        for v in &run.vehicles {
+        for v in run.vehicles() {
             let colour = vehicle_colour(v.vehicle);
             let pts = path_px(&chart, run, v.vehicle, tf);
             polyline(root, ctx, &pts, WHITE.stroke_width(ctx.px(7.0) as u32))?;
             polyline(root, ctx, &pts, colour.stroke_width(ctx.px(3.5) as u32))?;
         }
-        for v in &run.vehicles {
+        for v in run.vehicles() {
             let colour = vehicle_colour(v.vehicle);
             let setup = &run.world.vehicles[v.vehicle];
             let m = &run.metrics.vehicles[v.vehicle];

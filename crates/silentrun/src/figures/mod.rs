@@ -343,7 +343,7 @@ pub fn snap_times(run: &RunOutput, times: &[f64]) -> Vec<f64> {
 /// Renders the figures of a run folder. Kinds that need a compare folder are
 /// skipped; `timeseries` adds the actuator figure when the rows carry telemetry.
 pub fn render_run(run: &RunOutput, opts: &FigureOptions) -> Result<Vec<Figure>> {
-    let n = run.vehicles.len();
+    let n = run.vehicles().len();
     if opts.vehicle >= n {
         return Err(Error::Data {
             file: run.dir.as_ref().map_or("run".into(), |d| d.display().to_string()),

@@ -89,7 +89,7 @@ fn polyline_px(pts: &[(f64, f64)], to_px: impl Fn(&(f64, f64)) -> (i32, i32)) ->
 }
 
 fn vehicle_items(run: &RunOutput) -> Vec<(Glyph, String)> {
-    run.vehicles
+    run.vehicles()
         .iter()
         .map(|v| (Glyph::Line(vehicle_colour(v.vehicle), 3, false), format!("vehicle {}", v.vehicle)))
         .collect()
@@ -123,7 +123,7 @@ impl Plot for EnergySeries<'_> {
         let run = self.run;
         let theta = run.metrics.detection_threshold;
         let tf_h = run.t_end() / 3600.0;
-        let all = run.vehicles.iter().flat_map(|v| v.rows.iter().map(|r| r.e_tot)).filter(|e| *e > 0.0);
+        let all = run.vehicles().iter().flat_map(|v| v.rows.iter().map(|r| r.e_tot)).filter(|e| *e > 0.0);
         let (emin, emax) = all.fold((f64::INFINITY, 0.0f64), |(a, b), e| (a.min(e), b.max(e)));
         let lo = nice_125_below(emin.max(1e-12) / 1.3);
         let hi = nice_125_above(emax.max(theta) * 1.6);
@@ -136,7 +136,7 @@ impl Plot for EnergySeries<'_> {
             &format!(
                 "noise-free {E_TOT} at each vehicle's position; {} of {} vehicles detected; strategy {}",
                 detections,
-                run.vehicles.len(),
+                run.vehicles().len(),
                 run.metrics.strategy
             ),
         )?;
@@ -174,7 +174,7 @@ impl Plot for EnergySeries<'_> {
             text(root, &fmt_tick(v), &font, (a.0 - ctx.px(12.0), a.1), HPos::Right, VPos::Center)?;
         }
         let plot_w = chart.backend_coord(&(tf_h.max(1e-6), llo)).0 - chart.backend_coord(&(0.0, llo)).0;
-        for v in &run.vehicles {
+        for v in run.vehicles() {
             let pts: Vec<(f64, f64)> =
                 decimate(&v.rows, |r| (r.e_tot > 0.0).then_some(r.e_tot), plot_w.max(100) as usize)
                     .into_iter()
@@ -189,7 +189,7 @@ impl Plot for EnergySeries<'_> {
             ctx.px(7.0),
             BLACK.stroke_width(ctx.px(2.0) as u32),
         ))?;
-        for v in &run.vehicles {
+        for v in run.vehicles() {
             for r in v.rows.iter().filter(|r| r.detection) {
                 let c = chart.backend_coord(&(r.t / 3600.0, r.e_tot.max(lo).log10()));
                 root.draw(&Circle::new(c, ctx.px(9.0), BLACK.filled()))?;
@@ -241,7 +241,7 @@ impl Plot for ActuatorSeries<'_> {
             let last = k + 1 == panels.len();
             let h = ctx.px(Self::PANEL_H) + if last { ctx.px(60.0) } else { 0 };
             let area = root.clone().shrink((ctx.px(10.0), top), (ctx.width as i32 - ctx.px(40.0), h));
-            let series: Vec<Vec<(f64, f64)>> = run.vehicles.iter().map(|v| decimate(&v.rows, pick, 1500)).collect();
+            let series: Vec<Vec<(f64, f64)>> = run.vehicles().iter().map(|v| decimate(&v.rows, pick, 1500)).collect();
             let (mut lo, mut hi) =
                 series.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
             if !lo.is_finite() {
@@ -271,7 +271,7 @@ impl Plot for ActuatorSeries<'_> {
                 mesh.x_label_formatter(&|_| String::new());
             }
             mesh.draw()?;
-            for (v, pts) in run.vehicles.iter().zip(series) {
+            for (v, pts) in run.vehicles().iter().zip(series) {
                 let line = polyline_px(&pts, |p| chart.backend_coord(p));
                 polyline(root, ctx, &line, vehicle_colour(v.vehicle).stroke_width(ctx.px(2.0).max(1) as u32))?;
             }

@@ -15,28 +15,56 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 pub(crate) mod num {
     use super::*;
 
+    use std::fmt::Write as _;
+
     /// What a serializer returns.
     type Out<S> = std::result::Result<<S as Serializer>::Ok, <S as Serializer>::Error>;
 
+    /// Text formatted on the stack: a row of trajectories.csv has 21 numbers,
+    /// and a heap string for each (`collect_str`) would double the writer's time.
+    struct StackText {
+        bytes: [u8; 48],
+        len: usize,
+    }
+
+    impl std::fmt::Write for StackText {
+        fn write_str(&mut self, t: &str) -> std::fmt::Result {
+            let end = self.len + t.len();
+            let room = self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+            room.copy_from_slice(t.as_bytes());
+            self.len = end;
+            Ok(())
+        }
+    }
+
+    /// Serializes `args` as a string (on the stack when it fits, as most numbers do).
+    fn text<S: Serializer>(s: S, args: std::fmt::Arguments<'_>) -> Out<S> {
+        let mut t = StackText { bytes: [0; 48], len: 0 };
+        match t.write_fmt(args) {
+            Ok(()) => s.serialize_str(std::str::from_utf8(&t.bytes[..t.len]).expect("formatted text is UTF-8")),
+            Err(_) => s.collect_str(&args),
+        }
+    }
+
     /// The shortest text that reads back to the same number (`0`, `21600`, `0.03`).
     pub fn plain<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        s.collect_str(v)
+        text(s, format_args!("{v}"))
     }
     /// Three decimals.
     pub fn fixed3<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        s.collect_str(&format_args!("{v:.3}"))
+        text(s, format_args!("{v:.3}"))
     }
     /// Four decimals.
     pub fn fixed4<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        s.collect_str(&format_args!("{v:.4}"))
+        text(s, format_args!("{v:.4}"))
     }
     /// Five decimals.
     pub fn fixed5<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        s.collect_str(&format_args!("{v:.5}"))
+        text(s, format_args!("{v:.5}"))
     }
     /// Seven significant digits, scientific.
     pub fn sci6<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        s.collect_str(&format_args!("{v:.6e}"))
+        text(s, format_args!("{v:.6e}"))
     }
     /// An optional value written by `f`: empty when absent.
     fn opt<S: Serializer>(v: &Option<f64>, s: S, f: fn(&f64, S) -> Out<S>) -> Out<S> {
@@ -47,7 +75,7 @@ pub(crate) mod num {
     }
     /// Optional, one decimal.
     pub fn opt_fixed1<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
-        opt(v, s, |x, s| s.collect_str(&format_args!("{x:.1}")))
+        opt(v, s, |x, s| text(s, format_args!("{x:.1}")))
     }
     /// Optional, three decimals.
     pub fn opt_fixed3<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {

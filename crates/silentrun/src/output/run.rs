@@ -24,7 +24,7 @@ use crate::units::{math_rad_to_course_deg, wrap_angle};
 use crate::vehicle::Telemetry;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// The files of a run folder.
 pub const RUN_FILES: [&str; 5] =
@@ -112,10 +112,12 @@ pub struct RunOutput {
     pub world: World,
     /// The strategy that steered the run (looked up by name).
     pub strategy: Arc<dyn Strategy>,
-    /// trajectories.csv as saved, in file order.
-    pub records: Vec<TrajectoryRecord>,
-    /// The same rows, one series per vehicle in vehicle order.
-    pub vehicles: Vec<VehicleSeries>,
+    /// The rows of trajectories.csv in file order: as read, or as simulated
+    /// (written at the file's precision either way).
+    records: Vec<TrajectoryRecord>,
+    /// The rows at the file's precision, one series per vehicle: read with
+    /// the folder, or derived from the simulated rows when first needed.
+    series: OnceLock<Vec<VehicleSeries>>,
     /// metrics.json.
     pub metrics: RunMetrics,
 }
@@ -306,9 +308,9 @@ fn check_obstacles(world: &World, text: &str, path: &Path) -> Result<()> {
 }
 
 impl RunOutput {
-    /// A run in memory: `rows` as the simulation recorded them, kept at the
-    /// precision trajectories.csv keeps (so figures drawn from it equal those
-    /// drawn from the folder).
+    /// A run in memory: `rows` as the simulation recorded them. What it
+    /// draws uses them at the precision trajectories.csv keeps, so figures
+    /// drawn from it equal those drawn from the folder.
     pub fn from_simulation(
         world: World,
         strategy: Arc<dyn Strategy>,
@@ -317,10 +319,32 @@ impl RunOutput {
         scenario: &str,
         run: u64,
     ) -> Result<Self> {
-        let text = to_csv(&rows.iter().map(record_of).collect::<Vec<_>>());
-        let (records, vehicles) = parse_trajectories(&text, "trajectories.csv", world.vehicles.len())?;
+        let n = world.vehicles.len();
+        if let Some(r) = rows.iter().find(|r| r.vehicle >= n) {
+            return Err(Error::Data {
+                file: "trajectories.csv".into(),
+                message: format!("a row of vehicle {}, but the world has {n} vehicles", r.vehicle),
+            });
+        }
+        let records = rows.iter().map(record_of).collect();
         let metrics = RunMetrics::new(&world, outcome, scenario, run);
-        Ok(Self { dir: None, world, strategy, records, vehicles, metrics })
+        Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), metrics })
+    }
+
+    /// The rows of trajectories.csv, in file order.
+    pub fn records(&self) -> &[TrajectoryRecord] {
+        &self.records
+    }
+
+    /// The rows at the precision trajectories.csv keeps, one series per vehicle in vehicle order.
+    pub fn vehicles(&self) -> &[VehicleSeries] {
+        self.series.get_or_init(|| {
+            // The saved precision is what formatting and reading the rows gives.
+            let text = to_csv(&self.records);
+            parse_trajectories(&text, "trajectories.csv", self.world.vehicles.len())
+                .expect("rows written by silentrun read back")
+                .1
+        })
     }
 
     /// Reads a run folder of the built-in strategies and vehicle models.
@@ -369,7 +393,8 @@ impl RunOutput {
         check_sensors(&world, &text, &path)?;
         let (path, text) = read(dir, "obstacles.csv")?;
         check_obstacles(&world, &text, &path)?;
-        Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, vehicles, metrics })
+        let series = OnceLock::from(vehicles);
+        Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, series, metrics })
     }
 
     /// Writes the run folder `dir` (created if missing; every file atomically).
@@ -384,17 +409,17 @@ impl RunOutput {
 
     /// The last time in the trajectories (tf of the run), s.
     pub fn t_end(&self) -> f64 {
-        self.vehicles.iter().filter_map(|v| v.rows.last()).map(|r| r.t).fold(self.world.t0, f64::max)
+        self.vehicles().iter().filter_map(|v| v.rows.last()).map(|r| r.t).fold(self.world.t0, f64::max)
     }
 
     /// Whether any vehicle's rows carry actuator telemetry.
     pub fn has_telemetry(&self) -> bool {
-        self.vehicles.iter().any(VehicleSeries::has_telemetry)
+        self.vehicles().iter().any(VehicleSeries::has_telemetry)
     }
 
     /// Every row, vehicle after vehicle.
     pub fn rows(&self) -> Vec<TrajectoryRow> {
-        self.vehicles.iter().flat_map(|v| v.rows.iter().copied()).collect()
+        self.vehicles().iter().flat_map(|v| v.rows.iter().copied()).collect()
     }
 
     /// The obstacles vehicle `j` knew at time `t` (indices into
@@ -402,8 +427,7 @@ impl RunOutput {
     /// planned from at or before `t`, the simulator's rule. Checked against
     /// the known_obstacles column.
     pub fn known_obstacles_at(&self, j: usize, t: f64) -> Result<Vec<usize>> {
-        let series = &self.vehicles[j];
-        let rows = series.rows_until(t);
+        let rows = self.vehicles()[j].rows_until(t);
         let mut known = vec![false; self.world.obstacles.len()];
         for r in rows.iter().filter(|r| r.moving) {
             for (i, o) in self.world.obstacles.iter().enumerate() {
@@ -439,7 +463,7 @@ impl RunOutput {
     /// Positions of the vehicles other than `j` still under way at `t` (the
     /// vehicles that repel `j` then).
     pub fn others_at(&self, j: usize, t: f64) -> Vec<Vec2> {
-        self.vehicles
+        self.vehicles()
             .iter()
             .filter(|v| v.vehicle != j && self.under_way_at(v.vehicle, t))
             .filter_map(|v| v.row_at(t).map(|r| r.position))
@@ -448,17 +472,32 @@ impl RunOutput {
 
     /// The potential U vehicle `j` followed at each of `times` (its
     /// steering's terms with their state then), recovered by simulating the
-    /// run again up to the last time.
+    /// run again up to the last time. The re-run is checked against the
+    /// saved trajectory: a folder whose rows are not what its scenario gives
+    /// is refused, not drawn.
     pub fn steering_potentials(&self, j: usize, times: &[f64]) -> Result<Vec<Potential>> {
         let found = crate::sim::steering_potentials(&self.world, self.strategy.as_ref(), self.metrics.run, j, times);
+        let folder = self.dir.as_ref().map_or("run".into(), |d| d.display().to_string());
+        let err = |message: String| Error::Data { file: folder.clone(), message };
         found
             .into_iter()
             .zip(times)
-            .map(|(p, t)| {
-                p.ok_or_else(|| Error::Data {
-                    file: self.dir.as_ref().map_or("run".into(), |d| d.display().to_string()),
-                    message: format!("vehicle {j} was not steered at or before t = {t} s"),
-                })
+            .map(|(c, t)| {
+                let c = c.ok_or_else(|| err(format!("vehicle {j} was not steered at or before t = {t} s")))?;
+                let saved = self.vehicles()[j].row_at(c.t).map(|r| r.position);
+                if saved.is_none_or(|p| (p - c.position).norm() > CSV_TOLERANCE_M) {
+                    return Err(err(format!(
+                        "trajectories.csv: vehicle {j} at t = {} s is at {:?} m, but running scenario.resolved.toml \
+                         with {} puts it at ({:.3}, {:.3}) m: the rows are not what the scenario gives \
+                         (edited, or written by another version of silentrun)",
+                        c.t,
+                        saved.map(|p| (p.x, p.y)),
+                        self.strategy.name(),
+                        c.position.x,
+                        c.position.y
+                    )));
+                }
+                Ok(c.potential)
             })
             .collect()
     }

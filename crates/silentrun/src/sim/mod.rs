@@ -12,7 +12,7 @@ mod world;
 
 pub use metrics::MetricsObserver;
 pub use observer::{Detected, Escaped, Moved, Observer, Sensed, Steered, Stepped, Stopped};
-pub use probe::{SteeringProbe, steering_potentials};
+pub use probe::{Captured, SteeringProbe, steering_potentials};
 pub use run::{RunOutcome, simulate};
 pub use trajectory::{TrajectoryLog, TrajectoryRow};
 pub use world::{VehicleSetup, World};

@@ -5,8 +5,21 @@
 
 use super::observer::{Observer, Steered, Stopped};
 use super::{World, simulate};
+use crate::geometry::Vec2;
 use crate::planner::Strategy;
 use crate::potential::Potential;
+
+/// What a probe captured: the potential after the planner step at `t`,
+/// with the vehicle at `position` then.
+#[derive(Debug, Clone)]
+pub struct Captured {
+    /// The planner step, s.
+    pub t: f64,
+    /// The vehicle's position at that step, m.
+    pub position: Vec2,
+    /// The potential its steering followed.
+    pub potential: Potential,
+}
 
 /// Captures vehicle `vehicle`'s [`Potential`] as it was after its last
 /// planner step at or before each of `times`.
@@ -14,7 +27,7 @@ use crate::potential::Potential;
 pub struct SteeringProbe {
     vehicle: usize,
     times: Vec<f64>,
-    captured: Vec<Option<Potential>>,
+    captured: Vec<Option<Captured>>,
     /// The latest planner step seen, s.
     now: f64,
     stopped: bool,
@@ -32,9 +45,9 @@ impl SteeringProbe {
         }
     }
 
-    /// The captured potentials, in the order of the times (None: the vehicle
-    /// was never steered at or before that time).
-    pub fn into_potentials(self) -> Vec<Option<Potential>> {
+    /// What was captured, in the order of the times (None: the vehicle was
+    /// never steered at or before that time).
+    pub fn into_captured(self) -> Vec<Option<Captured>> {
         self.captured
     }
 }
@@ -50,10 +63,10 @@ impl Observer for SteeringProbe {
         self.now = e.t;
         // Only the steps at or before a requested time matter; each overwrites the last.
         if self.times.iter().any(|&t| e.t <= t + SAME_TIME_S) {
-            let potential = e.steering.potential();
+            let capture = Captured { t: e.t, position: e.position, potential: e.steering.potential() };
             for (i, &t) in self.times.iter().enumerate() {
                 if e.t <= t + SAME_TIME_S {
-                    self.captured[i] = Some(potential.clone());
+                    self.captured[i] = Some(capture.clone());
                 }
             }
         }
@@ -76,8 +89,8 @@ pub fn steering_potentials(
     run: u64,
     vehicle: usize,
     times: &[f64],
-) -> Vec<Option<Potential>> {
+) -> Vec<Option<Captured>> {
     let mut probe = SteeringProbe::new(vehicle, times);
     simulate(world, strategy, run, &mut probe);
-    probe.into_potentials()
+    probe.into_captured()
 }

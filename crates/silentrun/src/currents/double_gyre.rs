@@ -1,7 +1,7 @@
 //! The analytic time-periodic double gyre (Shadden et al. 2005), scaled to the
 //! region S: a standard divergence-free test flow with moving separatrix.
 
-use super::CurrentField;
+use super::{CurrentField, CurrentModel};
 use crate::geometry::{Region, Vec2};
 use std::f64::consts::PI;
 
@@ -38,6 +38,15 @@ impl CurrentField for DoubleGyre {
         let u = -self.a * sf * cy * PI / self.region.height;
         let v = self.a * cf * sy * df_dxh * PI * 2.0 / self.region.width;
         Vec2::new(u, v)
+    }
+    fn model(&self) -> CurrentModel {
+        CurrentModel::DoubleGyre {
+            width_m: self.region.width,
+            height_m: self.region.height,
+            a: self.a,
+            epsilon: self.epsilon,
+            omega: self.omega,
+        }
     }
 }
 

@@ -138,6 +138,18 @@ impl CurrentField for GridField {
         let f = (t - self.times[k]) / (self.times[k + 1] - self.times[k]);
         self.slice_value(k, cell) * (1.0 - f) + self.slice_value(k + 1, cell) * f
     }
+    fn model(&self) -> super::CurrentModel {
+        let l = &self.lattice;
+        super::CurrentModel::Grid {
+            origin_m: [l.origin().x, l.origin().y],
+            spacing_m: [l.dx(), l.dy()],
+            nx: l.nx(),
+            ny: l.ny(),
+            times_s: self.times.clone(),
+            u_mps: self.u.iter().flat_map(|g| g.as_slice().iter().copied()).collect(),
+            v_mps: self.v.iter().flat_map(|g| g.as_slice().iter().copied()).collect(),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -6,9 +6,9 @@
 //! east and north velocity in m/s. A model is saved as JSON with its frame,
 //! its scalings and weights, and the training report.
 
-use super::CurrentField;
 use super::mlp::Mlp;
 use super::trainbr::TrainingReport;
+use super::{CurrentField, CurrentModel};
 use crate::frames::{LatLon, LocalFrame};
 use crate::geometry::{Region, Vec2};
 use serde::{Deserialize, Serialize};
@@ -127,5 +127,13 @@ impl CurrentField for NetworkField {
             Some((scenario, network)) => network.to_local(scenario.to_geographic(local)),
         };
         self.model.velocity_local(x, t + self.t_offset)
+    }
+    fn model(&self) -> CurrentModel {
+        CurrentModel::Network {
+            network: self.model.network.clone(),
+            centre_m: [self.centre.x, self.centre.y],
+            t_offset_s: self.t_offset,
+            reprojected: self.reproject.is_some(),
+        }
     }
 }

@@ -26,9 +26,10 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
-/// The files of a run folder.
-pub const RUN_FILES: [&str; 5] =
-    ["scenario.resolved.toml", "trajectories.csv", "sensors.csv", "obstacles.csv", "metrics.json"];
+/// The files of a run folder (currents.json describes the current field for
+/// independent checks; the world is rebuilt from the scenario).
+pub const RUN_FILES: [&str; 6] =
+    ["scenario.resolved.toml", "trajectories.csv", "sensors.csv", "obstacles.csv", "metrics.json", "currents.json"];
 
 /// metrics.json of a run folder (keys sorted alphabetically at every level).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -404,6 +405,7 @@ impl RunOutput {
         write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
         write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
         write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
+        write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
         write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())
     }
 

@@ -39,18 +39,35 @@ pub struct PowerLawSensor {
 /// Distances below this (km) are clamped: E is singular at the sensor itself.
 const MIN_DISTANCE_KM: f64 = 1e-6;
 
+impl PowerLawSensor {
+    /// K / d^α for d in km: products for α = 1 to 4 (`powf` costs tens of
+    /// nanoseconds, and `powi` is a library call), `powf` otherwise.
+    #[inline]
+    fn law(&self, d: f64) -> f64 {
+        match self.alpha {
+            2.0 => self.k / (d * d),
+            4.0 => {
+                let d2 = d * d;
+                self.k / (d2 * d2)
+            }
+            3.0 => self.k / (d * d * d),
+            1.0 => self.k / d,
+            a => self.k * d.powf(-a),
+        }
+    }
+}
+
 impl SensorModel for PowerLawSensor {
     #[inline]
     fn energy(&self, r: Vec2) -> f64 {
-        let d = (r.norm() / M_PER_KM).max(MIN_DISTANCE_KM);
-        if self.alpha == 2.0 { self.k / (d * d) } else { self.k * d.powf(-self.alpha) }
+        self.law((r.norm() / M_PER_KM).max(MIN_DISTANCE_KM))
     }
 
     #[inline]
     fn energy_and_gradient(&self, r: Vec2) -> (f64, Vec2) {
         let d_m = r.norm();
         let d = (d_m / M_PER_KM).max(MIN_DISTANCE_KM);
-        let e = if self.alpha == 2.0 { self.k / (d * d) } else { self.k * d.powf(-self.alpha) };
+        let e = self.law(d);
         if d_m == 0.0 {
             return (e, Vec2::zeros());
         }
@@ -86,7 +103,7 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_difference() {
-        for &alpha in &[1.0, 2.0, 2.7] {
+        for &alpha in &[1.0, 2.0, 2.7, 3.0, 4.0] {
             let s = PowerLawSensor { k: 10.0, alpha, noise_sigma: 0.0 };
             let r = Vec2::new(1234.0, -2345.0);
             let (e, g) = s.energy_and_gradient(r);

@@ -45,6 +45,18 @@ impl SensorNetwork {
         self.sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt()
     }
 
+    /// Noise-free E_tot(q, t) and its gradient (per metre) without building a snapshot.
+    pub fn total_energy_and_gradient_at(&self, q: Vec2, t: f64) -> (f64, Vec2) {
+        let mut e = 0.0;
+        let mut g = Vec2::zeros();
+        for s in &self.sensors {
+            let (ei, gi) = s.model.energy_and_gradient(q - s.trajectory.position(t));
+            e += ei;
+            g += gi;
+        }
+        (e, g)
+    }
+
     /// Noise-free E_tot(q, t) without building a snapshot (for solvers that
     /// evaluate the field at arbitrary times).
     pub fn total_energy_at(&self, q: Vec2, t: f64) -> f64 {
@@ -80,5 +92,10 @@ impl SensorSnapshot<'_> {
     /// The models, in the order of [`Self::positions`].
     pub fn models(&self) -> impl Iterator<Item = &dyn SensorModel> {
         self.network.sensors.iter().map(|s| s.model.as_ref())
+    }
+
+    /// The network whose positions these are (their trajectories are known).
+    pub fn network(&self) -> &SensorNetwork {
+        self.network
     }
 }

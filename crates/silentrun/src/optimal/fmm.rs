@@ -535,7 +535,7 @@ fn node_gradient(a: &Arrival, i: usize, j: usize) -> Option<Vec2> {
 }
 
 /// Gradient of T at `p`: bilinear interpolation of the node gradients.
-fn gradient_at(a: &Arrival, p: Vec2) -> Option<Vec2> {
+pub fn gradient_at(a: &Arrival, p: Vec2) -> Option<Vec2> {
     let lattice: &Lattice = a.lattice();
     let corners = lattice.cell_weights(p)?;
     let mut g = Vec2::zeros();

@@ -1,12 +1,24 @@
 //! Local minima (paper Sec. III): a greedy descent can stall where forces
 //! balance, or oscillate across a ridge. The monitor watches progress over a
-//! window and heading reversals; an escape replaces the attraction by a
-//! bounded random walk for a while (repulsion stays on, so it stays safe).
+//! window and heading reversals; an escape replaces the attraction for a
+//! while (repulsion and exposure stay on, so it stays safe) by either of the
+//! paper's two remedies:
+//!
+//! - `wavefront` ("a graph searching technique"): a least-cost path to the
+//!   goal over the world the vehicle knows — fast marching on a grid over S
+//!   with cost 1 + λ·min(E_tot, cap) at the sensors' present positions, its
+//!   sensed obstacles impassable — which the vehicle follows with a pull
+//!   towards a point 1 km ahead on it: it leaves the basin towards the goal;
+//! - `random-walk`: a pull that sets off across the goal direction, to a
+//!   random side, and wanders.
 
+use super::navigation::{MIN_CLEARANCE_M, NavigationCost, NavigationField};
+use super::path_guide::PathGuide;
 use super::{Escapes, SteeringSetup};
 use crate::checks::{Check, non_negative, positive};
 use crate::error::FieldError;
-use crate::geometry::Vec2;
+use crate::geometry::{Region, Vec2};
+use crate::potential::Situation;
 use crate::rng::Purpose;
 use crate::units::wrap_angle;
 use rand::Rng;
@@ -15,10 +27,24 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-/// Local-minimum handling (paper Sec. III: random walk).
+/// How a stuck vehicle escapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EscapeMode {
+    /// Follow the least-cost path to the goal over the known world (a graph search).
+    #[default]
+    Wavefront,
+    /// A bounded random walk across the goal direction.
+    RandomWalk,
+}
+
+/// Local-minimum handling (paper Sec. III: graph search or random walk).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LocalMinimaSpec {
+    /// How a stuck vehicle escapes (a vehicle without a goal always walks at random).
+    #[serde(default)]
+    pub escape: EscapeMode,
     /// Length of the progress window, s.
     #[serde(default = "default_window")]
     pub window_s: f64,
@@ -43,6 +69,16 @@ pub struct LocalMinimaSpec {
     /// Escapes allowed per vehicle before it gives up (reported).
     #[serde(default = "default_max_escapes")]
     pub max_escapes: usize,
+    /// Grid spacing of the wavefront escape's search, m.
+    #[serde(default = "default_wavefront_resolution")]
+    pub wavefront_resolution_m: f64,
+    /// λ of the wavefront's cost 1 + λ·min(E_tot, cap): how far its path goes round the sensors.
+    #[serde(default = "default_wavefront_exposure_weight")]
+    pub wavefront_exposure_weight: f64,
+    /// Pull along the wavefront path, per km (it must beat the repulsion
+    /// that trapped the vehicle, as the guided strategy's pull does).
+    #[serde(default = "default_wavefront_gain")]
+    pub wavefront_gain: f64,
 }
 
 impl Default for LocalMinimaSpec {
@@ -59,6 +95,16 @@ impl LocalMinimaSpec {
         positive(&format!("{f}.escape_duration_s"), self.escape_duration_s)?;
         non_negative(&format!("{f}.escape_gain"), self.escape_gain)?;
         non_negative(&format!("{f}.walk_sigma_deg"), self.walk_sigma_deg)?;
+        positive(&format!("{f}.wavefront_resolution_m"), self.wavefront_resolution_m)?;
+        non_negative(&format!("{f}.wavefront_exposure_weight"), self.wavefront_exposure_weight)?;
+        positive(&format!("{f}.wavefront_gain"), self.wavefront_gain)?;
+        if self.wavefront_resolution_m < 100.0 {
+            return Err(FieldError::new(
+                format!("{f}.wavefront_resolution_m"),
+                "below 100 m every escape searches a grid of S of millions of nodes",
+                "use 500-2000 m",
+            ));
+        }
         if self.max_heading_flips == 0 {
             return Err(FieldError::new(
                 format!("{f}.max_heading_flips"),
@@ -91,14 +137,37 @@ fn default_walk_sigma() -> f64 {
 fn default_max_escapes() -> usize {
     10
 }
+fn default_wavefront_resolution() -> f64 {
+    1000.0
+}
+fn default_wavefront_exposure_weight() -> f64 {
+    20.0
+}
+fn default_wavefront_gain() -> f64 {
+    40.0
+}
 
-/// A vehicle's escapes: the monitor, the random stream of its walks and the
-/// planner step, as every built-in steering uses them.
+/// Lookahead and search window of the carrot on a wavefront path, m.
+const WAVEFRONT_LOOKAHEAD_M: f64 = 1000.0;
+const WAVEFRONT_WINDOW_M: f64 = 4000.0;
+
+/// A vehicle's escapes: the monitor, the random stream of its walks, the
+/// path of a wavefront escape, and what the search needs, as every built-in
+/// steering uses them.
 #[derive(Debug, Clone)]
 pub struct LocalMinima {
     monitor: LocalMinimumMonitor,
     rng: ChaCha8Rng,
     dt: f64,
+    region: Region,
+    exposure_cap: f64,
+    /// Energy above which the wavefront's cost is ten times higher.
+    alarm: f64,
+    speed: f64,
+    /// Distance the wavefront path keeps from sensed obstacles, m.
+    clearance_m: f64,
+    /// The path of the wavefront escape under way.
+    route: Option<PathGuide>,
 }
 
 impl LocalMinima {
@@ -108,6 +177,12 @@ impl LocalMinima {
             monitor: LocalMinimumMonitor::new(setup.settings.local_minima.clone(), setup.speed),
             rng: setup.rng(Purpose::Escape),
             dt: setup.dt,
+            region: setup.region,
+            exposure_cap: setup.exposure_cap,
+            alarm: setup.alarm_level(),
+            speed: setup.speed,
+            clearance_m: crate::units::km_to_m(setup.settings.obstacle_repulsion.rho0_km),
+            route: None,
         }
     }
 
@@ -116,17 +191,51 @@ impl LocalMinima {
         self.monitor.escape.is_some()
     }
 
-    /// The random-walk pull of this step (zero when not escaping); advances the walk.
-    pub fn pull(&mut self) -> Vec2 {
-        self.monitor.escape_force(self.dt, &mut self.rng)
+    /// The escape's pull at `q` for this step (zero when not escaping), and
+    /// advances the escape by one planner step.
+    pub fn pull(&mut self, q: Vec2) -> Vec2 {
+        let Some(route) = self.route.as_mut() else { return self.monitor.escape_force(self.dt, &mut self.rng) };
+        let carrot = route.carrot(q, WAVEFRONT_WINDOW_M, WAVEFRONT_LOOKAHEAD_M);
+        let gain = self.monitor.spec.wavefront_gain;
+        let f = (carrot - q).try_normalize(1e-9).map_or(Vec2::zeros(), |d| d * gain);
+        if !self.monitor.tick(self.dt) {
+            self.route = None;
+        }
+        f
     }
 
-    /// Judges the step (time, position, distance left, commanded heading)
-    /// and starts an escape across `towards` when the vehicle is stuck;
+    /// Judges the step (position, situation, distance left, commanded heading)
+    /// and, when the vehicle is stuck, starts an escape across `towards` (or,
+    /// for a wavefront escape, along the least-cost path to the goal);
     /// returns whether it started one.
-    pub fn judge(&mut self, t: f64, q: Vec2, left: Option<f64>, command: f64, towards: f64) -> bool {
-        let verdict = self.monitor.observe(t, q, left, command);
-        self.monitor.react(verdict, Some(towards), &mut self.rng)
+    pub fn judge(&mut self, q: Vec2, s: &Situation<'_>, left: Option<f64>, command: f64, towards: f64) -> bool {
+        let verdict = self.monitor.observe(s.t, q, left, command);
+        let started = self.monitor.react(verdict, Some(towards), &mut self.rng);
+        if started && self.monitor.spec.escape == EscapeMode::Wavefront {
+            self.route = s.goal.and_then(|goal| self.wavefront_route(q, goal, s));
+        }
+        started
+    }
+
+    /// The least-cost path from `q` to `goal` over what the vehicle knows at
+    /// `s.t` (None when no path exists on the grid: the escape then walks).
+    fn wavefront_route(&self, q: Vec2, goal: Vec2, s: &Situation<'_>) -> Option<PathGuide> {
+        let spec = &self.monitor.spec;
+        let mut cost = NavigationCost {
+            resolution_m: spec.wavefront_resolution_m,
+            lambda: spec.wavefront_exposure_weight,
+            cap: self.exposure_cap,
+            alarm: Some(self.alarm),
+            speed: self.speed,
+            clearance_m: self.clearance_m,
+        };
+        // Less clearance only when the full one leaves no way (the vehicle may be close to an obstacle).
+        let path = NavigationField::new(self.region, &cost, q, goal, s).path_from(q);
+        path.or_else(|| {
+            cost.clearance_m = MIN_CLEARANCE_M.min(self.clearance_m);
+            NavigationField::new(self.region, &cost, q, goal, s).path_from(q)
+        })
+        .map(PathGuide::new)
     }
 
     /// Escapes started so far, and whether the vehicle gave up.
@@ -263,6 +372,16 @@ impl LocalMinimumMonitor {
             remaining_s: self.spec.escape_duration_s * 2f64.powi(self.escapes as i32 - 1),
         });
         true
+    }
+
+    /// Advances the escape under way by `dt` without a walk; returns whether it goes on.
+    pub fn tick(&mut self, dt: f64) -> bool {
+        let Some(e) = self.escape.as_mut() else { return false };
+        e.remaining_s -= dt;
+        if e.remaining_s <= 0.0 {
+            self.escape = None;
+        }
+        self.escape.is_some()
     }
 
     /// The random-walk pull for this step (zero when not escaping), and

@@ -62,14 +62,17 @@
 pub mod guided;
 pub mod local_minima;
 pub mod minimum_energy;
+pub mod navigation;
 pub mod obstacle_avoidance;
+pub mod path_guide;
 pub mod potential_field;
 mod settings;
 mod steering;
 
-pub use local_minima::{EscapeState, LocalMinimaSpec, LocalMinimumMonitor, MonitorVerdict};
+pub use local_minima::{EscapeMode, EscapeState, LocalMinimaSpec, LocalMinimumMonitor, MonitorVerdict};
+pub use potential_field::PotentialFieldSpec;
 pub use settings::PlannerSpec;
-pub use steering::{TermSteering, attraction, safety_terms};
+pub use steering::{Navigator, TermSteering, attraction, safety_terms};
 
 use crate::geometry::{Region, Vec2};
 use crate::potential::{Potential, Situation};
@@ -77,6 +80,10 @@ use crate::rng::{Purpose, stream};
 use crate::sensors::SensorNetwork;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
+
+/// Standard deviations of the network's noise below θ at which planners
+/// raise the alarm (5σ: about 3e-7 per step of a false detection).
+pub const ALARM_MARGIN_SIGMA: f64 = 5.0;
 
 /// A way of steering, registered by name.
 pub trait Strategy: Send + Sync + std::fmt::Debug {
@@ -160,6 +167,12 @@ pub struct SteeringSetup<'a> {
 }
 
 impl SteeringSetup<'_> {
+    /// The energy above which the network's noise may trip θ: θ less
+    /// [`ALARM_MARGIN_SIGMA`] standard deviations of the summed noise.
+    pub fn alarm_level(&self) -> f64 {
+        (self.threshold - ALARM_MARGIN_SIGMA * self.network.total_noise_sigma()).max(0.0)
+    }
+
     /// The vehicle's own random stream for `purpose` in this run.
     pub fn rng(&self, purpose: Purpose) -> ChaCha8Rng {
         stream(self.seed, self.run, purpose, self.vehicle as u64)

@@ -4,6 +4,7 @@
 
 use super::guided::GuidedSpec;
 use super::local_minima::LocalMinimaSpec;
+use super::potential_field::PotentialFieldSpec;
 use crate::checks::{Check, non_negative, positive};
 use crate::potential::RepulsionParams;
 use serde::{Deserialize, Serialize};
@@ -37,7 +38,10 @@ pub struct PlannerSpec {
     /// Repulsion from the sides of S.
     #[serde(default = "default_repulsion")]
     pub boundary_repulsion: RepulsionParams,
-    /// Stall and oscillation detection, random-walk escape.
+    /// The potential-field strategy's additions to the paper's terms.
+    #[serde(default)]
+    pub potential_field: PotentialFieldSpec,
+    /// Stall and oscillation detection, escapes.
     #[serde(default)]
     pub local_minima: LocalMinimaSpec,
     /// The guided strategy's planning and path following.
@@ -66,6 +70,7 @@ impl PlannerSpec {
             positive(&format!("{name}.eta"), r.eta)?;
             positive(&format!("{name}.rho0_km"), r.rho0_km)?;
         }
+        self.potential_field.validate("planner.potential_field")?;
         self.guided.validate("planner.guided")?;
         self.local_minima.validate("planner.local_minima")
     }

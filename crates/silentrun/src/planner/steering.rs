@@ -2,12 +2,14 @@
 //! potential-field strategies.
 
 use super::local_minima::LocalMinima;
+use super::navigation::{NavigationAttraction, NavigationCost, NavigationField};
 use super::{Escapes, Steer, Steering, SteeringSetup};
-use crate::geometry::Vec2;
+use crate::geometry::{Region, Vec2};
 use crate::potential::{
-    BoundaryRepulsion, CourseKeeping, ForceTerm, GoalAttraction, ObstacleRepulsion, Potential, PotentialTerm,
+    BoundaryRepulsion, CourseKeeping, Deadline, ForceTerm, GoalAttraction, ObstacleRepulsion, Potential, PotentialTerm,
     Situation, VehicleRepulsion,
 };
+use std::sync::Arc;
 
 /// The repulsion every built-in strategy keeps: obstacles sensed, the
 /// nearest other vehicle, the sides of S (in that order).
@@ -29,8 +31,9 @@ pub fn attraction(setup: &SteeringSetup<'_>) -> Box<dyn PotentialTerm> {
     }
 }
 
-/// Follows −∇U of a fixed [`Potential`] plus extra forces, and escapes
-/// local minima by a bounded random walk (paper Sec. III).
+/// Follows −∇U of a [`Potential`] plus extra forces, and escapes local
+/// minima (paper Sec. III); with a [`Navigator`], one of its terms is a
+/// navigation attraction kept up to date.
 #[derive(Debug)]
 pub struct TermSteering {
     potential: Potential,
@@ -38,30 +41,86 @@ pub struct TermSteering {
     escape: LocalMinima,
     goal: Option<Vec2>,
     course: Vec2,
+    navigator: Option<Navigator>,
 }
 
 impl TermSteering {
     /// Steers by `potential` and `forces` (summed in that order) for the vehicle of `setup`.
     pub fn new(setup: &SteeringSetup<'_>, potential: Potential, forces: Vec<Box<dyn ForceTerm>>) -> Self {
-        Self { potential, forces, escape: LocalMinima::new(setup), goal: setup.goal, course: setup.course }
+        let escape = LocalMinima::new(setup);
+        Self { potential, forces, escape, goal: setup.goal, course: setup.course, navigator: None }
+    }
+
+    /// Keeps term `navigator.slot` of the potential a current navigation attraction.
+    pub fn with_navigator(mut self, navigator: Navigator) -> Self {
+        self.navigator = Some(navigator);
+        self
+    }
+}
+
+/// Rebuilds a navigation attraction when the vehicle knows of more
+/// obstacles than it was built over, or when it is older than `replan_s`
+/// (the sensors move).
+#[derive(Debug, Clone)]
+pub struct Navigator {
+    /// Index of the attraction in the potential.
+    pub slot: usize,
+    /// Pull, potential units per km of cost.
+    pub gain: f64,
+    /// Deadline awareness of the attraction.
+    pub deadline: Option<Deadline>,
+    /// What the field's cost weighs.
+    pub cost: NavigationCost,
+    /// S.
+    pub region: Region,
+    /// Age at which the field is rebuilt, s.
+    pub replan_s: f64,
+    /// Spare distance below which the field's λ shrinks in proportion, km
+    /// (0: never): as time runs out the route straightens towards the goal.
+    pub slack_km: f64,
+    /// tf, s.
+    pub t_final: f64,
+    /// When it was last built, over how many known obstacles.
+    pub built: Option<(f64, usize)>,
+}
+
+impl Navigator {
+    fn refresh(&mut self, potential: &mut Potential, q: Vec2, s: &Situation<'_>) {
+        let Some(goal) = s.goal else { return };
+        let fresh = self.built.is_some_and(|(t, known)| known == s.known_obstacles.len() && s.t - t < self.replan_s);
+        if fresh {
+            return;
+        }
+        let mut cost = self.cost;
+        if self.slack_km > 0.0 {
+            let spare_km = ((self.t_final - s.t).max(0.0) * cost.speed - (q - goal).norm()) / 1000.0;
+            cost.lambda *= (spare_km / self.slack_km).clamp(0.0, 1.0);
+        }
+        let field = NavigationField::new(self.region, &cost, q, goal, s);
+        let term = NavigationAttraction { gain: self.gain, field: Arc::new(field), deadline: self.deadline };
+        potential.replace(self.slot, Box::new(term));
+        self.built = Some((s.t, s.known_obstacles.len()));
     }
 }
 
 impl Steering for TermSteering {
     fn steer(&mut self, q: Vec2, heading: f64, s: &Situation<'_>) -> Steer {
+        if let Some(nav) = self.navigator.as_mut() {
+            nav.refresh(&mut self.potential, q, s);
+        }
         let escaping = self.escape.escaping();
         let mut force = self.potential.force(q, s, escaping);
         for f in &self.forces {
             force += f.force(q, s);
         }
-        let force = force + self.escape.pull();
+        let force = force + self.escape.pull(q);
         let command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
         let left = self.goal.map(|g| (g - q).norm());
         let towards = match self.goal {
             Some(g) => (g - q).y.atan2((g - q).x),
             None => self.course.y.atan2(self.course.x),
         };
-        let escape_started = self.escape.judge(s.t, q, left, command, towards);
+        let escape_started = self.escape.judge(q, s, left, command, towards);
         Steer { force, heading: command, escaping, escape_started }
     }
 

@@ -15,9 +15,9 @@ mod flow;
 mod goal;
 mod repulsion;
 
-pub use exposure::ExposureTerm;
+pub use exposure::{ExposureTerm, ShapedExposure};
 pub use flow::{CourseKeeping, CurrentFollowing};
-pub use goal::GoalAttraction;
+pub use goal::{Deadline, GoalAttraction, ShapedGoalAttraction};
 pub use repulsion::{BoundaryRepulsion, ObstacleRepulsion, RepulsionParams, VehicleRepulsion};
 
 use crate::geometry::{ConvexPolygon, Vec2};
@@ -132,6 +132,11 @@ impl Potential {
     /// Appends a boxed term.
     pub fn push_boxed(&mut self, term: Box<dyn PotentialTerm>) {
         self.terms.push(term);
+    }
+
+    /// Replaces term `index` (a steering whose term changes as it goes).
+    pub fn replace(&mut self, index: usize, term: Box<dyn PotentialTerm>) {
+        self.terms[index] = term;
     }
 
     /// U(q), potential units.

@@ -110,7 +110,7 @@ mod tests {
     use super::*;
     use crate::geometry::{ConvexPolygon, vec2};
     use crate::potential::gradient_check::check;
-    use crate::potential::{ExposureTerm, GoalAttraction};
+    use crate::potential::{Deadline, ExposureTerm, GoalAttraction, ShapedExposure, ShapedGoalAttraction};
     use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
     use std::sync::Arc;
 
@@ -147,6 +147,19 @@ mod tests {
             Box::new(ObstacleRepulsion(p)),
             Box::new(VehicleRepulsion(p)),
             Box::new(BoundaryRepulsion { region, params: p }),
+            Box::new(ShapedExposure {
+                weight: 2.0,
+                fade_km: 8.0,
+                lookahead_s: 600.0,
+                lookahead_samples: 3,
+                alarm_level: Some(0.01),
+                alarm_weight: 50.0,
+            }),
+            Box::new(ShapedGoalAttraction {
+                gain: 0.5,
+                floor_km: 3.0,
+                deadline: Some(Deadline { speed: 2.0, t_final: 14_000.0, slack_km: 5.0 }),
+            }),
         ];
         let points = [
             vec2(12_000.0, 11_000.0),
@@ -155,6 +168,10 @@ mod tests {
             vec2(3_000.0, 2_000.0),
             vec2(47_000.0, 37_500.0),
             vec2(16_500.0, 9_700.0),
+            // Near the goal (40, 30) km: inside the fade and the floor; at 25 km with 3 km to spare.
+            vec2(39_000.0, 29_000.0),
+            vec2(36_000.0, 27_000.0),
+            vec2(20_000.0, 15_000.0),
         ];
         for t in &terms {
             for q in points {

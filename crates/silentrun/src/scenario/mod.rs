@@ -216,7 +216,9 @@ pub struct VehicleSpec {
 /// Vehicles with uniform random starts and a goal at a random bearing. A
 /// draw is kept when start and goal lie `margin_km` inside S, clear of the
 /// obstacles, 1 km from other vehicles' starts and goals, and the start is
-/// quiet: noise-free E_tot(start, t0) < θ/2 (the vehicle enters undetected).
+/// quiet: noise-free E_tot(start, t0) < θ/2 (the vehicle enters undetected),
+/// and, with `quiet_goals`, so is the goal whenever the vehicle could be
+/// there: from t0 + distance / speed to tf (it can arrive undetected).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomVehiclesSpec {
@@ -227,10 +229,17 @@ pub struct RandomVehiclesSpec {
     /// Starts and goals keep this distance from the sides of S, km.
     #[serde(default = "default_margin")]
     pub margin_km: f64,
+    /// Goals stay below θ/2 from the earliest arrival to tf (a goal under a
+    /// sensor would be detected whatever the path).
+    #[serde(default = "yes")]
+    pub quiet_goals: bool,
 }
 
 fn one() -> f64 {
     1.0
+}
+fn yes() -> bool {
+    true
 }
 fn default_vehicle_model() -> String {
     crate::vehicle::DEFAULT_MODEL.to_string()

@@ -18,6 +18,9 @@ const MAX_ATTEMPTS: usize = 100_000;
 /// Least distance between two drawn starts, or two drawn goals, km.
 const MIN_VEHICLE_SPACING_KM: f64 = 1.0;
 
+/// Interval of the quiet-goal check, s.
+const QUIET_GOAL_STEP_S: f64 = 300.0;
+
 /// Least gap between two drawn obstacles, km.
 const MIN_OBSTACLE_GAP_KM: f64 = 1.0;
 
@@ -119,6 +122,19 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         let network = SensorNetwork { sensors: out.sensors.list.iter().map(SensorSpec::to_sensor).collect() };
         let at_start = network.snapshot(spec.time.start_s);
         let quiet = |p: [f64; 2]| at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold;
+        // ... and it can arrive undetected: its goal stays below θ/2 from the
+        // earliest time it could be reached (straight at full speed) to tf
+        // (checked every QUIET_GOAL_STEP_S; the sensors move < 0.2 km in that time).
+        let speed = out.vehicles.speed_mps;
+        let quiet_goal = |p: [f64; 2], distance_km: f64| {
+            let earliest = (spec.time.start_s + km_to_m(distance_km) / speed).min(spec.time.end_s);
+            let checks = ((spec.time.end_s - earliest) / QUIET_GOAL_STEP_S).ceil() as usize;
+            !r.quiet_goals
+                || (0..=checks).all(|i| {
+                    let t = (earliest + i as f64 * QUIET_GOAL_STEP_S).min(spec.time.end_s);
+                    network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
+                })
+        };
         for _ in 0..r.count {
             let mut drawn = None;
             for _ in 0..MAX_ATTEMPTS {
@@ -131,7 +147,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     (km(v.start_km) - km(start)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM)
                         && v.goal_km.is_none_or(|g| (km(g) - km(goal)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM))
                 });
-                if inside(goal) && spaced && free(start) && free(goal) && quiet(start) {
+                if inside(goal) && spaced && free(start) && free(goal) && quiet(start) && quiet_goal(goal, d) {
                     drawn = Some(VehicleSpec {
                         start_km: start,
                         goal_km: Some(goal),
@@ -145,7 +161,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
             out.vehicles.list.push(drawn.ok_or_else(|| {
                 fail(
                     "vehicles.random",
-                    "no start and goal fit the margin, spacing, obstacle clearance and quiet start",
+                    "no start and goal fit the margin, spacing, obstacle clearance, quiet start and quiet goal",
                     "lower vehicles.random.goal_distance_km or margin_km, or the obstacle clearance",
                 )
             })?);
@@ -209,7 +225,7 @@ mod tests {
         for v in &s.vehicles.list {
             let g = v.goal_km.unwrap();
             let d = ((g[0] - v.start_km[0]).powi(2) + (g[1] - v.start_km[1]).powi(2)).sqrt();
-            assert!((37.99..=42.01).contains(&d), "goal distance {d}");
+            assert!((29.99..=34.51).contains(&d), "goal distance {d}");
         }
         // The resolved TOML reruns the same scenario.
         let again = ScenarioSpec::from_toml_str(&s.to_toml(), "resolved").unwrap();

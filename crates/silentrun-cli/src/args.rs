@@ -31,6 +31,14 @@ pub enum Command {
         Results do not depend on --jobs. Writes DIR/compare.json, compare.md, scenario.toml and\n\
         scenarios/run-NNN.resolved.toml (the explicit scenario of each run; `silentrun run` reruns it).")]
     Compare(CompareArgs),
+    /// A weight sweep: the compare at every point of a grid of scenario parameters, and the Pareto front.
+    #[command(
+        after_help = "Example:\n  silentrun sweep --set planner.w_exposure=100,300,1000 --set planner.goal_gain=log:0.25:1:3 --runs 10\n\n\
+        Every point runs the same draws (unless a swept parameter changes them). Writes DIR/sweep.csv, sweep.json,\n\
+        figures/sweep.png and sweep.svg (exposure against power of the first strategy, Pareto front among the points\n\
+        whose vehicles arrive 95 % of the time)."
+    )]
+    Sweep(SweepArgs),
     /// Each vehicle's globally optimal minimum-exposure path beside every strategy's exposure.
     #[command(
         after_help = "Example:\n  silentrun optimal --seed 1 --out out/optimal\n\n        Writes DIR/optimal.json and optimal_paths.csv (vehicle, t_s, x_m, y_m)."
@@ -149,6 +157,27 @@ pub struct CompareArgs {
     /// strategy as a run folder DIR/runs/STRATEGY/ with all its figures.
     #[arg(long)]
     pub plots: bool,
+}
+
+#[derive(Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scenario: Overrides,
+    /// A swept parameter: PATH=V1,V2,... or PATH=log:LO:HI:N or PATH=lin:LO:HI:N (repeat for a grid).
+    #[arg(long = "set", required = true, value_parser = silentrun::experiment::SweepAxis::parse)]
+    pub axes: Vec<silentrun::experiment::SweepAxis>,
+    /// Random scenarios per point.
+    #[arg(long, default_value_t = 10)]
+    pub runs: usize,
+    /// Strategies at each point, comma-separated; the first one's front is drawn (default: potential-field,minimum-energy).
+    #[arg(long, value_delimiter = ',', value_parser = strategy_name)]
+    pub strategies: Vec<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "out/sweep")]
+    pub out: std::path::PathBuf,
 }
 
 #[derive(Args)]

@@ -14,6 +14,7 @@ mod currents_cmd;
 mod optimal_cmd;
 mod plot_cmd;
 mod run_cmd;
+mod sweep_cmd;
 mod vehicle_cmd;
 
 use args::{Cli, Command};
@@ -55,6 +56,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(a) => run_cmd::run(a),
         Command::Compare(a) => run_cmd::compare(a),
+        Command::Sweep(a) => sweep_cmd::sweep(a),
         Command::Optimal(a) => optimal_cmd::optimal(a),
         Command::Breach(a) => breach_cmd::breach(a),
         Command::Plot(a) => plot_cmd::plot(a),

@@ -21,7 +21,7 @@ fn repo_root() -> PathBuf {
 fn short_scenario(dir: &Path) -> PathBuf {
     let text = silentrun::scenario::DEFAULT_SCENARIO_TOML
         .replace("end_s = 21600.0", "end_s = 3600.0")
-        .replace("goal_distance_km = [38.0, 42.0]", "goal_distance_km = [5.0, 6.0]");
+        .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]");
     let p = dir.join("short.toml");
     std::fs::write(&p, text).unwrap();
     p
@@ -126,4 +126,48 @@ fn help_shows_examples() {
         let help = ok(&[cmd, "--help"]);
         assert!(help.contains("Example"), "{cmd}: {help}");
     }
+}
+
+#[test]
+fn sweep_writes_the_grid_the_csv_and_the_pareto_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path());
+    let out = dir.path().join("sweep");
+    let stdout = ok(&[
+        "sweep",
+        scenario.to_str().unwrap(),
+        "--set",
+        "planner.w_exposure=300,1000",
+        "--set",
+        "planner.goal_gain=lin:0.5:1:2",
+        "--runs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(stdout.contains("4 points"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("point,strategy,arrival_rate,"), "{}", lines[0]);
+    assert_eq!(lines.len(), 1 + 4 * 2, "4 points × 2 strategies:\n{csv}");
+    assert!(lines.iter().any(|l| l.contains("planner.w_exposure=1000;planner.goal_gain=0.5,potential-field")));
+    let front = lines[1..].iter().filter(|l| l.contains(",potential-field,") && l.ends_with(",1")).count();
+    assert!(front >= 1, "at least one point is on the front:\n{csv}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(report["points"].as_array().unwrap().len(), 4);
+    for ext in ["png", "svg"] {
+        assert!(out.join("figures").join(format!("sweep.{ext}")).is_file());
+    }
+    // A path that names no field is refused before anything runs.
+    let bad = silentrun(&[
+        "sweep",
+        scenario.to_str().unwrap(),
+        "--set",
+        "planner.w_typo=1,2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("w_typo"));
 }

@@ -1,8 +1,15 @@
 //! The Table I experiment: R random scenarios, each run with every strategy
 //! on the same draw, summarised as mean ± standard deviation.
+//!
+//! Arrivals come first: a strategy whose vehicles stop short can collect less
+//! exposure than one whose vehicles finish, so every metric is also given
+//! over the vehicles that reached their goal, strategies below
+//! [`ARRIVAL_FLAG`] of arrivals are flagged, and each strategy is compared
+//! with minimum energy over the same vehicles when both reached their goals
+//! ([`PairedRatio`]).
 
 use crate::error::{Error, Result};
-use crate::metrics::FleetMetrics;
+use crate::metrics::{FleetMetrics, VehicleMetrics};
 use crate::planner::{Strategy, minimum_energy, obstacle_avoidance, potential_field};
 use crate::registry::Registry;
 use crate::scenario::{ScenarioSpec, resolve_named};
@@ -17,6 +24,12 @@ pub const PAPER_TABLE_I: [(&str, f64, f64, f64); 3] = [
     (minimum_energy::NAME, 6.6e3, 0.38, 4.0),
     (obstacle_avoidance::NAME, 6.4e3, 0.42, 4.0),
 ];
+
+/// Below this fraction of arrivals a strategy is flagged in every table and figure.
+pub const ARRIVAL_FLAG: f64 = 0.95;
+
+/// The baseline that paired ratios compare with.
+pub const BASELINE: &str = minimum_energy::NAME;
 
 /// Mean and sample standard deviation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -76,6 +89,41 @@ pub struct StrategySummary {
     pub min_obstacle_clearance_m: Option<f64>,
     /// Table I's values for this strategy (exposure, power, detections).
     pub paper_table_i: Option<[f64; 3]>,
+    /// Vehicles over all runs.
+    pub vehicles: usize,
+    /// Of them, those that reached their goal.
+    pub arrived_vehicles: usize,
+    /// arrived_vehicles / vehicles.
+    pub arrival_rate: f64,
+    /// Whether the arrival rate is below [`ARRIVAL_FLAG`]: the exposure of
+    /// its vehicles then includes paths that stopped short.
+    pub low_arrivals: bool,
+    /// Exposure per goal-reaching vehicle (over those vehicles), E·m.
+    pub exposure_arrived_e_m: Option<Stat>,
+    /// Power per goal-reaching vehicle, m²/s.
+    pub power_arrived_m2_per_s: Option<Stat>,
+    /// Fraction of the goal-reaching vehicles that were detected.
+    pub detected_arrived_fraction: Option<f64>,
+}
+
+/// One strategy against [`BASELINE`] over the same draws: the vehicles
+/// (run, index) that reached their goal with both.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairedRatio {
+    /// The strategy.
+    pub strategy: String,
+    /// The baseline.
+    pub baseline: String,
+    /// Vehicles that arrived with both.
+    pub vehicles: usize,
+    /// Σ exposure / Σ baseline exposure over them.
+    pub exposure_ratio: Option<f64>,
+    /// Detected vehicles / the baseline's detected vehicles among them (None when the baseline has none).
+    pub detection_ratio: Option<f64>,
+    /// Detections among them per run: the strategy's and the baseline's.
+    pub detections_per_run: [f64; 2],
+    /// Σ power / Σ baseline power over them.
+    pub power_ratio: Option<f64>,
 }
 
 /// One scenario draw with every strategy's outcome.
@@ -100,6 +148,8 @@ pub struct CompareReport {
     pub strategies: Vec<String>,
     /// Per strategy, in [`Self::strategies`] order.
     pub summary: Vec<StrategySummary>,
+    /// Each other strategy against [`BASELINE`] (empty when it was not compared).
+    pub paired: Vec<PairedRatio>,
     /// What building the current field found (coverage, fit, warnings).
     pub currents: Vec<String>,
     /// Every run.
@@ -160,30 +210,8 @@ pub fn compare_in(
     let vehicle_steps =
         worlds.iter().map(|w| (w.vehicles.len() * w.steps) as u64).sum::<u64>() * strategies.len() as u64;
     let names: Vec<String> = strategies.iter().map(|s| s.name().to_string()).collect();
-    let summary = names
-        .iter()
-        .enumerate()
-        .map(|(si, strategy)| {
-            let fleets: Vec<&FleetMetrics> = per_run.iter().map(|r| &r.outcomes[si].fleet).collect();
-            let stat = |f: &dyn Fn(&FleetMetrics) -> f64| Stat::of(&fleets.iter().map(|m| f(m)).collect::<Vec<_>>());
-            let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy);
-            StrategySummary {
-                strategy: strategy.clone(),
-                exposure_mean_e_m: stat(&|m| m.exposure_mean_e_m),
-                power_paper_km2_per_s: stat(&|m| m.power_paper_km2_per_s),
-                power_total_m2_per_s: stat(&|m| m.power_total_m2_per_s),
-                detections: stat(&|m| m.detections as f64),
-                arrivals: stat(&|m| m.arrivals as f64),
-                collisions_total: fleets.iter().map(|m| m.collisions).sum(),
-                obstacle_entries_total: fleets.iter().map(|m| m.obstacle_entries).sum(),
-                boundary_exits_total: fleets.iter().map(|m| m.boundary_exits).sum(),
-                local_minimum_escapes_total: fleets.iter().map(|m| m.local_minimum_escapes).sum(),
-                min_separation_m: fleets.iter().filter_map(|m| m.min_separation_m).reduce(f64::min),
-                min_obstacle_clearance_m: fleets.iter().filter_map(|m| m.min_obstacle_clearance_m).reduce(f64::min),
-                paper_table_i: paper.map(|p| [p.1, p.2, p.3]),
-            }
-        })
-        .collect();
+    let summary = names.iter().enumerate().map(|(si, name)| summarise(name, si, &per_run)).collect();
+    let paired = paired_ratios(&names, &per_run);
     let scenarios = worlds.into_iter().map(|w| w.spec).collect();
     Ok(CompareReport {
         seed: spec.seed,
@@ -191,19 +219,98 @@ pub fn compare_in(
         vehicle_steps,
         strategies: names,
         summary,
+        paired,
         currents: current.notes,
         per_run,
         scenarios,
     })
 }
 
+/// Strategy `si`'s summary over `per_run`.
+fn summarise(strategy: &str, si: usize, per_run: &[CompareRun]) -> StrategySummary {
+    let fleets: Vec<&FleetMetrics> = per_run.iter().map(|r| &r.outcomes[si].fleet).collect();
+    let stat = |f: &dyn Fn(&FleetMetrics) -> f64| Stat::of(&fleets.iter().map(|m| f(m)).collect::<Vec<_>>());
+    let paper = PAPER_TABLE_I.iter().find(|p| p.0 == strategy);
+    let all: Vec<&VehicleMetrics> = per_run.iter().flat_map(|r| &r.outcomes[si].vehicles).collect();
+    let arrived: Vec<&VehicleMetrics> = all.iter().copied().filter(|v| v.arrived).collect();
+    let over_arrived = |f: &dyn Fn(&VehicleMetrics) -> f64| {
+        (!arrived.is_empty()).then(|| Stat::of(&arrived.iter().map(|v| f(v)).collect::<Vec<_>>()))
+    };
+    let arrival_rate = arrived.len() as f64 / all.len().max(1) as f64;
+    StrategySummary {
+        strategy: strategy.to_string(),
+        exposure_mean_e_m: stat(&|m| m.exposure_mean_e_m),
+        power_paper_km2_per_s: stat(&|m| m.power_paper_km2_per_s),
+        power_total_m2_per_s: stat(&|m| m.power_total_m2_per_s),
+        detections: stat(&|m| m.detections as f64),
+        arrivals: stat(&|m| m.arrivals as f64),
+        collisions_total: fleets.iter().map(|m| m.collisions).sum(),
+        obstacle_entries_total: fleets.iter().map(|m| m.obstacle_entries).sum(),
+        boundary_exits_total: fleets.iter().map(|m| m.boundary_exits).sum(),
+        local_minimum_escapes_total: fleets.iter().map(|m| m.local_minimum_escapes).sum(),
+        min_separation_m: fleets.iter().filter_map(|m| m.min_separation_m).reduce(f64::min),
+        min_obstacle_clearance_m: fleets.iter().filter_map(|m| m.min_obstacle_clearance_m).reduce(f64::min),
+        paper_table_i: paper.map(|p| [p.1, p.2, p.3]),
+        vehicles: all.len(),
+        arrived_vehicles: arrived.len(),
+        arrival_rate,
+        low_arrivals: arrival_rate < ARRIVAL_FLAG,
+        exposure_arrived_e_m: over_arrived(&|v| v.exposure_e_m),
+        power_arrived_m2_per_s: over_arrived(&|v| v.power_m2_per_s),
+        detected_arrived_fraction: (!arrived.is_empty())
+            .then(|| arrived.iter().filter(|v| v.detected).count() as f64 / arrived.len() as f64),
+    }
+}
+
+/// Every strategy but the baseline against [`BASELINE`], over the vehicles
+/// that reached their goal with both (empty when the baseline was not run).
+fn paired_ratios(names: &[String], per_run: &[CompareRun]) -> Vec<PairedRatio> {
+    let Some(bi) = names.iter().position(|n| n == BASELINE) else { return Vec::new() };
+    let ratio = |a: f64, b: f64| (b > 0.0).then_some(a / b);
+    names
+        .iter()
+        .enumerate()
+        .filter(|&(si, _)| si != bi)
+        .map(|(si, name)| {
+            let (mut n, mut e, mut eb, mut p, mut pb, mut d, mut db) = (0, 0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
+            for run in per_run {
+                for (v, b) in run.outcomes[si].vehicles.iter().zip(&run.outcomes[bi].vehicles) {
+                    if v.arrived && b.arrived {
+                        n += 1;
+                        (e, eb, p, pb) =
+                            (e + v.exposure_e_m, eb + b.exposure_e_m, p + v.power_m2_per_s, pb + b.power_m2_per_s);
+                        d += usize::from(v.detected);
+                        db += usize::from(b.detected);
+                    }
+                }
+            }
+            let runs = per_run.len().max(1) as f64;
+            PairedRatio {
+                strategy: name.clone(),
+                baseline: BASELINE.to_string(),
+                vehicles: n,
+                exposure_ratio: ratio(e, eb),
+                detection_ratio: ratio(d as f64, db as f64),
+                detections_per_run: [d as f64 / runs, db as f64 / runs],
+                power_ratio: ratio(p, pb),
+            }
+        })
+        .collect()
+}
+
 impl CompareReport {
-    /// The summary as a Markdown table beside the paper's Table I.
+    /// The summary as a Markdown table beside the paper's Table I: arrivals
+    /// first, then every metric over all vehicles and over those that
+    /// reached their goal, then each strategy against minimum energy.
     pub fn to_markdown(&self) -> String {
         let mut s = format!(
             "# Table I reproduction\n\n{} random scenarios (seed {}), every strategy on the same draws. \
-             Mean ± standard deviation over runs; the paper's Table I in brackets.\n\n",
-            self.runs, self.seed
+             Mean ± standard deviation over runs (over vehicles in the per-arrived-vehicle rows); the paper's Table I in brackets. Arrivals first: a strategy \
+             whose vehicles stop short collects less exposure, so the metrics are also given over the vehicles \
+             that reached their goal; ⚠ marks a strategy below {:.0} % arrivals.\n\n",
+            self.runs,
+            self.seed,
+            100.0 * ARRIVAL_FLAG
         );
         s.push_str("| metric | ");
         s.push_str(&self.summary.iter().map(|x| x.strategy.as_str()).collect::<Vec<_>>().join(" | "));
@@ -219,16 +326,27 @@ impl CompareReport {
         let row = |name: &str, f: &dyn Fn(&StrategySummary) -> String| {
             format!("| {name} | {} |\n", self.summary.iter().map(f).collect::<Vec<_>>().join(" | "))
         };
-        s += &row("exposure per vehicle (E·m)", &|x| {
+        let opt = |v: Option<Stat>, digits: usize| {
+            v.map_or("-".into(), |st| format!("{:.*} ± {:.*}", digits, st.mean, digits, st.std))
+        };
+        s += &row("**arrivals** (of all vehicles)", &|x| {
+            let flag = if x.low_arrivals { " ⚠" } else { "" };
+            format!("{:.0} % ({}/{}){flag}", 100.0 * x.arrival_rate, x.arrived_vehicles, x.vehicles)
+        });
+        s += &row("exposure per vehicle, all (E·m)", &|x| {
             format!("{:.0} ± {:.0}{}", x.exposure_mean_e_m.mean, x.exposure_mean_e_m.std, paper(x, 0, 1))
         });
+        s += &row("exposure per arrived vehicle (E·m, ± over vehicles)", &|x| opt(x.exposure_arrived_e_m, 0));
         s += &row("power required, fleet (km²/s)", &|x| {
             format!("{:.3} ± {:.3}{}", x.power_paper_km2_per_s.mean, x.power_paper_km2_per_s.std, paper(x, 1, 2))
         });
+        s += &row("power per arrived vehicle (m²/s, ± over vehicles)", &|x| opt(x.power_arrived_m2_per_s, 0));
         s += &row("sensor detections per run", &|x| {
             format!("{:.2} ± {:.2}{}", x.detections.mean, x.detections.std, paper(x, 2, 1))
         });
-        s += &row("arrivals per run", &|x| format!("{:.2} ± {:.2}", x.arrivals.mean, x.arrivals.std));
+        s += &row("arrived vehicles detected", &|x| {
+            x.detected_arrived_fraction.map_or("-".into(), |f| format!("{:.0} %", 100.0 * f))
+        });
         s += &row("collisions (all runs)", &|x| x.collisions_total.to_string());
         s += &row("obstacle entries (all runs)", &|x| x.obstacle_entries_total.to_string());
         s += &row("exits from S (all runs)", &|x| x.boundary_exits_total.to_string());
@@ -237,6 +355,26 @@ impl CompareReport {
         s += &row("least obstacle clearance (m)", &|x| {
             x.min_obstacle_clearance_m.map_or("-".into(), |v| format!("{v:.0}"))
         });
+        if !self.paired.is_empty() {
+            s += &format!(
+                "\n## Against {BASELINE}, over the same vehicles\n\nThe vehicles (run, index) that reached their goal \
+                 with both strategies; the paper's Table I gives 0.52 (exposure), 0.15 (detections) and 1.08 (power) \
+                 for the potential field.\n\n| strategy | vehicles | exposure ratio | detections per run (ratio) | power ratio |\n|---|---|---|---|---|\n"
+            );
+            let r = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.2}"));
+            for p in &self.paired {
+                s += &format!(
+                    "| {} | {} | {} | {:.2} vs {:.2} ({}) | {} |\n",
+                    p.strategy,
+                    p.vehicles,
+                    r(p.exposure_ratio),
+                    p.detections_per_run[0],
+                    p.detections_per_run[1],
+                    r(p.detection_ratio),
+                    r(p.power_ratio)
+                );
+            }
+        }
         s
     }
 }

@@ -1,10 +1,14 @@
-//! Experiments over many runs: the paper's Table I ([`compare`]) and the
-//! strategies' gaps to the globally optimal paths ([`optimal_gaps`]).
+//! Experiments over many runs: the paper's Table I ([`compare`]), the
+//! strategies' gaps to the globally optimal paths ([`optimal_gaps`]) and
+//! weight sweeps with their Pareto front ([`sweep`]).
 
 mod compare;
 mod optimal;
+mod sweep;
 
 pub use compare::{
-    CompareReport, CompareRun, PAPER_TABLE_I, Stat, StrategySummary, compare, compare_in, strategies_named,
+    ARRIVAL_FLAG, BASELINE, CompareReport, CompareRun, PAPER_TABLE_I, PairedRatio, Stat, StrategySummary, compare,
+    compare_in, strategies_named,
 };
 pub use optimal::{FREE_END_H_M, OptimalSummary, StrategyGap, optimal_gaps};
+pub use sweep::{SweepAxis, SweepPoint, SweepReport, pareto_front, sweep, with_value};

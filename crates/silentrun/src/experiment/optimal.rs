@@ -181,6 +181,12 @@ impl OptimalSummary {
                 g.violations
             );
         }
+        s += "\nGap to the optimum per run (arrived vehicles):\n\n";
+        for g in &self.strategies {
+            let runs: Vec<String> =
+                g.gap_percent_per_run.iter().map(|x| x.map_or("-".into(), |x| format!("{x:+.0}"))).collect();
+            s += &format!("- {}: {} %\n", g.strategy, runs.join(", "));
+        }
         s
     }
 }

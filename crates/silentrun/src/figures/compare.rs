@@ -4,7 +4,7 @@
 use super::Plot;
 use super::colormap::VIRIDIS;
 use super::draw::*;
-use crate::experiment::{Stat, StrategySummary};
+use crate::experiment::{ARRIVAL_FLAG, Stat, StrategySummary};
 use crate::output::CompareOutput;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -26,13 +26,20 @@ fn bar_colour(k: usize, n: usize) -> RGBColor {
 }
 
 impl ComparePlot<'_> {
-    const PANEL_H: f64 = 560.0;
+    /// Height of one row of two panels, px at the default width.
+    const PANEL_H: f64 = 470.0;
+    /// Rows of panels.
+    const ROWS: f64 = 2.0;
 
     fn legend(&self) -> Vec<(Glyph, String)> {
         let mut items = vec![
             (Glyph::Box(bar_colour(0, 3)), "mean over runs".to_string()),
             (Glyph::Line(BLACK, 2, false), "± 1 standard deviation".to_string()),
             (Glyph::Diamond, "paper, Table I".to_string()),
+            (
+                Glyph::Line(RED, 2, true),
+                format!("{:.0} % arrived (below: ⚠, metrics include paths that stopped short)", 100.0 * ARRIVAL_FLAG),
+            ),
         ];
         if let Some(o) = &self.compare.optimal {
             items.push((
@@ -47,7 +54,7 @@ impl ComparePlot<'_> {
 impl Plot for ComparePlot<'_> {
     fn height(&self, ctx: &Ctx) -> u32 {
         even(
-            ctx.px(95.0 + Self::PANEL_H)
+            ctx.px(95.0 + Self::ROWS * Self::PANEL_H)
                 + legend_height(ctx, &self.legend(), ctx.width as i32 - ctx.px(48.0))
                 + ctx.px(10.0),
         )
@@ -67,18 +74,21 @@ impl Plot for ComparePlot<'_> {
                 report.runs, report.seed
             ),
         )?;
-        // The paper's value (None for strategies not in Table I).
+        // The paper's value (None for strategies not in Table I). Arrivals come first: the
+        // exposure of a strategy whose vehicles stop short is not comparable.
         type Pick = fn(&StrategySummary) -> (Stat, Option<f64>);
-        let panels: [(&str, &str, Pick); 3] = [
+        let panels: [(&str, &str, Pick); 4] = [
+            ("arrivals", "% of vehicles", |s| (arrival_percent(s), None)),
             ("exposure per vehicle", "E·m", |s| (s.exposure_mean_e_m, s.paper_table_i.map(|p| p[0]))),
             ("power required, fleet", "km²/s", |s| (s.power_paper_km2_per_s, s.paper_table_i.map(|p| p[1]))),
             ("sensor detections", "vehicles per run", |s| (s.detections, s.paper_table_i.map(|p| p[2]))),
         ];
         let n = report.summary.len();
-        let panel_w = (ctx.width as i32 - ctx.px(20.0)) / 3;
+        let panel_w = (ctx.width as i32 - ctx.px(20.0)) / 2;
         for (k, (name, unit, pick)) in panels.iter().enumerate() {
+            let (col, row) = ((k % 2) as i32, (k / 2) as f64);
             let area = root.clone().shrink(
-                (ctx.px(10.0) + k as i32 * panel_w, ctx.px(95.0)),
+                (ctx.px(10.0) + col * panel_w, ctx.px(95.0 + row * Self::PANEL_H)),
                 (panel_w - ctx.px(10.0), ctx.px(Self::PANEL_H)),
             );
             let mut top: f64 = 0.0;
@@ -87,6 +97,9 @@ impl Plot for ComparePlot<'_> {
                 top = top.max(st.mean + st.std).max(paper.unwrap_or(0.0)).max(st.max);
             }
             if k == 0 {
+                top = top.max(100.0);
+            }
+            if k == 1 {
                 if let Some(o) = &self.compare.optimal {
                     top = top.max(o.optimum_mean_e_m);
                 }
@@ -139,10 +152,14 @@ impl Plot for ComparePlot<'_> {
                 if let Some(paper) = paper {
                     diamond(root, ctx, chart.backend_coord(&(x + 0.2, paper)))?;
                 }
-                let words = strategy_words(&s.strategy);
+                let mut words = strategy_words(&s.strategy).map(str::to_string);
+                if s.low_arrivals {
+                    // Flagged: fewer than ARRIVAL_FLAG of its vehicles reached their goal.
+                    words[1] = format!("{} ⚠", words[1]).trim_start().to_string();
+                }
                 let (bx, by) = chart.backend_coord(&(x, 0.0));
-                // Four or more bars per panel: smaller labels, so "potential" and "minimum" do not meet.
-                let label = if n > 3 { ctx.font(20.0 * 3.0 / n as f64 + 1.0) } else { ctx.tick_font() };
+                // Many bars per panel: smaller labels, so "potential" and "minimum" do not meet.
+                let label = if n > 5 { ctx.font(20.0 * 5.0 / n as f64 + 1.0) } else { ctx.tick_font() };
                 for (r, w) in words.iter().enumerate() {
                     text(root, w, &label, (bx, by + ctx.px(10.0 + 24.0 * r as f64)), HPos::Center, VPos::Top)?;
                 }
@@ -151,6 +168,16 @@ impl Plot for ComparePlot<'_> {
                 text(root, &value, &ctx.font(18.0), (bx - ctx.px(14.0), ty), HPos::Center, VPos::Bottom)?;
             }
             if k == 0 {
+                // The flag line: below it a strategy's metrics include paths that stopped short.
+                let flag = 100.0 * ARRIVAL_FLAG;
+                chart.draw_series(DashedLineSeries::new(
+                    vec![(-0.5, flag), (n as f64 - 0.5, flag)],
+                    ctx.px(8.0),
+                    ctx.px(6.0),
+                    RED.stroke_width(ctx.px(2.0) as u32),
+                ))?;
+            }
+            if k == 1 {
                 if let Some(o) = &self.compare.optimal {
                     chart.draw_series(DashedLineSeries::new(
                         vec![(-0.5, o.optimum_mean_e_m), (n as f64 - 0.5, o.optimum_mean_e_m)],
@@ -161,8 +188,21 @@ impl Plot for ComparePlot<'_> {
                 }
             }
         }
-        legend(root, ctx, &self.legend(), (ctx.px(24.0), ctx.px(95.0 + Self::PANEL_H)), ctx.width as i32 - ctx.px(48.0))
+        let at = (ctx.px(24.0), ctx.px(95.0 + Self::ROWS * Self::PANEL_H));
+        legend(root, ctx, &self.legend(), at, ctx.width as i32 - ctx.px(48.0))
     }
+}
+
+/// Arrivals per run as a percentage of a run's vehicles.
+fn arrival_percent(s: &StrategySummary) -> Stat {
+    if s.arrived_vehicles == 0 {
+        return Stat { mean: 0.0, std: 0.0, min: 0.0, max: 0.0 };
+    }
+    // arrivals.mean = arrived / runs, so a run has vehicles · arrivals.mean / arrived vehicles.
+    let per_run = s.vehicles as f64 * s.arrivals.mean / s.arrived_vehicles as f64;
+    let scale = 100.0 / per_run;
+    let a = &s.arrivals;
+    Stat { mean: a.mean * scale, std: a.std * scale, min: a.min * scale, max: a.max * scale }
 }
 
 /// `v` rounded to three significant digits.

@@ -26,6 +26,7 @@ mod field;
 mod maps;
 mod series;
 mod surface;
+mod sweep;
 
 use crate::error::{Error, Result};
 use crate::output::{CompareOutput, RunOutput};
@@ -419,6 +420,11 @@ pub fn render_compare(compare: &CompareOutput, opts: &FigureOptions) -> Result<V
         }
     }
     Ok(out)
+}
+
+/// Renders the figure of a weight sweep (`sweep.png`, `sweep.svg`).
+pub fn render_sweep(report: &crate::experiment::SweepReport, opts: &FigureOptions) -> Result<Vec<Figure>> {
+    opts.formats.iter().map(|&f| encode(&sweep::SweepPlot { report }, "sweep", opts.width_px, f)).collect()
 }
 
 /// Writes `figures` into `dir` (created if missing), each atomically;

@@ -249,6 +249,32 @@ pub struct BreachPathRecord {
     pub y_m: f64,
 }
 
+/// One row of sweep.csv: one strategy at one point of a weight sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRecord {
+    /// The point's parameters, `path=value` joined by `;`.
+    pub point: String,
+    /// The strategy.
+    pub strategy: String,
+    /// Fraction of vehicles that reached their goal.
+    pub arrival_rate: f64,
+    /// Mean exposure per arrived vehicle, E·m (empty: none arrived).
+    pub exposure_arrived_e_m: Option<f64>,
+    /// Mean power per arrived vehicle, m²/s.
+    pub power_arrived_m2_per_s: Option<f64>,
+    /// Detected vehicles per run.
+    pub detections_per_run: f64,
+    /// Exposure ratio to minimum energy over the vehicles both brought to their goal.
+    pub exposure_ratio: Option<f64>,
+    /// Detection ratio to minimum energy over those vehicles.
+    pub detection_ratio: Option<f64>,
+    /// Power ratio to minimum energy over those vehicles.
+    pub power_ratio: Option<f64>,
+    /// 1 when the point is on the first strategy's Pareto front (that strategy's rows only).
+    #[serde(serialize_with = "num::bit", deserialize_with = "num::read_bit")]
+    pub pareto: bool,
+}
+
 /// The CSV text of `rows`, with a header line.
 pub fn to_csv<T: Serialize>(rows: &[T]) -> String {
     let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(rows.len() * 96 + 256));

@@ -182,6 +182,8 @@ fn the_compare_figure_renders_with_the_paper_and_the_optimal_bound() {
         h_m: 500.0,
         optimum_e_m: vec![],
         lower_bound_e_m: vec![],
+        refined_h_m: 250.0,
+        refined: vec![],
         free_end_h_m: 1000.0,
         free_end_e_m: vec![],
         free_end_lower_bound_e_m: vec![],

@@ -2,7 +2,7 @@
 
 use silentrun::currents::NoCurrent;
 use silentrun::optimal::breach::{Side, analyse};
-use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum_with_bound};
+use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum, vehicle_optimum_with_bound};
 use silentrun::planner::guided;
 use silentrun::registry::Registry;
 use silentrun::scenario::{ScenarioSpec, resolve};
@@ -54,6 +54,48 @@ fn no_arriving_vehicle_beats_the_optimum() {
         }
         assert!(compared >= 5, "seed {seed}: only {compared} arrivals to compare");
     }
+}
+
+/// The optimum is never worse than the straight constant-speed run to the
+/// goal when that run is feasible (the grid's path alone can sit in a worse
+/// basin where E_tot is near zero): the straight run's exposure is summed
+/// here independently, at 10 m steps with the midpoint rule.
+#[test]
+fn the_optimum_is_no_worse_than_the_straight_run() {
+    let mut checked = 0;
+    // (seed, run): run 7 of seed 3 has a vehicle whose grid path alone cost 3 % more than its straight run.
+    for (seed, run) in [(1, 0), (2, 0), (3, 7)] {
+        let mut spec = ScenarioSpec::paper_default();
+        spec.seed = seed;
+        let w = World::build_with(&resolve(&spec, run).unwrap(), Arc::new(NoCurrent)).unwrap();
+        let scene = w.reference_scene();
+        for v in w.reference_vehicles() {
+            let goal = v.goal.unwrap();
+            let d = goal - v.start;
+            let length = d.norm() - scene.goal_tolerance;
+            if scene.obstacles.iter().any(|b| b.intersects_segment(v.start, goal)) {
+                continue;
+            }
+            let steps = (length / 10.0).ceil() as usize;
+            let ds = length / steps as f64;
+            let straight: f64 = (0..steps)
+                .map(|i| {
+                    let s = (i as f64 + 0.5) * ds;
+                    let q = v.start + d * (s / d.norm());
+                    scene.network.total_energy_at(q, scene.t0 + s / v.speed).min(scene.exposure_cap) * ds
+                })
+                .sum();
+            let o = vehicle_optimum(&scene, &v, ReferenceOptions::default()).unwrap();
+            assert!(
+                o.exposure_e_m <= straight * 1.001 + 1e-6,
+                "seed {seed} run {run} vehicle {}: optimum {} > straight run {straight}",
+                v.vehicle,
+                o.exposure_e_m
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "only {checked} vehicles with a clear straight run");
 }
 
 /// One fixed sensor in the middle of S: the maximal breach path keeps the
@@ -111,4 +153,28 @@ fn compare_gaps_to_the_optimum() {
         }
     }
     assert!(opt.to_markdown().contains("| minimum-energy |"));
+}
+
+/// A vehicle below its reference's first bound makes the compare solve that
+/// reference again at h/2; a vehicle still below the new bound is counted as
+/// a violation (here one planted far below any bound, on the fixture).
+#[test]
+fn a_vehicle_below_the_bound_gets_its_reference_solved_again() {
+    use silentrun::experiment::{compare_in, optimal_gaps};
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/small.toml")).unwrap();
+    let spec = ScenarioSpec::from_toml_str(&text, "small.toml").unwrap();
+    let registry = Registry::builtin();
+    let strategies = registry.strategies_named(&["minimum-energy".into()], "test").unwrap();
+    let mut report = compare_in(&registry, &spec, "small.toml", 1, &strategies, &|| {}).unwrap();
+    let options = ReferenceOptions { h: 1000.0, refine_sweeps: 2 };
+    let honest = optimal_gaps(&spec, "small.toml", &report, options).unwrap();
+    assert!(honest.refined.is_empty(), "nothing to refine: {:?}", honest.refined);
+    assert_eq!(honest.strategies[0].violations, 0);
+    let j = report.per_run[0].outcomes[0].vehicles.iter().position(|v| v.arrived).expect("an arrival");
+    report.per_run[0].outcomes[0].vehicles[j].exposure_e_m = 0.1 * honest.lower_bound_e_m[0][j].unwrap();
+    let planted = optimal_gaps(&spec, "small.toml", &report, options).unwrap();
+    assert_eq!(planted.refined, vec![[0, j]]);
+    assert_eq!(planted.refined_h_m, 500.0);
+    assert!(planted.optimum_e_m[0][j].unwrap() <= honest.optimum_e_m[0][j].unwrap());
+    assert_eq!(planted.strategies[0].violations, 1);
 }

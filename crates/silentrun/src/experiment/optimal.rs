@@ -20,8 +20,14 @@ pub struct OptimalSummary {
     /// Per run and vehicle, the least exposure the continuous optimum can
     /// have: the optimum less its error estimated from the solve at 2h
     /// (first order: J_h − (J_2h − J_h)), divided by the 16-neighbour
-    /// metrication bound 1.0275. A strategy below it would be a bug.
+    /// metrication bound 1.0275 (from h/2 and h for the `refined` ones).
+    /// A strategy below it is a violation.
     pub lower_bound_e_m: Vec<Vec<Option<f64>>>,
+    /// Grid spacing of the second solve of suspect references, m (h/2).
+    pub refined_h_m: f64,
+    /// `[run, vehicle]` of the references solved again at `refined_h_m`
+    /// because a strategy's vehicle came below the first bound.
+    pub refined: Vec<[usize; 2]>,
     /// Grid spacing of the free-end solver, m.
     pub free_end_h_m: f64,
     /// Per run and vehicle, the least exposure of moving for the whole of
@@ -92,6 +98,36 @@ pub fn optimal_gaps(
         optimum[r][j] = v.map(|v| v.0);
         lower[r][j] = v.map(|v| v.1);
     }
+    // A vehicle of any strategy below its bound means the grid optimum is
+    // not converged there (a sharp field, a narrow passage): its reference is
+    // solved again at h/2, with the bound from h/2 and h. What is still below
+    // is reported as a violation.
+    let suspect: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|&(r, j)| {
+            lower[r][j].is_some_and(|low| {
+                report.per_run[r]
+                    .outcomes
+                    .iter()
+                    .any(|o| o.vehicles.iter().any(|v| v.vehicle == j && v.arrived && v.exposure_e_m < low))
+            })
+        })
+        .collect();
+    let finer = crate::optimal::reference::ReferenceOptions { h: 0.5 * options.h, ..options };
+    let resolved: Vec<Option<(f64, f64)>> = suspect
+        .par_iter()
+        .map(|&(r, j)| {
+            let (scene, vehicle) = (worlds[r].reference_scene(), worlds[r].reference_vehicles()[j]);
+            vehicle_optimum_with_bound(&scene, &vehicle, finer).ok().map(|(o, low)| (o.exposure_e_m, low))
+        })
+        .collect();
+    for (&(r, j), v) in suspect.iter().zip(resolved) {
+        if let Some((o, low)) = v {
+            optimum[r][j] = Some(o.min(optimum[r][j].unwrap_or(f64::INFINITY)));
+            lower[r][j] = Some(low);
+        }
+    }
     let free_end: Vec<Vec<Option<(f64, f64)>>> = worlds
         .par_iter()
         .map(|w| free_end_with_bound(&w.reference_scene(), &w.reference_vehicles(), FREE_END_H_M))
@@ -147,6 +183,8 @@ pub fn optimal_gaps(
         .collect();
     Ok(OptimalSummary {
         h_m: options.h,
+        refined_h_m: finer.h,
+        refined: suspect.iter().map(|&(r, j)| [r, j]).collect(),
         optimum_mean_e_m: all.iter().sum::<f64>() / all.len().max(1) as f64,
         optimum_e_m: optimum,
         lower_bound_e_m: lower,
@@ -163,12 +201,17 @@ impl OptimalSummary {
         let mut s = format!(
             "\n## Optimal reference\n\nSpace–time optimum per vehicle (alone, obstacles known, grid {} m): mean {:.0} E·m per vehicle. \
              Gaps are over the vehicles that reached their goal, the paths the optimum ranges over; \
-             a violation is an arrived vehicle below the lower bound (the optimum less its error estimated at 2h, over 1.0275).\n\n\
+             a violation is an arrived vehicle below the lower bound (the optimum less its error estimated at 2h, over 1.0275); \
+             {} reference(s) with a vehicle below the first bound were solved again at {} m.\n\n\
              Vehicles that ran out of time are compared with the free-end optimum (moving from the start for the \
              whole of tf, ending anywhere; grid {} m).\n\n\
              | strategy | arrived vehicles | mean gap | not arrived | gap to free-end optimum | violations |\n\
              |---|---|---|---|---|---|\n",
-            self.h_m, self.optimum_mean_e_m, self.free_end_h_m
+            self.h_m,
+            self.optimum_mean_e_m,
+            self.refined.len(),
+            self.refined_h_m,
+            self.free_end_h_m
         );
         for g in &self.strategies {
             s += &format!(

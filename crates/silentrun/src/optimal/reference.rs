@@ -111,7 +111,24 @@ pub fn vehicle_optimum(
     if o.refine_sweeps > 0 {
         path = refine_path(&problem, &path, o.refine_sweeps);
     }
-    let exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
+    let mut exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
+    // The grid's best path can sit in a worse basin than the straight run
+    // (where E_tot is near zero, many paths cost nearly the same and the
+    // label merging of the time slots picks one): the straight run, refined
+    // on the continuous field, is a second feasible candidate, and the
+    // optimum is the better of the two.
+    if let Some(mut line) = straight_run(scene, v.start, goal, v.speed, o.h) {
+        if o.refine_sweeps > 0 {
+            line = refine_path(&problem, &line, o.refine_sweeps);
+        }
+        let line_exposure = timed_path_cost(&line.points, o.h / 8.0, &cost);
+        if line_exposure < exposure {
+            if line.cost.is_nan() {
+                line.cost = line_exposure;
+            }
+            (path, exposure) = (line, line_exposure);
+        }
+    }
     Ok(VehicleOptimum {
         vehicle: j,
         exposure_e_m: exposure,
@@ -120,6 +137,30 @@ pub fn vehicle_optimum(
         length_m: path.length,
         path,
     })
+}
+
+/// The straight constant-speed run from `start` to the edge of the goal's
+/// tolerance circle, with vertices at most `h` apart, when it is feasible:
+/// inside S, clear of every obstacle and arriving by tf.
+fn straight_run(scene: &ReferenceScene<'_>, start: Vec2, goal: Vec2, speed: f64, h: f64) -> Option<SpaceTimePath> {
+    let d = goal - start;
+    let length = d.norm() - scene.goal_tolerance;
+    let feasible = length > 0.0
+        && scene.t0 + length / speed <= scene.t_final
+        && scene.region.contains(start)
+        && scene.region.contains(goal)
+        && !scene.obstacles.iter().any(|b| b.contains(start) || b.intersects_segment(start, goal));
+    if !feasible {
+        return None;
+    }
+    let pieces = (length / h).ceil().max(2.0) as usize;
+    let points = (0..=pieces)
+        .map(|i| {
+            let s = length * i as f64 / pieces as f64;
+            (scene.t0 + s / speed, start + d * (s / d.norm()))
+        })
+        .collect();
+    Some(SpaceTimePath { points, cost: f64::NAN, arrival_time: scene.t0 + length / speed, length, nodes_expanded: 0 })
 }
 
 /// The optimum of vehicle `v` with the least exposure the continuous optimum

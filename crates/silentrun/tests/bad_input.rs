@@ -138,7 +138,7 @@ fn vehicle_without_goal_or_course() {
 
 #[test]
 fn unreachable_random_goals() {
-    let text = DEFAULT_SCENARIO_TOML.replace("goal_distance_km = [38.0, 42.0]", "goal_distance_km = [50.0, 60.0]");
+    let text = DEFAULT_SCENARIO_TOML.replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [50.0, 60.0]");
     error_of(&text, &["vehicles.random.goal_distance_km", "out of reach"]);
 }
 

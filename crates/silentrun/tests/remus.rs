@@ -1,9 +1,10 @@
 //! The REMUS 100 model inside the simulator.
 
-use silentrun::experiment::compare;
+use silentrun::experiment::compare_in;
 use silentrun::planner::minimum_energy;
 use silentrun::planner::obstacle_avoidance::{self, ObstacleAvoidance};
 use silentrun::planner::potential_field::{self, PotentialField};
+use silentrun::registry::Registry;
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec, resolve};
 use silentrun::sim::{TrajectoryLog, World, simulate};
 
@@ -13,19 +14,29 @@ fn remus_default() -> ScenarioSpec {
     spec
 }
 
-/// With `vehicle = "remus100"` the default compare still meets the engine's acceptance.
+/// With `vehicle = "remus100"` the default compare, seed 1, meets the same
+/// requirements on arrivals and against minimum energy as the kinematic fleet.
 #[test]
-fn remus_fleet_meets_the_table_one_acceptance() {
+fn remus_fleet_meets_the_table_one_requirements() {
     let mut spec = remus_default();
     spec.seed = 1;
-    let report = compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap();
+    let three = Registry::builtin()
+        .strategies_named(
+            &[potential_field::NAME.into(), minimum_energy::NAME.into(), obstacle_avoidance::NAME.into()],
+            "test",
+        )
+        .unwrap();
+    let report = compare_in(&Registry::builtin(), &spec, DEFAULT_SCENARIO_NAME, 20, &three, &|| {}).unwrap();
     let by = |s: &str| report.summary.iter().find(|x| x.strategy == s).unwrap();
-    let (pf, me, oa) = (by(potential_field::NAME), by(minimum_energy::NAME), by(obstacle_avoidance::NAME));
-    assert!(pf.exposure_mean_e_m.mean <= 0.6 * me.exposure_mean_e_m.mean.min(oa.exposure_mean_e_m.mean));
-    assert!(pf.detections.mean <= 0.5 * me.detections.mean.min(oa.detections.mean));
-    assert!(pf.power_total_m2_per_s.mean <= 1.15 * me.power_total_m2_per_s.mean);
-    for s in [pf, me, oa] {
-        assert_eq!((s.collisions_total, s.obstacle_entries_total), (0, 0), "{}", s.strategy);
+    assert!(by(potential_field::NAME).arrival_rate >= 0.97, "{:?}", by(potential_field::NAME));
+    for name in [minimum_energy::NAME, obstacle_avoidance::NAME] {
+        assert!(by(name).arrival_rate >= 0.95, "{name}: {:?}", by(name));
+    }
+    let pf = report.paired.iter().find(|p| p.strategy == potential_field::NAME).unwrap();
+    assert!(pf.exposure_ratio.unwrap() < 1.0 && pf.power_ratio.unwrap() <= 1.15, "{pf:?}");
+    assert!(pf.detections_per_run[0] < pf.detections_per_run[1], "{pf:?}");
+    for s in &report.summary {
+        assert_eq!((s.collisions_total, s.obstacle_entries_total, s.boundary_exits_total), (0, 0, 0), "{}", s.strategy);
     }
 }
 

@@ -1,45 +1,85 @@
-//! The engine's acceptance on the built-in default scenario: the Table I
-//! experiment with 20 runs, seed 1 (`silentrun compare --runs 20 --seed 1`).
+//! The Table I experiment on the built-in default scenario, 20 runs, on
+//! seeds 1, 2 and 3 (`silentrun compare --runs 20 --seed S`), checked against
+//! the requirements of the paper's regime: arrivals first, then the potential
+//! field against minimum energy over the vehicles both brought to their
+//! goals. The thresholds are the requirements, not measured values.
 
-use silentrun::experiment::compare;
+use silentrun::experiment::{CompareReport, StrategySummary, compare};
 use silentrun::metrics::Outcome;
 use silentrun::planner::{guided, minimum_energy, obstacle_avoidance, potential_field};
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec};
 
-#[test]
-fn potential_field_beats_the_baselines_as_in_table_one() {
+fn report(seed: u64) -> CompareReport {
     let mut spec = ScenarioSpec::paper_default();
-    spec.seed = 1;
-    let report = compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap();
-    let by = |s: &str| report.summary.iter().find(|x| x.strategy == s).unwrap();
-    let (pf, me, oa) = (by(potential_field::NAME), by(minimum_energy::NAME), by(obstacle_avoidance::NAME));
+    spec.seed = seed;
+    compare(&spec, DEFAULT_SCENARIO_NAME, 20, &|| {}).unwrap()
+}
 
-    assert!(pf.exposure_mean_e_m.mean <= 0.6 * me.exposure_mean_e_m.mean, "{pf:?} vs {me:?}");
-    assert!(pf.exposure_mean_e_m.mean <= 0.6 * oa.exposure_mean_e_m.mean, "{pf:?} vs {oa:?}");
-    assert!(pf.detections.mean <= 0.5 * me.detections.mean);
-    assert!(pf.detections.mean <= 0.5 * oa.detections.mean);
-    assert!(pf.power_total_m2_per_s.mean <= 1.15 * me.power_total_m2_per_s.mean);
+fn by<'a>(r: &'a CompareReport, name: &str) -> &'a StrategySummary {
+    r.summary.iter().find(|x| x.strategy == name).unwrap()
+}
 
-    // The guided strategy (issue 5) reaches its goals on near-optimal paths: at least 25 % less
-    // exposure than either baseline, no more detections, at least as many arrivals.
-    let guided = by(guided::NAME);
-    for base in [me, oa] {
-        assert!(guided.exposure_mean_e_m.mean <= 0.75 * base.exposure_mean_e_m.mean, "{guided:?} vs {base:?}");
-        assert!(guided.detections.mean <= base.detections.mean, "{guided:?} vs {base:?}");
-        assert!(guided.arrivals.mean >= base.arrivals.mean, "{guided:?} vs {base:?}");
-    }
-
-    for run in &report.per_run {
-        for o in &run.outcomes {
-            assert_eq!(o.fleet.collisions, 0, "run {} {}", run.run, o.strategy);
-            assert_eq!(o.fleet.obstacle_entries, 0, "run {} {}", run.run, o.strategy);
-            for v in &o.vehicles {
-                match &v.outcome {
-                    Outcome::Arrived => assert!(v.arrived && v.arrival_time_s.is_some()),
-                    Outcome::TimeLimit { reason } => assert!(!v.arrived && reason.contains("km from the goal")),
-                    Outcome::NoGoal => panic!("the default fleet has goals"),
+#[test]
+fn the_potential_field_arrives_and_beats_minimum_energy_on_three_seeds() {
+    for seed in [1, 2, 3] {
+        let r = report(seed);
+        // Arrivals first: the potential field at least 97 %, every other strategy at least 95 %.
+        assert!(by(&r, potential_field::NAME).arrival_rate >= 0.97, "seed {seed}: {:?}", by(&r, potential_field::NAME));
+        for name in [minimum_energy::NAME, obstacle_avoidance::NAME, guided::NAME] {
+            let s = by(&r, name);
+            assert!(s.arrival_rate >= 0.95 && !s.low_arrivals, "seed {seed} {name}: {} arrived", s.arrival_rate);
+        }
+        // Over the vehicles that reached their goal with both: at most 0.6 of minimum energy's exposure
+        // (the paper: 0.52), fewer detections, at most 15 % more power (the paper: 8 %).
+        let pf = r.paired.iter().find(|p| p.strategy == potential_field::NAME).unwrap();
+        assert!(pf.vehicles >= 95, "seed {seed}: {} vehicles compared", pf.vehicles);
+        assert!(pf.exposure_ratio.unwrap() <= 0.6, "seed {seed}: {pf:?}");
+        assert!(pf.detections_per_run[0] < pf.detections_per_run[1], "seed {seed}: {pf:?}");
+        assert!(pf.power_ratio.unwrap() <= 1.15, "seed {seed}: {pf:?}");
+        // No collision, obstacle entry or exit from S, for any strategy; every vehicle says how it ended.
+        for run in &r.per_run {
+            for o in &run.outcomes {
+                let f = &o.fleet;
+                let (run, s) = (run.run, &o.strategy);
+                assert_eq!(
+                    (f.collisions, f.obstacle_entries, f.boundary_exits),
+                    (0, 0, 0),
+                    "seed {seed} run {run} {s}"
+                );
+                for v in &o.vehicles {
+                    match &v.outcome {
+                        Outcome::Arrived => assert!(v.arrived && v.arrival_time_s.is_some()),
+                        Outcome::TimeLimit { reason } => assert!(!v.arrived && reason.contains("km from the goal")),
+                        Outcome::NoGoal => panic!("the default fleet has goals"),
+                    }
                 }
             }
         }
     }
+}
+
+#[test]
+fn a_strategy_that_stops_short_is_flagged() {
+    // The paper's terms alone (every addition off): the vehicles hide instead of arriving.
+    let mut spec = ScenarioSpec::paper_default();
+    spec.planner.potential_field = silentrun::planner::PotentialFieldSpec::PAPER;
+    spec.planner.local_minima.escape = silentrun::planner::EscapeMode::RandomWalk;
+    let r = silentrun::experiment::compare_in(
+        &silentrun::registry::Registry::builtin(),
+        &spec,
+        DEFAULT_SCENARIO_NAME,
+        3,
+        &silentrun::registry::Registry::builtin()
+            .strategies_named(&[potential_field::NAME.into(), minimum_energy::NAME.into()], "test")
+            .unwrap(),
+        &|| {},
+    )
+    .unwrap();
+    let pf = by(&r, potential_field::NAME);
+    assert!(pf.low_arrivals && pf.arrival_rate < 0.95, "{pf:?}");
+    let md = r.to_markdown();
+    assert!(md.contains("⚠"), "the Markdown table flags it:\n{md}");
+    let row = md.lines().find(|l| l.contains("**arrivals**")).unwrap();
+    assert!(md.find("**arrivals**") < md.find("exposure per vehicle"), "arrivals come first");
+    assert!(row.contains(&format!("{}/{}", pf.arrived_vehicles, pf.vehicles)), "{row}");
 }

@@ -107,6 +107,10 @@ pub struct Overrides {
     /// Seed of every random draw (default: the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The potential field as the paper publishes it: every addition in [planner.potential_field]
+    /// switched off and random-walk escapes (see what the paper's terms alone do).
+    #[arg(long)]
+    pub paper_terms: bool,
 }
 
 #[derive(Args)]

@@ -35,6 +35,9 @@ pub fn load_with(o: &Overrides) -> Result<(ScenarioSpec, String)> {
     if let Some(v) = &o.vehicle {
         spec.vehicles.vehicle = v.clone();
     }
+    if o.paper_terms {
+        spec.planner.use_paper_terms_only();
+    }
     Ok((spec, file))
 }
 

@@ -13,6 +13,16 @@ fn ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// Runs the independent check on a run folder: (passed, its output).
+fn verify(dir: &Path) -> (bool, String) {
+    let v = Command::new("python3")
+        .arg(repo_root().join("scripts/verify_metrics.py"))
+        .arg(dir)
+        .output()
+        .expect("python3 is needed to run scripts/verify_metrics.py (the independent check)");
+    (v.status.success(), format!("{}{}", String::from_utf8_lossy(&v.stdout), String::from_utf8_lossy(&v.stderr)))
+}
+
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -38,14 +48,8 @@ fn run_writes_every_output_and_an_independent_script_agrees() {
     }
     let header = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
     assert!(header.starts_with(silentrun::output::csv_rows::TRAJECTORY_HEADER));
-    let script = repo_root().join("scripts/verify_metrics.py");
-    let v = Command::new("python3")
-        .arg(&script)
-        .arg(&out)
-        .output()
-        .expect("python3 is needed to run scripts/verify_metrics.py (the independent check)");
-    let text = String::from_utf8_lossy(&v.stdout);
-    assert!(v.status.success() && text.contains("all metrics agree"), "{text}{}", String::from_utf8_lossy(&v.stderr));
+    let (agree, text) = verify(&out);
+    assert!(agree && text.contains("all metrics agree"), "{text}");
 
     // The resolved scenario reruns the same simulation, byte for byte.
     let again = dir.path().join("again");
@@ -170,4 +174,40 @@ fn sweep_writes_the_grid_the_csv_and_the_pareto_figure() {
     ]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("w_typo"));
+}
+
+#[test]
+fn paper_terms_switch_every_addition_off_and_the_folder_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path());
+    let out = dir.path().join("paper");
+    let args = ["compare", scenario.to_str().unwrap(), "--runs", "1", "--strategies", "potential-field"];
+    ok(&[&args[..], &["--paper-terms", "--out", out.to_str().unwrap()]].concat());
+    // The scenario the compare drew from is the paper's method: a rerun of it is the same experiment.
+    let drawn = silentrun::scenario::ScenarioSpec::load(&out.join("scenario.toml")).unwrap();
+    assert_eq!(drawn.planner.potential_field, silentrun::planner::PotentialFieldSpec::PAPER);
+    assert_eq!(drawn.planner.local_minima.escape, silentrun::planner::local_minima::EscapeMode::RandomWalk);
+    // Without the flag the additions stay on.
+    let with = dir.path().join("with");
+    ok(&[&args[..], &["--out", with.to_str().unwrap()]].concat());
+    let drawn = silentrun::scenario::ScenarioSpec::load(&with.join("scenario.toml")).unwrap();
+    assert_ne!(drawn.planner.potential_field, silentrun::planner::PotentialFieldSpec::PAPER);
+}
+
+#[test]
+fn the_independent_check_agrees_on_remus_runs_and_fails_on_a_tampered_metric() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path());
+    let out = dir.path().join("remus");
+    ok(&["run", scenario.to_str().unwrap(), "--vehicle", "remus100", "--out", out.to_str().unwrap()]);
+    let (agree, text) = verify(&out);
+    assert!(agree && text.contains("all metrics agree"), "{text}");
+    // One power figure changed in its 7th significant digit is a failure.
+    let path = out.join("metrics.json");
+    let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let p = &mut m["vehicles"][0]["power_m2_per_s"];
+    *p = serde_json::json!(p.as_f64().unwrap() * (1.0 + 1e-5));
+    std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    let (agree, text) = verify(&out);
+    assert!(!agree, "a tampered power must fail the check:\n{text}");
 }

@@ -345,6 +345,8 @@ pub(crate) enum Glyph {
     Diamond,
     /// A quiver arrow of the length in px.
     QuiverArrow(i32),
+    /// A point's number, as written beside it on the plot.
+    Tag(usize),
 }
 
 /// The height of a legend of `items` laid out in rows `width` px wide.
@@ -458,6 +460,7 @@ where
         Glyph::QuiverArrow(len) => {
             arrow(area, (c.0 - len / 2, c.1), (c.0 + len / 2, c.1), 10.0 * ctx.s, ctx.px(2.0) as u32, BLACK, false)?
         }
+        Glyph::Tag(n) => text(area, &n.to_string(), &ctx.legend_font(), c, HPos::Center, VPos::Center)?,
     }
     Ok(())
 }

@@ -28,6 +28,11 @@ impl SweepPlot<'_> {
         if self.report.strategies.iter().any(|s| s == BASELINE) {
             items.push((Glyph::Box(BLACK), format!("{BASELINE} at each point")));
         }
+        // The points are numbered on the plot (their labels would overlap); the key names them.
+        for (i, p) in self.report.points.iter().enumerate() {
+            let arrived = 100.0 * p.summary[0].arrival_rate;
+            items.push((Glyph::Tag(i + 1), format!("{} ({arrived:.0} % arrived)", self.label(&p.values))));
+        }
         items
     }
 
@@ -54,13 +59,13 @@ impl Plot for SweepPlot<'_> {
         DB::ErrorType: 'static,
     {
         let r = self.report;
-        let axes: Vec<&str> = r.axes.iter().map(|a| a.path.as_str()).collect();
+        let axes: Vec<&str> = r.axes.iter().map(|a| a.path.rsplit('.').next().unwrap_or(&a.path)).collect();
         title(
             root,
             ctx,
             &format!("Weight sweep of {}", r.strategies[0]),
             &format!(
-                "{} points of {}; {} random scenarios each (seed {}); means over the vehicles that reached their goal",
+                "{} points of {}, {} random scenarios each (seed {}); means over the vehicles that arrived",
                 r.points.len(),
                 axes.join(" × "),
                 r.runs,
@@ -110,7 +115,7 @@ impl Plot for SweepPlot<'_> {
         let front_colour = rgb(OKABE_ITO[6]);
         chart.draw_series(std::iter::once(PathElement::new(front, front_colour.stroke_width(ctx.px(3.0) as u32))))?;
         let radius = ctx.px(7.0);
-        for p in &r.points {
+        for (i, p) in r.points.iter().enumerate() {
             if let Some(b) = baseline.and_then(|b| pick(p, b)) {
                 let c = chart.backend_coord(&b);
                 let h = radius - ctx.px(1.0);
@@ -126,7 +131,7 @@ impl Plot for SweepPlot<'_> {
                 root.draw(&Circle::new(c, radius + ctx.px(4.0), front_colour.stroke_width(ctx.px(2.0) as u32)))?;
             }
             let font = ctx.font(14.0);
-            text(root, &self.label(&p.values), &font, (c.0 + radius + ctx.px(6.0), c.1), HPos::Left, VPos::Center)?;
+            text(root, &(i + 1).to_string(), &font, (c.0 + radius + ctx.px(6.0), c.1), HPos::Left, VPos::Center)?;
         }
         let at = (ctx.px(24.0), ctx.px(95.0 + Self::PLOT_H));
         legend(root, ctx, &self.legend(), at, ctx.width as i32 - ctx.px(48.0))

@@ -56,6 +56,14 @@ impl Default for PlannerSpec {
 }
 
 impl PlannerSpec {
+    /// The potential field as the paper publishes it: every addition of
+    /// `[planner.potential_field]` off ([`PotentialFieldSpec::PAPER`]) and local minima left by a
+    /// random walk. The weights are kept (the paper leaves them to the user).
+    pub fn use_paper_terms_only(&mut self) {
+        self.potential_field = PotentialFieldSpec::PAPER;
+        self.local_minima.escape = super::local_minima::EscapeMode::RandomWalk;
+    }
+
     /// Checks every weight and nested block (`planner.*`).
     pub fn validate(&self) -> Check {
         non_negative("planner.w_exposure", self.w_exposure)?;

@@ -120,9 +120,12 @@ pub struct RunArgs {
     /// Strategy: potential-field, minimum-energy, obstacle-avoidance or guided (default: the scenario's).
     #[arg(long, value_parser = strategy_name)]
     pub strategy: Option<String>,
-    /// Output folder (created if missing; files in it are replaced atomically).
+    /// Output folder, written whole: refused if it exists and is not empty (see --force).
     #[arg(long, default_value = "out/run")]
     pub out: PathBuf,
+    /// Replace an existing, non-empty output folder whole (nothing of the old one is kept).
+    #[arg(long)]
+    pub force: bool,
     /// Index of the random streams (scenario draws, noise, escapes); `compare` uses 0..R-1,
     /// so `--run-index 3` on compare's scenarios/run-003.resolved.toml replays its run 3.
     #[arg(long, default_value_t = 0)]
@@ -154,9 +157,16 @@ pub struct CompareArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output folder.
+    /// Output folder, written whole: refused if it exists and is not empty (see --force).
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
+    /// Replace an existing, non-empty output folder whole (nothing of the old one is kept).
+    #[arg(long)]
+    pub force: bool,
+    /// Finish a compare that was interrupted (killed, out of power): the simulations it finished
+    /// are kept beside DIR and not run again; the result is the same as an uninterrupted compare.
+    #[arg(long)]
+    pub resume: bool,
     /// Also draw the comparison figure (PNG and SVG) into DIR/figures/, and run 0 of every
     /// strategy as a run folder DIR/runs/STRATEGY/ with all its figures.
     #[arg(long)]
@@ -179,9 +189,12 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output folder.
+    /// Output folder, written whole: refused if it exists and is not empty (see --force).
     #[arg(long, default_value = "out/sweep")]
     pub out: std::path::PathBuf,
+    /// Replace an existing, non-empty output folder whole (nothing of the old one is kept).
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Args)]
@@ -203,9 +216,12 @@ pub struct OptimalArgs {
     /// Local refinement sweeps of the optimal path on the continuous field.
     #[arg(long, default_value_t = 5)]
     pub refine: usize,
-    /// Output folder.
+    /// Output folder, written whole: refused if it exists and is not empty (see --force).
     #[arg(long, default_value = "out/optimal")]
     pub out: PathBuf,
+    /// Replace an existing, non-empty output folder whole (nothing of the old one is kept).
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Args)]
@@ -227,9 +243,12 @@ pub struct BreachArgs {
     /// Grid spacing, m.
     #[arg(long, default_value_t = 250.0)]
     pub resolution_m: f64,
-    /// Output folder.
+    /// Output folder, written whole: refused if it exists and is not empty (see --force).
     #[arg(long, default_value = "out/breach")]
     pub out: PathBuf,
+    /// Replace an existing, non-empty output folder whole (nothing of the old one is kept).
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Args)]

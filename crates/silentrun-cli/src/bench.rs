@@ -142,7 +142,7 @@ fn compare_of(
     let mut steps = 0;
     for _ in 0..repeat.max(1) {
         let start = Instant::now();
-        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false)?;
+        let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false, &())?;
         times.push(start.elapsed().as_secs_f64());
         steps = report.vehicle_steps;
     }

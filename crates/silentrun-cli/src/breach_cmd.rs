@@ -1,12 +1,12 @@
 //! `silentrun breach`: the network's worst-case coverage at one time.
 
 use crate::args::BreachArgs;
-use crate::run_cmd::load;
+use crate::run_cmd::{load, stage};
 use anyhow::{Context, Result};
 use silentrun::optimal::breach::analyse;
 use silentrun::optimal::fmm::path_length;
 use silentrun::output::csv_rows::{BreachPathRecord, to_csv};
-use silentrun::output::{KeyOrder, create_dir, write_atomic, write_json};
+use silentrun::output::{KeyOrder, write_atomic, write_json};
 use silentrun::scenario::resolve_named;
 use silentrun::sim::World;
 
@@ -20,6 +20,7 @@ pub fn breach(a: &BreachArgs) -> Result<()> {
         spec.seed = s;
     }
     let explicit = resolve_named(&spec, 0, &file)?;
+    let staged = stage(&a.out, a.force)?;
     // Breach analysis needs no currents: a still field keeps it cheap.
     let world = World::build_with(&explicit, std::sync::Arc::new(silentrun::currents::NoCurrent))?;
     let at = a.at.unwrap_or(world.t0);
@@ -36,13 +37,14 @@ pub fn breach(a: &BreachArgs) -> Result<()> {
         "  maximal breach: every crossing comes within {:.0} m of a sensor; the best path keeps that distance",
         r.breach_distance_m
     );
-    create_dir(&a.out)?;
-    write_json(&a.out.join("breach.json"), &r, KeyOrder::Declared)?;
+    let out = staged.path();
+    write_json(&out.join("breach.json"), &r, KeyOrder::Declared)?;
     let mut rows = Vec::new();
     for (name, p) in [("least-exposure", &r.least_exposure_path), ("maximal-breach", &r.breach_path)] {
         rows.extend(p.iter().map(|q| BreachPathRecord { path: name.to_string(), x_m: q.x, y_m: q.y }));
     }
-    write_atomic(&a.out.join("breach_paths.csv"), to_csv(&rows).as_bytes())?;
+    write_atomic(&out.join("breach_paths.csv"), to_csv(&rows).as_bytes())?;
+    staged.commit()?;
     println!("  outputs in {}", a.out.display());
     Ok(())
 }

@@ -1,13 +1,13 @@
 //! `silentrun optimal`: each vehicle's globally optimal path beside what every strategy achieved.
 
 use crate::args::OptimalArgs;
-use crate::run_cmd::load;
+use crate::run_cmd::{load, stage};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use silentrun::experiment::FREE_END_H_M;
 use silentrun::optimal::reference::{ReferenceOptions, VehicleOptimum, free_end_with_bound, vehicle_optimum};
 use silentrun::output::csv_rows::{OptimalPathRecord, to_csv};
-use silentrun::output::{KeyOrder, create_dir, write_atomic, write_json};
+use silentrun::output::{KeyOrder, write_atomic, write_json};
 use silentrun::registry::Registry;
 use silentrun::scenario::resolve_named;
 use silentrun::sim::{World, simulate};
@@ -55,11 +55,13 @@ pub fn optimal(a: &OptimalArgs) -> Result<()> {
         spec.seed = s;
     }
     let explicit = resolve_named(&spec, a.run_index, &file)?;
+    let staged = stage(&a.out, a.force)?;
     let s = explicit.spec();
     let current = silentrun::currents::build::build_current(&s.currents, &s.current_domain(), &file, &mut |_| {})?;
     let world = World::build_with(&explicit, current.field)?;
     let options = ReferenceOptions { h: a.resolution_m, refine_sweeps: a.refine };
-    run(&world, a.run_index, a.vehicle, options, &a.out)
+    run(&world, a.run_index, a.vehicle, options, staged.path(), &a.out)?;
+    Ok(staged.commit()?)
 }
 
 /// Computes and prints the reference of one scenario draw; writes optimal.json and optimal_paths.csv.
@@ -69,6 +71,7 @@ fn run(
     vehicle: Option<usize>,
     options: ReferenceOptions,
     out: &std::path::Path,
+    shown: &std::path::Path,
 ) -> Result<()> {
     let n = world.vehicles.len();
     if let Some(j) = vehicle {
@@ -150,9 +153,8 @@ fn run(
         "  * the strategy's vehicle did not reach its goal: its gap is to the free-end optimum (the least exposure of \
          moving from the start for all of tf and ending anywhere, grid {FREE_END_H_M} m)"
     );
-    create_dir(out)?;
     write_json(&out.join("optimal.json"), &report, KeyOrder::Sorted)?;
     write_atomic(&out.join("optimal_paths.csv"), to_csv(&rows).as_bytes())?;
-    println!("  outputs in {}", out.display());
+    println!("  outputs in {}", shown.display());
     Ok(())
 }

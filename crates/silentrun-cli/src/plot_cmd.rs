@@ -27,34 +27,39 @@ pub fn plot(a: &PlotArgs) -> Result<()> {
     run(&a.dir, &options(a)?, a.replay)
 }
 
-/// Prints the files written (`list`) or only their count and folder.
-fn report(dir: &Path, paths: &[std::path::PathBuf], started: Instant, list: bool) {
+/// Prints the files written (`list`) or only their count, as they will be in
+/// `shown` (the folder written may be its staging folder).
+fn report(dir: &Path, shown: &Path, paths: &[std::path::PathBuf], started: Instant, list: bool) {
+    let shown_dir = shown.join(FIGURES_DIR);
     if list {
         for p in paths {
-            println!("  wrote {}", p.display());
+            let name = p.strip_prefix(dir).unwrap_or(p);
+            println!("  wrote {}", shown_dir.join(name).display());
         }
     }
-    println!("  {} figures in {} ({:.1} s)", paths.len(), dir.display(), started.elapsed().as_secs_f64());
+    println!("  {} figures in {} ({:.1} s)", paths.len(), shown_dir.display(), started.elapsed().as_secs_f64());
 }
 
-/// Draws the figures of a run in memory into `out/figures/`; `list` prints every file.
-pub fn after_run(out: &Path, run: &RunOutput, opts: &FigureOptions, list: bool) -> Result<()> {
+/// Draws the figures of a run in memory into `out/figures/` (`out` becomes
+/// `shown`); `list` prints every file.
+pub fn after_run(out: &Path, shown: &Path, run: &RunOutput, opts: &FigureOptions, list: bool) -> Result<()> {
     let started = Instant::now();
     let figures = render_run(run, opts)?;
     let dir = out.join(FIGURES_DIR);
     let paths = write_figures(&dir, &figures)?;
-    report(&dir, &paths, started, list);
+    report(&dir, shown, &paths, started, list);
     Ok(())
 }
 
-/// Draws the compare figure of the folder `out` (just written) into `out/figures/`.
-pub fn after_compare(out: &Path, opts: &FigureOptions) -> Result<()> {
+/// Draws the compare figure of the folder `out` (just written; it becomes
+/// `shown`) into `out/figures/`.
+pub fn after_compare(out: &Path, shown: &Path, opts: &FigureOptions) -> Result<()> {
     let started = Instant::now();
     let compare = CompareOutput::load(out)?;
     let figures = render_compare(&compare, opts)?;
     let dir = out.join(FIGURES_DIR);
     let paths = write_figures(&dir, &figures)?;
-    report(&dir, &paths, started, false);
+    report(&dir, shown, &paths, started, false);
     Ok(())
 }
 
@@ -109,7 +114,7 @@ pub fn run(dir: &Path, opts: &FigureOptions, replay: bool) -> Result<()> {
     };
     let out = dir.join(FIGURES_DIR);
     let paths = write_figures(&out, &figures)?;
-    report(&out, &paths, started, true);
+    report(&out, dir, &paths, started, true);
     Ok(())
 }
 

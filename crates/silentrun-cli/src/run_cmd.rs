@@ -5,11 +5,11 @@ use crate::args::{CompareArgs, Overrides, RunArgs};
 use crate::plot_cmd;
 use anyhow::{Context, Result};
 use silentrun::currents::build::{BuiltCurrent, build_current};
-use silentrun::experiment::{CompareReport, compare_in, optimal_gaps, strategies_named};
+use silentrun::experiment::{CompareReport, RunStore, compare_resumable, optimal_gaps, strategies_named};
 use silentrun::figures::FigureOptions;
 use silentrun::metrics::Outcome;
 use silentrun::optimal::reference::ReferenceOptions;
-use silentrun::output::{CompareOutput, RunOutput};
+use silentrun::output::{CompareOutput, Existing, PROGRESS_DIR, ProgressStore, RunOutput, StagedFolder};
 use silentrun::planner::Strategy;
 use silentrun::registry::Registry;
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec, resolve_named};
@@ -66,20 +66,30 @@ pub fn run(a: &RunArgs) -> Result<()> {
     if let Some(s) = &a.strategy {
         spec.planner.strategy = s.clone();
     }
+    let staged = stage(&a.out, a.force)?;
     let current = build_current(&spec.currents, &spec.current_domain(), &file, &mut |_| {})?;
     let extras = Extras { replay: a.replay, plots: a.plots };
-    write_run(&spec, &file, &current, a.run_index, &a.out, extras, true).map(|_| ())
+    write_run(&spec, &file, &current, a.run_index, staged.path(), &a.out, extras, true)?;
+    Ok(staged.commit()?)
+}
+
+/// Opens the staged output folder of `out`: locked against other writers, refused when it
+/// exists and is not empty unless `force` (then replaced whole once the new one is complete).
+pub fn stage(out: &Path, force: bool) -> Result<StagedFolder> {
+    Ok(StagedFolder::begin(out, if force { Existing::Replace } else { Existing::Refuse })?)
 }
 
 /// Simulates run `run_index` of `spec` (with its strategy) in the built `current` and writes the
-/// run folder `out` (data files, and the replay and figures when asked); `verbose` prints the
-/// run's summary.
+/// run folder `out` (data files, and the replay and figures when asked), which will be `shown`
+/// once its staging folder is committed; `verbose` prints the run's summary.
+#[allow(clippy::too_many_arguments)]
 pub fn write_run(
     spec: &ScenarioSpec,
     file: &str,
     current: &BuiltCurrent,
     run_index: u64,
     out: &Path,
+    shown: &Path,
     extras: Extras,
     verbose: bool,
 ) -> Result<RunOutcome> {
@@ -91,16 +101,16 @@ pub fn write_run(
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
     run.write(out)?;
     if verbose {
-        print_run(&outcome, file, spec.seed, &current.notes, out);
+        print_run(&outcome, file, spec.seed, &current.notes, shown);
     } else {
         let with = if extras.replay { " (with replay.html)" } else { "" };
-        println!("  run {run_index}, {}: {}{with}", outcome.strategy, out.display());
+        println!("  run {run_index}, {}: {}{with}", outcome.strategy, shown.display());
     }
     if extras.replay {
         plot_cmd::write_replay(out, &run)?;
     }
     if extras.plots {
-        plot_cmd::after_run(out, &run, &FigureOptions::default(), verbose)?;
+        plot_cmd::after_run(out, shown, &run, &FigureOptions::default(), verbose)?;
     }
     Ok(outcome)
 }
@@ -148,6 +158,7 @@ pub fn run_compare(
     strategies: &[Arc<dyn Strategy>],
     jobs: Option<usize>,
     show_progress: bool,
+    store: &dyn RunStore,
 ) -> Result<CompareReport> {
     anyhow::ensure!(runs >= 1, "--runs must be at least 1");
     let bar = (show_progress && std::io::stderr().is_terminal()).then(|| {
@@ -165,7 +176,7 @@ pub fn run_compare(
         }
     };
     let registry = Registry::builtin();
-    let report = pool(jobs)?.install(|| compare_in(&registry, spec, file, runs, strategies, &tick))?;
+    let report = pool(jobs)?.install(|| compare_resumable(&registry, spec, file, runs, strategies, &tick, store))?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -176,7 +187,19 @@ pub fn run_compare(
 pub fn compare(a: &CompareArgs) -> Result<()> {
     let (spec, file) = load_with(&a.scenario)?;
     let strategies = strategies_named(&Registry::builtin(), &a.strategies, &file)?;
-    let report = run_compare(&spec, &file, a.runs, &strategies, a.jobs, true)?;
+    anyhow::ensure!(a.runs >= 1, "--runs must be at least 1");
+    let existing = if a.force { Existing::Replace } else { Existing::Refuse };
+    // Finished simulations are kept in the staging folder as they complete: a killed compare
+    // resumes with --resume and gives the same bytes as one that was never interrupted.
+    let staged =
+        if a.resume { StagedFolder::resume(&a.out, existing)? } else { StagedFolder::begin(&a.out, existing)? };
+    let out = staged.path().to_path_buf();
+    clear_except_progress(&out)?;
+    let names: Vec<&str> = strategies.iter().map(|s| s.name()).collect();
+    let experiment =
+        format!("# runs = {}, strategies = {}, optimal = {}\n{}", a.runs, names.join(","), a.optimal, spec.to_toml());
+    let store = ProgressStore::open(&out.join(PROGRESS_DIR), &experiment)?;
+    let report = run_compare(&spec, &file, a.runs, &strategies, a.jobs, true, &store)?;
     let optimal = if a.optimal {
         let options = ReferenceOptions::default();
         Some(pool(a.jobs)?.install(|| optimal_gaps(&spec, &file, &report, options))?)
@@ -184,14 +207,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         None
     };
     let folder = CompareOutput::new(spec.clone(), report, optimal);
-    folder.write(&a.out)?;
-    for note in &folder.report.currents {
-        println!("{note}");
-    }
-    println!("{}", folder.markdown());
-    println!("outputs in {}", a.out.display());
+    folder.write(&out)?;
     if a.plots {
-        plot_cmd::after_compare(&a.out, &FigureOptions::default())?;
+        plot_cmd::after_compare(&out, &a.out, &FigureOptions::default())?;
     }
     if a.plots || a.replay {
         // Run 0 again with its trajectories recorded (the same simulation: same draws and streams,
@@ -199,15 +217,39 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         let current = build_current(&spec.currents, &spec.current_domain(), &file, &mut |_| {})?;
         let extras = Extras { replay: a.replay, plots: a.plots };
         for (s, summary) in folder.report.strategies.iter().zip(&folder.report.per_run[0].outcomes) {
-            let dir = a.out.join("runs").join(s);
+            let dir = out.join("runs").join(s);
             let mut with = spec.clone();
             with.planner.strategy = s.clone();
-            let again = write_run(&with, &file, &current, 0, &dir, extras, false)?;
+            let shown = a.out.join("runs").join(s);
+            let again = write_run(&with, &file, &current, 0, &dir, &shown, extras, false)?;
             anyhow::ensure!(
                 again.fleet == summary.fleet,
                 "internal error: run 0 of {s} gave different metrics when replayed; please report it"
             );
         }
+    }
+    std::fs::remove_dir_all(out.join(PROGRESS_DIR))
+        .with_context(|| format!("cannot remove {}", out.join(PROGRESS_DIR).display()))?;
+    staged.commit()?;
+    for note in &folder.report.currents {
+        println!("{note}");
+    }
+    println!("{}", folder.markdown());
+    println!("outputs in {}", a.out.display());
+    Ok(())
+}
+
+/// Removes from a resumed staging folder everything but the kept simulations
+/// (files an interrupted attempt was writing are written again).
+fn clear_except_progress(stage: &Path) -> Result<()> {
+    for entry in std::fs::read_dir(stage).with_context(|| format!("cannot list {}", stage.display()))? {
+        let entry = entry?;
+        if entry.file_name() == PROGRESS_DIR {
+            continue;
+        }
+        let p = entry.path();
+        let removed = if entry.file_type()?.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+        removed.with_context(|| format!("cannot remove {}", p.display()))?;
     }
     Ok(())
 }

@@ -1,12 +1,12 @@
 //! `silentrun sweep`: the compare at every point of a grid of parameters.
 
 use crate::args::SweepArgs;
-use crate::run_cmd::{load_with, pool};
+use crate::run_cmd::{load_with, pool, stage};
 use anyhow::Result;
 use silentrun::experiment::{SweepReport, strategies_named, sweep as run_sweep};
 use silentrun::figures::{FIGURES_DIR, FigureOptions, render_sweep, write_figures};
 use silentrun::output::csv_rows::{SweepRecord, to_csv};
-use silentrun::output::{KeyOrder, create_dir, write_atomic, write_json};
+use silentrun::output::{KeyOrder, write_atomic, write_json};
 use silentrun::registry::Registry;
 use std::io::IsTerminal;
 
@@ -45,6 +45,13 @@ pub fn sweep(a: &SweepArgs) -> Result<()> {
         a.strategies.clone()
     };
     let strategies = strategies_named(&registry, &names, &file)?;
+    // Every value of every axis must make a valid scenario: refuse a typo before anything is written.
+    for axis in &a.axes {
+        for &v in &axis.values {
+            silentrun::experiment::with_value(&spec, &axis.path, v, &registry)?;
+        }
+    }
+    let staged = stage(&a.out, a.force)?;
     let points: usize = a.axes.iter().map(|x| x.values.len()).product();
     let total = (points * a.runs * strategies.len()) as u64;
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -68,12 +75,13 @@ pub fn sweep(a: &SweepArgs) -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    create_dir(&a.out)?;
-    write_json(&a.out.join("sweep.json"), &report, KeyOrder::Declared)?;
+    let out = staged.path();
+    write_json(&out.join("sweep.json"), &report, KeyOrder::Declared)?;
     let rows = records(&report);
-    write_atomic(&a.out.join("sweep.csv"), to_csv(&rows).as_bytes())?;
+    write_atomic(&out.join("sweep.csv"), to_csv(&rows).as_bytes())?;
     let figures = render_sweep(&report, &FigureOptions::default())?;
-    write_figures(&a.out.join(FIGURES_DIR), &figures)?;
+    write_figures(&out.join(FIGURES_DIR), &figures)?;
+    staged.commit()?;
     println!("silentrun sweep: {file}, {points} points, {} runs each (seed {})", a.runs, spec.seed);
     println!("  {:<46} {:>8} {:>10} {:>10} {:>8} {:>7}", "point", "arrived", "exposure", "power", "det/run", "front");
     for r in rows.iter().filter(|r| r.strategy == names[0]) {

@@ -82,11 +82,12 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
     let metrics: serde_json::Value =
         serde_json::from_slice(&std::fs::read(replay.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(report["per_run"][2]["outcomes"][1]["fleet"], metrics["fleet"]);
+    let (a, b) = (dir.path().join("run-a"), dir.path().join("run-b"));
     ok(&["run", s, "--seed", "9", "--out", a.to_str().unwrap()]);
     ok(&["run", s, "--seed", "9", "--out", b.to_str().unwrap()]);
     assert_eq!(std::fs::read(a.join("metrics.json")).unwrap(), std::fs::read(b.join("metrics.json")).unwrap());
     // A different seed draws a different scenario.
-    ok(&["run", s, "--seed", "10", "--out", b.to_str().unwrap()]);
+    ok(&["run", s, "--seed", "10", "--force", "--out", b.to_str().unwrap()]);
     assert_ne!(std::fs::read(a.join("metrics.json")).unwrap(), std::fs::read(b.join("metrics.json")).unwrap());
 }
 

@@ -117,12 +117,12 @@ fn plot_names_what_is_missing() {
     let e = fails(&["plot", dir.path().join("nowhere").to_str().unwrap()]);
     assert!(e.contains("nowhere") && e.contains("no such folder"), "{e}");
     let e = fails(&["plot", dir.path().to_str().unwrap()]);
-    assert!(e.contains("scenario.resolved.toml") && e.contains("no such file"), "{e}");
+    assert!(e.contains("no manifest.json") && e.contains("not a complete"), "{e}");
 
     let scenario = small_scenario(dir.path());
     let out = dir.path().join("run");
     ok(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     std::fs::remove_file(out.join("trajectories.csv")).unwrap();
     let e = fails(&["plot", out.to_str().unwrap()]);
-    assert!(e.contains("trajectories.csv") && e.contains("no such file"), "{e}");
+    assert!(e.contains("trajectories.csv is missing") && e.contains("run the command again"), "{e}");
 }

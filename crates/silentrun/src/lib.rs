@@ -69,3 +69,6 @@ pub mod units;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+
+/// This library's version, written into every folder's manifest.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

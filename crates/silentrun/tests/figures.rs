@@ -231,7 +231,17 @@ fn a_broken_run_folder_gives_errors_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     write_folder(&run, d);
-    let load_err = |d: &Path| RunOutput::load(d).unwrap_err().to_string();
+    // The files are edited by hand below: list them again in the manifest, so that what is
+    // tested is the reader's own check of each file (the manifest alone refuses any edit).
+    let reseal = |d: &Path| {
+        let files: Vec<String> =
+            silentrun::output::RUN_FILES.iter().filter(|f| d.join(f).is_file()).map(|f| f.to_string()).collect();
+        silentrun::output::write_manifest(d, "run", &files).unwrap();
+    };
+    let load_err = |d: &Path| {
+        reseal(d);
+        RunOutput::load(d).unwrap_err().to_string()
+    };
 
     let csv = std::fs::read_to_string(d.join("trajectories.csv")).unwrap();
     let mut lines: Vec<String> = csv.lines().map(String::from).collect();
@@ -281,15 +291,22 @@ fn a_broken_run_folder_gives_errors_naming_the_file() {
     cells[2] = format!("{:.3}", cells[2].parse::<f64>().unwrap() + 25.0);
     lines[1] = cells.join(",");
     std::fs::write(d.join("trajectories.csv"), lines.join("\n") + "\n").unwrap();
+    reseal(d);
     let edited = RunOutput::load(d).unwrap();
     let opts =
         FigureOptions { kinds: vec![FigureKind::Potential], times_s: Some(vec![0.0]), ..FigureOptions::default() };
     let e = render_run(&edited, &opts).unwrap_err().to_string();
     assert!(e.contains("trajectories.csv") && e.contains("not what the scenario gives"), "{e}");
 
-    // An empty folder names the first file it lacks; a compare folder needs compare.json.
+    // An empty folder has no manifest: it is not a complete folder of either kind.
     let empty = tempfile::tempdir().unwrap();
-    assert!(load_err(empty.path()).contains("scenario.resolved.toml"));
+    let e = RunOutput::load(empty.path()).unwrap_err().to_string();
+    assert!(e.contains("no manifest.json") && e.contains("silentrun run"), "{e}");
     let e = CompareOutput::load(empty.path()).unwrap_err().to_string();
-    assert!(e.contains("compare.json"), "{e}");
+    assert!(e.contains("no manifest.json") && e.contains("silentrun compare"), "{e}");
+    // A file the manifest lists but the folder lacks.
+    write_folder(&run, d);
+    std::fs::remove_file(d.join("obstacles.csv")).unwrap();
+    let e = RunOutput::load(d).unwrap_err().to_string();
+    assert!(e.contains("obstacles.csv is missing"), "{e}");
 }

@@ -177,6 +177,25 @@ pub fn strategies_named(registry: &Registry, names: &[String], file: &str) -> Re
     registry.strategies_named(names, "--strategies").map_err(|error| Error::Invalid { file: file.to_string(), error })
 }
 
+/// Where a compare keeps the simulations it has finished, so that a killed
+/// compare can resume without running them again (`compare --resume`).
+pub trait RunStore: Sync {
+    /// The outcome of run `run` with `strategy`, if an earlier attempt finished it.
+    fn finished(&self, run: usize, strategy: &str) -> Result<Option<RunOutcome>>;
+    /// Keeps a finished simulation.
+    fn keep(&self, run: usize, strategy: &str, outcome: &RunOutcome) -> Result<()>;
+}
+
+/// Keeps nothing: every simulation runs.
+impl RunStore for () {
+    fn finished(&self, _: usize, _: &str) -> Result<Option<RunOutcome>> {
+        Ok(None)
+    }
+    fn keep(&self, _: usize, _: &str, _: &RunOutcome) -> Result<()> {
+        Ok(())
+    }
+}
+
 /// [`compare`] with `strategies` (in the report in that order), the worlds'
 /// vehicle models looked up in `registry`.
 pub fn compare_in(
@@ -186,6 +205,22 @@ pub fn compare_in(
     runs: usize,
     strategies: &[Arc<dyn Strategy>],
     progress: &(dyn Fn() + Sync),
+) -> Result<CompareReport> {
+    compare_resumable(registry, spec, file, runs, strategies, progress, &())
+}
+
+/// [`compare_in`] that takes the simulations `store` has already finished and
+/// hands it each new one as it finishes. The report is the same, bit for bit,
+/// however the work was split between attempts (the store keeps outcomes
+/// exactly).
+pub fn compare_resumable(
+    registry: &Registry,
+    spec: &ScenarioSpec,
+    file: &str,
+    runs: usize,
+    strategies: &[Arc<dyn Strategy>],
+    progress: &(dyn Fn() + Sync),
+    store: &dyn RunStore,
 ) -> Result<CompareReport> {
     // The current field does not change between runs: build (and fit) it once.
     let current = crate::currents::build::build_current(&spec.currents, &spec.current_domain(), file, &mut |_| {})?;
@@ -197,11 +232,16 @@ pub fn compare_in(
     let outcomes: Vec<RunOutcome> = jobs
         .par_iter()
         .map(|&(r, s)| {
+            if let Some(done) = store.finished(r, s.name())? {
+                progress();
+                return Ok(done);
+            }
             let out = simulate(&worlds[r], s.as_ref(), r as u64, &mut ());
+            store.keep(r, s.name(), &out)?;
             progress();
-            out
+            Ok(out)
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let per_run: Vec<CompareRun> = outcomes
         .chunks(strategies.len().max(1))
         .enumerate()

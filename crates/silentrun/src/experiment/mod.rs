@@ -7,8 +7,8 @@ mod optimal;
 mod sweep;
 
 pub use compare::{
-    ARRIVAL_FLAG, BASELINE, CompareReport, CompareRun, PAPER_TABLE_I, PairedRatio, Stat, StrategySummary, compare,
-    compare_in, strategies_named,
+    ARRIVAL_FLAG, BASELINE, CompareReport, CompareRun, PAPER_TABLE_I, PairedRatio, RunStore, Stat, StrategySummary,
+    compare, compare_in, compare_resumable, strategies_named,
 };
 pub use optimal::{FREE_END_H_M, OptimalSummary, StrategyGap, optimal_gaps};
 pub use sweep::{SweepAxis, SweepPoint, SweepReport, pareto_front, sweep, with_value};

@@ -48,7 +48,8 @@ impl CompareOutput {
         md
     }
 
-    /// Writes the compare folder `dir` (created if missing; every file atomically).
+    /// Writes the compare folder `dir` (created if missing; every file atomically,
+    /// manifest.json last).
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
         write_json(&dir.join("compare.json"), &self.report, KeyOrder::Declared)?;
@@ -58,10 +59,16 @@ impl CompareOutput {
         write_atomic(&dir.join("compare.md"), self.markdown().as_bytes())?;
         write_atomic(&dir.join("scenario.toml"), self.spec.to_toml().as_bytes())?;
         create_dir(&dir.join("scenarios"))?;
+        let mut files: Vec<String> = ["compare.json", "compare.md", "scenario.toml"].map(String::from).into();
+        if self.optimal.is_some() {
+            files.push("optimal.json".into());
+        }
         for (r, s) in self.report.scenarios.iter().enumerate() {
             write_atomic(&run_scenario(dir, r), s.to_toml().as_bytes())?;
+            files.push(format!("scenarios/run-{r:03}.resolved.toml"));
         }
-        Ok(())
+        // Last: the folder is complete only once its manifest lists it.
+        super::write_manifest(dir, "compare", &files)
     }
 
     /// Reads a compare folder of the built-in strategies and vehicle models.
@@ -71,6 +78,7 @@ impl CompareOutput {
 
     /// Reads a compare folder, its scenarios' names checked against `registry`.
     pub fn load_in(dir: &Path, registry: &Registry) -> Result<Self> {
+        super::check_manifest(dir, "compare")?;
         let path = dir.join("compare.json");
         if !path.is_file() {
             let e = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");

@@ -7,6 +7,9 @@
 //! - [`CompareOutput`]: a compare folder (compare.json, compare.md,
 //!   optimal.json, scenario.toml, scenarios/run-NNN.resolved.toml);
 //! - [`csv_rows`]: the CSV records, through the `csv` crate and serde;
+//! - [`StagedFolder`]: a command writes into a locked staging folder beside
+//!   its target and renames it into place when complete; every folder ends
+//!   with a [`Manifest`] that readers check ([`check_manifest`]);
 //! - [`write_atomic`] / [`write_json`]: every file goes to a temporary name in
 //!   its folder and is renamed into place, so a failed or interrupted run
 //!   never leaves a partial file.
@@ -16,9 +19,15 @@
 
 mod compare;
 pub mod csv_rows;
+mod folder;
+mod progress;
 mod run;
 
 pub use compare::CompareOutput;
+pub use folder::{
+    Existing, MANIFEST, Manifest, ManifestFile, StagedFolder, check_manifest, list_files, write_manifest,
+};
+pub use progress::{PROGRESS_DIR, ProgressStore};
 pub use run::{RUN_FILES, RunMetrics, RunOutput, VehicleSeries};
 
 use crate::error::{Error, Result};

@@ -358,6 +358,7 @@ impl RunOutput {
     /// in `registry`), parses trajectories.csv and metrics.json, and checks
     /// sensors.csv and obstacles.csv against the world.
     pub fn load_in(dir: &Path, registry: &Registry) -> Result<Self> {
+        super::check_manifest(dir, "run")?;
         for name in RUN_FILES {
             let p = dir.join(name);
             if !p.is_file() {
@@ -398,7 +399,8 @@ impl RunOutput {
         Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, series, metrics })
     }
 
-    /// Writes the run folder `dir` (created if missing; every file atomically).
+    /// Writes the run folder `dir` (created if missing; every file atomically,
+    /// manifest.json last).
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
         write_atomic(&dir.join("trajectories.csv"), to_csv(&self.records).as_bytes())?;
@@ -406,7 +408,9 @@ impl RunOutput {
         write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
         write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
         write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-        write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())
+        write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())?;
+        // Last: the folder is complete only once its manifest lists it.
+        super::write_manifest(dir, "run", &RUN_FILES.map(String::from))
     }
 
     /// The last time in the trajectories (tf of the run), s.

@@ -276,7 +276,8 @@ pub fn build_current(
                 message: "model = \"grid\" needs NetCDF grid files".into(),
             })?;
             let grid = grid.subset(&bbox);
-            let (field, report) = GridField::new(&grid, &frame, region, *grid_spacing_m, t0_unix, sim);
+            let (field, report) =
+                GridField::new(&grid, &frame, region, *grid_spacing_m, t0_unix, sim).map_err(data_error)?;
             let mut notes = vec![format!(
                 "currents: grid from {} ({} time slices), resampled at {} m: {:.1} % of S covered",
                 grid.source,
@@ -300,6 +301,7 @@ pub fn build_current(
                     ),
                 });
             }
+            check_fit_size(x.len(), *hidden, &paths.join(", "))?;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(*fit_seed);
             let (net, report) =
                 train(&x, &y, *hidden, &TrainbrOptions::default(), &mut rng, progress).map_err(|e| Error::Data {
@@ -318,7 +320,7 @@ pub fn build_current(
             };
             let (t_lo, t_hi) = x.iter().fold((f64::MAX, f64::MIN), |(a, b), s| (a.min(s[2]), b.max(s[2])));
             let mut notes = vec![format!(
-                "currents: network with {} hidden units fitted by trainbr to {} samples: γ = {:.1} of {} weights, RMSE u {:.4} m/s, v {:.4} m/s ({:?} after {} epochs)",
+                "currents: network with {} hidden units fitted by trainbr to {} samples: γ = {:.1} of {} weights, RMSE u {:.4} m/s, v {:.4} m/s ({} after {} epochs)",
                 hidden,
                 m.samples,
                 m.training.gamma,
@@ -346,17 +348,60 @@ pub fn build_current(
     }
 }
 
-/// A network of `hidden` units fitted to `set` (for `silentrun currents fit`).
+/// A network of `hidden` units fitted to `set` (for `silentrun currents
+/// fit`); `file` names the data in messages.
 pub fn fit_network(
     set: &TrainingSet,
     hidden: usize,
     seed: u64,
     options: &TrainbrOptions,
+    file: &str,
     progress: &mut dyn FnMut(&EpochRecord),
 ) -> Result<(Mlp, super::trainbr::TrainingReport)> {
+    check_fit_size(set.0.len(), hidden, file)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     train(&set.0, &set.1, hidden, options, &mut rng, progress)
-        .map_err(|e| Error::Data { file: "<samples>".into(), message: format!("fitting the current network: {e}") })
+        .map_err(|e| Error::Data { file: file.to_string(), message: format!("fitting the current network: {e}") })
+}
+
+/// Weights and biases of the current network (3 inputs, 2 outputs) with
+/// `hidden` units: N = 3s + s + 2s + 2.
+pub fn current_network_weights(hidden: usize) -> usize {
+    hidden.saturating_mul(6).saturating_add(2)
+}
+
+/// Fewest samples a current network with `hidden` units is fitted to: at
+/// least [`MIN_FIT_SAMPLES`], and no fewer error terms (2 per sample) than
+/// weights N, so that the data, not the prior alone, decide the weights.
+pub fn min_fit_samples(hidden: usize) -> usize {
+    MIN_FIT_SAMPLES.max(current_network_weights(hidden).div_ceil(2))
+}
+
+/// The absolute minimum of samples for a fit (see [`min_fit_samples`]).
+pub const MIN_FIT_SAMPLES: usize = 10;
+
+/// Refuses a fit of `hidden` units to `samples` samples that is too small
+/// to mean anything or too large for memory, before anything is allocated.
+pub fn check_fit_size(samples: usize, hidden: usize, file: &str) -> Result<()> {
+    let data = |message: String| Error::Data { file: file.to_string(), message };
+    if hidden == 0 || hidden > super::trainbr::MAX_HIDDEN {
+        let n = current_network_weights(hidden);
+        let bytes = super::trainbr::memory_estimate(samples, 3, hidden, 2);
+        return Err(data(format!(
+            "{hidden} hidden units: the valid range is 1 to {} (this one has {n} weights and would need about {} of memory; the limit is {}); give fewer hidden units",
+            super::trainbr::MAX_HIDDEN,
+            super::trainbr::format_bytes(bytes),
+            super::trainbr::format_bytes(super::trainbr::MEMORY_LIMIT_BYTES)
+        )));
+    }
+    let need = min_fit_samples(hidden);
+    if samples < need {
+        return Err(data(format!(
+            "{samples} training samples for a network of {hidden} hidden units ({} weights): a fit needs at least {need} (at least {MIN_FIT_SAMPLES}, and 2 error terms per sample no fewer than the weights); give more data or fewer hidden units",
+            current_network_weights(hidden)
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

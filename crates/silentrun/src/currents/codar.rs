@@ -227,6 +227,20 @@ pub enum CtfError {
         /// The value found.
         value: f64,
     },
+    /// A kept row whose position or velocity is physically impossible.
+    #[error("{path}: table {table_type}, data row {row}, column {column}: {problem}")]
+    OutOfRange {
+        /// The file.
+        path: String,
+        /// The table's `%TableType`.
+        table_type: String,
+        /// The 1-based number of the row in the table.
+        row: usize,
+        /// The column.
+        column: &'static str,
+        /// What is wrong and the valid range.
+        problem: String,
+    },
 }
 
 impl CtfTable {
@@ -382,7 +396,25 @@ impl CtfFile {
                     continue;
                 }
             }
-            out.push(CurrentSample { lon_deg: lon, lat_deg: lat, t_unix_s: t, u_mps: u / 100.0, v_mps: v / 100.0 });
+            let (u, v) = (u / 100.0, v / 100.0); // cm/s to m/s
+            let problem = [
+                ("LOND", super::longitude_problem(lon)),
+                ("LATD", super::latitude_problem(lat)),
+                ("VELU", super::velocity_problem(u)),
+                ("VELV", super::velocity_problem(v)),
+            ]
+            .into_iter()
+            .find_map(|(c, p)| p.map(|p| (c, p)));
+            if let Some((column, problem)) = problem {
+                return Err(CtfError::OutOfRange {
+                    path: self.path.clone(),
+                    table_type: table.table_type.clone(),
+                    row: i + 1,
+                    column,
+                    problem,
+                });
+            }
+            out.push(CurrentSample { lon_deg: lon, lat_deg: lat, t_unix_s: t, u_mps: u, v_mps: v });
         }
         Ok(out)
     }
@@ -951,6 +983,19 @@ mod tests {
         let f = CtfFile::parse(&bad, FIRST).unwrap();
         assert!(f.tables[0].rows[0][3].is_nan());
         assert_eq!(f.samples(0).unwrap().len(), 744);
+    }
+
+    #[test]
+    fn impossible_positions_and_speeds_are_errors() {
+        let text = first_text();
+        let line = lluv_data_lines(&text)[4];
+        let fast = CtfFile::parse(&set_cell(&text, line, 2, "1e30"), FIRST).unwrap();
+        let msg = fast.samples(0).unwrap_err().to_string();
+        assert!(msg.starts_with(FIRST) && msg.contains("data row 5, column VELU: 1e28 m/s"), "{msg}");
+        assert!(msg.contains("at most 10 m/s"), "{msg}");
+        let north = CtfFile::parse(&set_cell(&text, line, 1, "95"), FIRST).unwrap();
+        let msg = north.samples(0).unwrap_err().to_string();
+        assert!(msg.contains("data row 5, column LATD: latitude 95 is outside [-90, 90]"), "{msg}");
     }
 
     #[test]

@@ -10,6 +10,11 @@
 //!
 //! Lines starting with `#` and blank lines are skipped. The format is plain
 //! numbers separated by commas (no quoting), so it is parsed here directly.
+//!
+//! Checked, each with the file, line, column and value in the error: no
+//! column named twice; every cell a finite number; `lat_deg` in [−90, 90],
+//! `lon_deg` in [−180, 360]; `u_mps`, `v_mps` at most
+//! [`super::MAX_CURRENT_MPS`] in magnitude.
 
 use super::netcdf::{DataError, parse_utc};
 
@@ -51,12 +56,25 @@ fn err(file: &str, message: String) -> DataError {
 /// Parses the CSV text; `file` names it in messages.
 pub fn parse_csv_samples(text: &str, file: &str) -> Result<Vec<CsvSample>, DataError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().ok_or_else(|| err(file, "the file is empty; expected a header line".into()))?;
+    let (h, header) = lines.next().ok_or_else(|| err(file, "the file is empty; expected a header line".into()))?;
+    let h = h + 1; // 1-based line of the header
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    for (k, n) in names.iter().enumerate() {
+        if let Some(first) = names[..k].iter().position(|m| m == n) {
+            return Err(err(
+                file,
+                format!(
+                    "line {h}: column `{n}` appears twice (columns {} and {}); name each column once",
+                    first + 1,
+                    k + 1
+                ),
+            ));
+        }
+    }
     let col = |n: &str| names.iter().position(|c| *c == n);
     let need = |n: &str| {
         col(n).ok_or_else(|| {
-            err(file, format!("line 1: no `{n}` column; the header must name lon_deg,lat_deg or x_m,y_m; t_s or time; u_mps,v_mps (found: {header})"))
+            err(file, format!("line {h}: no `{n}` column; the header must name lon_deg,lat_deg or x_m,y_m; t_s or time; u_mps,v_mps (found: {header})"))
         })
     };
     let pos_cols = match (col("lon_deg"), col("lat_deg"), col("x_m"), col("y_m")) {
@@ -65,14 +83,14 @@ pub fn parse_csv_samples(text: &str, file: &str) -> Result<Vec<CsvSample>, DataE
         _ => {
             return Err(err(
                 file,
-                format!("line 1: no position columns: give lon_deg,lat_deg or x_m,y_m (found: {header})"),
+                format!("line {h}: no position columns: give lon_deg,lat_deg or x_m,y_m (found: {header})"),
             ));
         }
     };
     let time_col = match (col("t_s"), col("time")) {
         (Some(c), _) => (c, false),
         (None, Some(c)) => (c, true),
-        _ => return Err(err(file, format!("line 1: no time column: give t_s or time (found: {header})"))),
+        _ => return Err(err(file, format!("line {h}: no time column: give t_s or time (found: {header})"))),
     };
     let (u_col, v_col) = (need("u_mps")?, need("v_mps")?);
     let mut out = Vec::new();
@@ -81,33 +99,48 @@ pub fn parse_csv_samples(text: &str, file: &str) -> Result<Vec<CsvSample>, DataE
         if cells.len() != names.len() {
             return Err(err(file, format!("line {}: {} cells, the header has {}", n + 1, cells.len(), names.len())));
         }
+        // Cells: the header has as many names as the row has cells (checked above).
+        let cell = |c: usize| cells.get(c).copied().unwrap_or("");
+        let name = |c: usize| names.get(c).copied().unwrap_or("?");
         let num = |c: usize| -> Result<f64, DataError> {
-            let v: f64 = cells[c].parse().map_err(|_| {
-                err(file, format!("line {}, column {}: `{}` is not a number", n + 1, names[c], cells[c]))
-            })?;
+            let v: f64 = cell(c)
+                .parse()
+                .map_err(|_| err(file, format!("line {}, column {}: `{}` is not a number", n + 1, name(c), cell(c))))?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(err(file, format!("line {}, column {}: {v} is not finite", n + 1, names[c])))
+                Err(err(file, format!("line {}, column {}: {v} is not finite", n + 1, name(c))))
             }
         };
-        let (a, b) = (num(pos_cols.0)?, num(pos_cols.1)?);
+        let checked = |c: usize, problem: fn(f64) -> Option<String>| -> Result<f64, DataError> {
+            let v = num(c)?;
+            match problem(v) {
+                Some(p) => Err(err(file, format!("line {}, column {}: {p}", n + 1, name(c)))),
+                None => Ok(v),
+            }
+        };
+        let (a, b) = if pos_cols.2 {
+            (checked(pos_cols.0, super::longitude_problem)?, checked(pos_cols.1, super::latitude_problem)?)
+        } else {
+            (num(pos_cols.0)?, num(pos_cols.1)?)
+        };
         let position = if pos_cols.2 { SamplePosition::LonLat(a, b) } else { SamplePosition::Metres(a, b) };
         let time = if time_col.1 {
-            SampleTime::Unix(parse_utc(cells[time_col.0]).ok_or_else(|| {
+            SampleTime::Unix(parse_utc(cell(time_col.0)).ok_or_else(|| {
                 err(
                     file,
                     format!(
                         "line {}, column time: `{}` is not an ISO 8601 UTC time (e.g. 2022-02-21T12:00:00Z)",
                         n + 1,
-                        cells[time_col.0]
+                        cell(time_col.0)
                     ),
                 )
             })?)
         } else {
             SampleTime::Relative(num(time_col.0)?)
         };
-        out.push(CsvSample { position, time, u_mps: num(u_col)?, v_mps: num(v_col)? });
+        let (u_mps, v_mps) = (checked(u_col, super::velocity_problem)?, checked(v_col, super::velocity_problem)?);
+        out.push(CsvSample { position, time, u_mps, v_mps });
     }
     if out.is_empty() {
         return Err(err(file, "no samples after the header".into()));
@@ -150,5 +183,27 @@ mod tests {
         assert!(e.contains("line 2") && e.contains("4 cells"), "{e}");
         let e = parse_csv_samples("x_m,y_m,t_s,u_mps,v_mps\n1,2,3,nan,5\n", "f.csv").unwrap_err().to_string();
         assert!(e.contains("not finite"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_values_and_duplicate_columns_are_named() {
+        let head = "# comment\nlon_deg,lat_deg,time,u_mps,v_mps\n";
+        let ok = "-73.4,39.0,2022-02-21T12:00:00Z,0.1,-0.2\n";
+        let e = parse_csv_samples(&format!("{head}{ok}-73.4,95,2022-02-21T12:00:00Z,0.1,-0.2\n"), "lat.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lat.csv: line 4, column lat_deg: latitude 95 is outside [-90, 90]"), "{e}");
+        let e = parse_csv_samples(&format!("{head}400,39,2022-02-21T12:00:00Z,0.1,-0.2\n"), "lon.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lon.csv: line 3, column lon_deg: longitude 400 is outside [-180, 360]"), "{e}");
+        let e = parse_csv_samples(&format!("{head}-73.4,39,2022-02-21T12:00:00Z,0.1,1e30\n"), "fast.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fast.csv: line 3, column v_mps: 1e30 m/s"), "{e}");
+        assert!(e.contains("at most 10 m/s"), "{e}");
+        let e =
+            parse_csv_samples("# c\nx_m,y_m,t_s,u_mps,v_mps,u_mps\n1,2,3,4,5,6\n", "dup.csv").unwrap_err().to_string();
+        assert!(e.contains("dup.csv: line 2: column `u_mps` appears twice (columns 4 and 6)"), "{e}");
     }
 }

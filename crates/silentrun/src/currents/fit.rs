@@ -91,6 +91,11 @@ pub struct FitOptions {
 }
 
 /// Fits a network to `samples` (time measured from the earliest sample).
+/// Refused, naming `sources`: a hold-out every n-th time with n < 2 (n = 1
+/// would hold out everything), samples outside the latitude/longitude
+/// ranges or with implausible velocities, and fewer training samples than
+/// [`super::build::min_fit_samples`] or more hidden units than
+/// [`super::trainbr::MAX_HIDDEN`].
 pub fn fit_samples(
     samples: &[CurrentSample],
     sources: Vec<String>,
@@ -98,6 +103,30 @@ pub fn fit_samples(
     progress: &mut dyn FnMut(&EpochRecord),
 ) -> Result<NetworkModel> {
     let (hidden, seed, holdout, origin, options) = (o.hidden, o.seed, o.holdout, o.origin, &o.trainbr);
+    let file = sources.join(", ");
+    let data = |message: String| crate::error::Error::Data { file: file.clone(), message };
+    if let Holdout::EveryNthTime(n) = holdout {
+        if n < 2 {
+            return Err(data(format!(
+                "hold-out every {n}th time stamp: the valid range is 2 or more (1 would hold out every sample, leaving none to fit); give 2 or more, or no hold-out"
+            )));
+        }
+    }
+    if let Some(o) = origin {
+        if let Some(p) = super::latitude_problem(o.lat_deg).or_else(|| super::longitude_problem(o.lon_deg)) {
+            return Err(data(format!("frame origin: {p}")));
+        }
+    }
+    for (k, s) in samples.iter().enumerate() {
+        let problem = super::latitude_problem(s.lat_deg)
+            .or_else(|| super::longitude_problem(s.lon_deg))
+            .or_else(|| super::velocity_problem(s.u_mps).map(|p| format!("u {p}")))
+            .or_else(|| super::velocity_problem(s.v_mps).map(|p| format!("v {p}")))
+            .or_else(|| (!s.t_unix_s.is_finite()).then(|| format!("time {} is not finite", s.t_unix_s)));
+        if let Some(p) = problem {
+            return Err(data(format!("sample {k} (lon {}, lat {}): {p}", s.lon_deg, s.lat_deg)));
+        }
+    }
     let bbox = samples.iter().fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |b, s| {
         (b.0.min(s.lon_deg), b.1.max(s.lon_deg), b.2.min(s.lat_deg), b.3.max(s.lat_deg))
     });
@@ -105,8 +134,9 @@ pub fn fit_samples(
     let frame = LocalFrame::new(origin);
     let epoch = samples.iter().map(|s| s.t_unix_s).fold(f64::INFINITY, f64::min);
     let (train, held) = split(samples, holdout);
+    super::build::check_fit_size(train.len(), hidden, &file)?;
     let train_set = set(&train, &frame, epoch);
-    let (network, training): (Mlp, _) = fit_network(&train_set, hidden, seed, options, progress)?;
+    let (network, training): (Mlp, _) = fit_network(&train_set, hidden, seed, options, &file, progress)?;
     let holdout_report = (!held.is_empty()).then(|| {
         let held_set = set(&held, &frame, epoch);
         let reference = time_interpolation_reference(&train, &held);
@@ -171,5 +201,42 @@ mod tests {
         for (i, u, v) in r {
             assert!((u - held[i].u_mps).abs() < 1e-12 && (v - held[i].v_mps).abs() < 1e-12);
         }
+    }
+
+    fn options(hidden: usize, holdout: Holdout) -> FitOptions {
+        FitOptions {
+            hidden,
+            seed: 1,
+            holdout,
+            origin: None,
+            trainbr: TrainbrOptions { epochs: 2, ..Default::default() },
+        }
+    }
+
+    fn fit_err(samples: &[CurrentSample], o: &FitOptions) -> String {
+        fit_samples(samples, vec!["f.csv".into()], o, &mut |_| {}).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_fits_are_refused_naming_the_data() {
+        let many: Vec<_> = (0..40).map(|k| s(-73.0 + 0.01 * k as f64, 3600.0 * (k % 4) as f64, 0.1)).collect();
+        // Too few samples for the weights.
+        let e = fit_err(&many[..1], &options(10, Holdout::None));
+        assert!(e.contains("f.csv") && e.contains("1 training samples") && e.contains("at least 31"), "{e}");
+        // Hidden units past the range, refused before any allocation.
+        let e = fit_err(&many, &options(100_000, Holdout::None));
+        assert!(e.contains("f.csv") && e.contains("valid range is 1 to 500") && e.contains("TiB"), "{e}");
+        // A hold-out of every 0th or 1st time.
+        for n in [0, 1] {
+            let e = fit_err(&many, &options(2, Holdout::EveryNthTime(n)));
+            assert!(e.contains("f.csv") && e.contains("valid range is 2 or more"), "{e}");
+        }
+        // A latitude of 95 degrees.
+        let mut bad = many.clone();
+        bad[3].lat_deg = 95.0;
+        let e = fit_err(&bad, &options(2, Holdout::None));
+        assert!(e.contains("f.csv") && e.contains("sample 3") && e.contains("latitude 95 is outside [-90, 90]"), "{e}");
+        // And a good one goes through.
+        assert!(fit_samples(&many, vec!["f.csv".into()], &options(2, Holdout::None), &mut |_| {}).is_ok());
     }
 }

@@ -15,6 +15,7 @@
 //! covered. Outside the data's time range the first or last slice is held,
 //! and the build report says so.
 
+use super::netcdf::DataError;
 use super::{CurrentField, GriddedCurrents};
 use crate::frames::LocalFrame;
 use crate::geometry::{Grid, Lattice, Region, Vec2};
@@ -50,6 +51,8 @@ impl GridField {
     /// Resamples `data` over `region` (S, whose centre is the `frame`'s
     /// origin) at `spacing` metres; simulation time t is data time
     /// `t0_unix_s + t`, and the simulation runs over `[t_start, t_end]`.
+    /// An error (naming `data.source`) when the data have no time slice or
+    /// fewer than two longitudes or latitudes (nothing to interpolate).
     pub fn new(
         data: &GriddedCurrents,
         frame: &LocalFrame,
@@ -57,7 +60,10 @@ impl GridField {
         spacing: f64,
         t0_unix_s: f64,
         sim_interval: (f64, f64),
-    ) -> (Self, GridFieldReport) {
+    ) -> Result<(Self, GridFieldReport), DataError> {
+        if let Some(p) = data.shape_problem(2) {
+            return Err(DataError { file: data.source.clone(), message: format!("cannot build a grid field: {p}") });
+        }
         let lattice = Lattice::covering(region, spacing);
         let centre = region.centre();
         // Geographic position of every node (geodesics, once).
@@ -81,7 +87,8 @@ impl GridField {
         }
         let times: Vec<f64> = data.times_unix_s.iter().map(|t| t - t0_unix_s).collect();
         let mut warnings = Vec::new();
-        let (first, last) = (times[0], times[times.len() - 1]);
+        // Not empty: checked above.
+        let (first, last) = (times.first().copied().unwrap_or(0.0), times.last().copied().unwrap_or(0.0));
         if sim_interval.0 < first || sim_interval.1 > last {
             warnings.push(format!(
                 "{}: the data cover simulation times [{first:.0}, {last:.0}] s but the run spans [{:.0}, {:.0}] s; the first/last slice is held outside",
@@ -97,7 +104,7 @@ impl GridField {
             ));
         }
         let report = GridFieldReport { coverage, nodes: lattice.len(), slices, warnings };
-        (Self { lattice, times, u, v }, report)
+        Ok((Self { lattice, times, u, v }, report))
     }
 
     /// The cell of the lattice holding `q` (clamped onto the lattice): the
@@ -185,7 +192,25 @@ mod tests {
     fn field(data: &GriddedCurrents) -> (GridField, GridFieldReport) {
         let frame = LocalFrame::new(LatLon { lat_deg: 39.0, lon_deg: -73.0 });
         let region = Region { width: 60_000.0, height: 60_000.0 };
-        GridField::new(data, &frame, region, 500.0, 0.0, (0.0, 7200.0))
+        GridField::new(data, &frame, region, 500.0, 0.0, (0.0, 7200.0)).unwrap()
+    }
+
+    #[test]
+    fn degenerate_grids_are_refused_with_the_source_named() {
+        let mut data = synthetic(|_, _| true, vec![0.0]);
+        data.source = "thin.nc".into();
+        data.lon_deg.truncate(1);
+        data.u_mps.truncate(21);
+        data.v_mps.truncate(21);
+        let frame = LocalFrame::new(LatLon { lat_deg: 39.0, lon_deg: -73.0 });
+        let region = Region { width: 60_000.0, height: 60_000.0 };
+        let e = GridField::new(&data, &frame, region, 500.0, 0.0, (0.0, 1.0)).unwrap_err().to_string();
+        assert!(e.contains("thin.nc") && e.contains("longitude axis has 1 values"), "{e}");
+        let mut empty = synthetic(|_, _| true, vec![]);
+        empty.source = "empty.nc".into();
+        let e = GridField::new(&empty, &frame, region, 500.0, 0.0, (0.0, 1.0)).unwrap_err().to_string();
+        assert!(e.contains("empty.nc") && e.contains("time axis has 0 values"), "{e}");
+        assert_eq!(empty.interpolate(LatLon { lat_deg: 39.0, lon_deg: -73.0 }, 0.0), None);
     }
 
     #[test]

@@ -73,7 +73,28 @@ impl GriddedCurrents {
     #[inline]
     pub fn is_valid(&self, k: usize, j: usize, i: usize) -> bool {
         let n = self.index(k, j, i);
-        self.u_mps[n].is_finite() && self.v_mps[n].is_finite()
+        self.u_mps.get(n).is_some_and(|u| u.is_finite()) && self.v_mps.get(n).is_some_and(|v| v.is_finite())
+    }
+
+    /// Why this grid cannot be used as a field, or None: every axis needs at
+    /// least `min_axis` values (1 to hold samples, 2 to interpolate between
+    /// nodes) and u, v one value per cell and time.
+    pub fn shape_problem(&self, min_axis: usize) -> Option<String> {
+        for (name, len) in
+            [("time", self.times_unix_s.len()), ("latitude", self.lat_deg.len()), ("longitude", self.lon_deg.len())]
+        {
+            let need = if name == "time" { 1 } else { min_axis };
+            if len < need {
+                return Some(format!(
+                    "the {name} axis has {len} values; at least {need} are needed{}",
+                    if need > 1 { " to interpolate between grid nodes (give a larger region or file)" } else { "" }
+                ));
+            }
+        }
+        let n = self.times_unix_s.len() * self.cells_per_slice();
+        (self.u_mps.len() != n || self.v_mps.len() != n).then(|| {
+            format!("u and v hold {} and {} values, the axes call for {n}", self.u_mps.len(), self.v_mps.len())
+        })
     }
 
     /// Cells with data, over all times.
@@ -95,9 +116,13 @@ impl GriddedCurrents {
 
     /// The part of the grid covering `b`, with one cell of margin on each side (for interpolation at the edges).
     pub fn subset(&self, b: &LonLatBox) -> GriddedCurrents {
+        if self.lon_deg.is_empty() || self.lat_deg.is_empty() {
+            return self.clone(); // nothing to cut (readers never produce such a grid)
+        }
         let span = |axis: &[f64], lo: f64, hi: f64| {
-            let first = axis.iter().position(|&x| x >= lo).unwrap_or(axis.len()).saturating_sub(1);
-            let last = axis.iter().rposition(|&x| x <= hi).map_or(0, |p| (p + 1).min(axis.len() - 1));
+            let end = axis.len() - 1; // axis is not empty
+            let first = axis.iter().position(|&x| x >= lo).unwrap_or(axis.len()).saturating_sub(1).min(end);
+            let last = axis.iter().rposition(|&x| x <= hi).map_or(0, |p| (p + 1).min(end));
             (first, last.max(first))
         };
         let (i0, i1) = span(&self.lon_deg, b.lon_min, b.lon_max);
@@ -146,10 +171,11 @@ impl GriddedCurrents {
     /// in time between slices, the first / last slice held outside.
     pub fn interpolate(&self, p: LatLon, t_unix_s: f64) -> Option<(f64, f64)> {
         let t = &self.times_unix_s;
-        if t.len() == 1 || t_unix_s <= t[0] {
+        let (&first, &last) = (t.first()?, t.last()?);
+        if t.len() == 1 || t_unix_s <= first {
             return self.interpolate_slice(0, p);
         }
-        if t_unix_s >= t[t.len() - 1] {
+        if t_unix_s >= last {
             return self.interpolate_slice(t.len() - 1, p);
         }
         let k = t.partition_point(|&x| x <= t_unix_s) - 1;

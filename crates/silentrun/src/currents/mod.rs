@@ -13,12 +13,16 @@ pub mod netcdf;
 pub mod network_field;
 mod samples;
 mod settings;
+#[cfg(test)]
+pub(crate) mod test_cdf1;
 pub mod trainbr;
 
 pub use double_gyre::DoubleGyre;
 pub use grid_field::{GridField, GridFieldReport};
 pub use gridded::{Coverage, GriddedCurrents, LonLatBox};
-pub use samples::CurrentSample;
+pub use samples::{
+    CurrentSample, LAT_RANGE_DEG, LON_RANGE_DEG, MAX_CURRENT_MPS, latitude_problem, longitude_problem, velocity_problem,
+};
 pub use settings::{CurrentModelKind, CurrentsSpec, Domain};
 
 use crate::geometry::Vec2;

@@ -202,6 +202,12 @@ pub struct NetcdfReport {
     pub finite_cells: usize,
     /// The QC flag variable applied, if any, and the good values.
     pub qc: Option<(String, Vec<f64>)>,
+    /// The time variable's name.
+    pub time_name: String,
+    /// Indices of time slices dropped because their time is missing.
+    pub dropped_times: Vec<usize>,
+    /// Whether the slices were stored out of time order (they are sorted).
+    pub time_reordered: bool,
 }
 
 /// Reads one NetCDF file from its bytes; `path` names it in messages.
@@ -219,9 +225,9 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
         return Err(err(
             path,
             format!(
-                "`{}` needs latitude and longitude dimensions; it has {:?}",
+                "`{}` needs latitude and longitude dimensions; it has ({})",
                 u_var.name(),
-                dims.iter().map(|d| &d.name).collect::<Vec<_>>()
+                dims.iter().map(|d| d.name.as_str()).collect::<Vec<_>>().join(", ")
             ),
         ));
     };
@@ -231,31 +237,91 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
             .map(|a| a.iter().copied().collect())
             .map_err(|e| err(path, format!("variable `{name}`: {e}")))
     };
-    let axis_values = |d: usize, what: &str| -> Result<Vec<f64>, DataError> {
-        let name = &dims[d].name;
+    // A coordinate variable: one value per index of its dimension, at least one.
+    let coordinate = |d: usize, what: &str| -> Result<Vec<f64>, DataError> {
+        let (name, size) = (&dims[d].name, dims[d].size);
+        if size == 0 {
+            return Err(err(
+                path,
+                format!(
+                    "dimension `{name}` ({what}) has length 0: the file holds no data; a grid needs at least one time, latitude and longitude"
+                ),
+            ));
+        }
         let vals = read_f64(name)
             .map_err(|_| err(path, format!("no coordinate variable `{name}` for the {what} dimension")))?;
-        if vals.iter().any(|x| !x.is_finite()) {
-            return Err(err(path, format!("coordinate variable `{name}` has missing values")));
+        if vals.len() as u64 != size {
+            return Err(err(
+                path,
+                format!(
+                    "coordinate variable `{name}` has {} values but dimension `{name}` has length {size}; a {what} coordinate needs one value per index",
+                    vals.len()
+                ),
+            ));
         }
         Ok(vals)
     };
-    let lat = axis_values(lat_ax, "latitude")?;
-    let lon = axis_values(lon_ax, "longitude")?;
-    let times: Vec<f64> = match time_ax {
-        Some(t) => {
-            let name = &dims[t].name;
-            let raw = axis_values(t, "time")?;
-            let units = file.variable(name).ok().and_then(|v| text_attr(v, "units")).unwrap_or_default();
-            let (scale, epoch) = parse_time_units(&units).ok_or_else(|| {
-                err(path, format!("time variable `{name}` has units `{units}`; expected \"<seconds|minutes|hours|days> since <date>\""))
-            })?;
-            raw.iter().map(|x| epoch + scale * x).collect()
+    let horizontal = |d: usize, what: &str, problem: fn(f64) -> Option<String>| -> Result<Vec<f64>, DataError> {
+        let name = &dims[d].name;
+        let vals = coordinate(d, what)?;
+        for (k, x) in vals.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(err(path, format!("coordinate variable `{name}` has a missing value at index {k}")));
+            }
+            if let Some(p) = problem(*x) {
+                return Err(err(path, format!("coordinate variable `{name}`, index {k}: {p}")));
+            }
         }
-        None => {
-            return Err(err(path, format!("`{}` has no time dimension; a time coordinate is needed", u_var.name())));
-        }
+        Ok(vals)
     };
+    let lat = horizontal(lat_ax, "latitude", super::latitude_problem)?;
+    let lon = horizontal(lon_ax, "longitude", super::longitude_problem)?;
+    let Some(t_ax) = time_ax else {
+        return Err(err(path, format!("`{}` has no time dimension; a time coordinate is needed", u_var.name())));
+    };
+    let time_name = &dims[t_ax].name;
+    let raw = coordinate(t_ax, "time")?;
+    let units = file.variable(time_name).ok().and_then(|v| text_attr(v, "units")).unwrap_or_default();
+    let (scale, epoch) = parse_time_units(&units).ok_or_else(|| {
+        err(path, format!("time variable `{time_name}` has units `{units}`; expected \"<seconds|minutes|hours|days> since <date>\""))
+    })?;
+    // Rule for missing times (fill values, as aggregations along time write
+    // for absent hours): the slice has no time, so it is dropped and counted
+    // in the report. The kept slices are put in increasing time order; a time
+    // given twice is ambiguous and rejected.
+    let mut time_order: Vec<(f64, usize)> = Vec::with_capacity(raw.len());
+    let mut dropped_times = Vec::new();
+    for (k, x) in raw.iter().enumerate() {
+        let t = epoch + scale * x;
+        if x.is_finite() && t.is_finite() {
+            time_order.push((t, k));
+        } else {
+            dropped_times.push(k);
+        }
+    }
+    if time_order.is_empty() {
+        return Err(err(
+            path,
+            format!(
+                "time variable `{time_name}`: all {} values are missing (fill values); there is no time slice to read",
+                raw.len()
+            ),
+        ));
+    }
+    let time_reordered = time_order.windows(2).any(|w| w[1].0 <= w[0].0);
+    time_order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some(w) = time_order.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(err(
+            path,
+            format!(
+                "time variable `{time_name}` repeats {} at indices {} and {}; each slice needs its own time (remove the duplicate slice)",
+                format_utc(w[0].0),
+                w[0].1.min(w[1].1),
+                w[0].1.max(w[1].1)
+            ),
+        ));
+    }
+    let times: Vec<f64> = time_order.iter().map(|(t, _)| *t).collect();
     let u_scale = velocity_scale(u_var, path)?;
     let v_scale = velocity_scale(v_var, path)?;
     let u_all = read_f64(u_var.name())?;
@@ -271,6 +337,21 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
 
     // Strides of the stored (row-major) array; depth and singleton axes take index 0.
     let shape: Vec<usize> = dims.iter().map(|d| d.size as usize).collect();
+    let cells = shape.iter().try_fold(1usize, |a, &b| a.checked_mul(b));
+    for (var, all) in [(u_var, &u_all), (v_var, &v_all)] {
+        if cells != Some(all.len()) {
+            return Err(err(
+                path,
+                format!(
+                    "variable `{}` holds {} values but its dimensions ({}) call for {}",
+                    var.name(),
+                    all.len(),
+                    shape.iter().map(usize::to_string).collect::<Vec<_>>().join(" × "),
+                    cells.map_or("more than can be addressed".to_string(), |c| c.to_string())
+                ),
+            ));
+        }
+    }
     let mut strides = vec![1usize; shape.len()];
     for d in (0..shape.len().saturating_sub(1)).rev() {
         strides[d] = strides[d + 1] * shape[d + 1];
@@ -283,21 +364,25 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
     let lat_sorted: Vec<f64> = lat_order.iter().map(|&j| lat[j]).collect();
     let lon_sorted: Vec<f64> = lon_order.iter().map(|&i| lon[i]).collect();
     for (axis, name) in [(&lat_sorted, &dims[lat_ax].name), (&lon_sorted, &dims[lon_ax].name)] {
-        if axis.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(err(path, format!("coordinate `{name}` is not strictly monotonic")));
+        if let Some(k) = axis.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(err(
+                path,
+                format!(
+                    "coordinate `{name}` is not strictly monotonic ({} then {}); a rectilinear grid needs strictly increasing or decreasing coordinates",
+                    axis[k],
+                    axis[k + 1]
+                ),
+            ));
         }
     }
     let n_t = times.len();
     let mut u = Vec::with_capacity(n_t * lat.len() * lon.len());
     let mut v = Vec::with_capacity(u.capacity());
     let mut finite = 0;
-    for k in 0..n_t {
+    for &(t, k) in &time_order {
         for &j in &lat_order {
             for &i in &lon_order {
-                let mut off = j * strides[lat_ax] + i * strides[lon_ax];
-                if let Some(t) = time_ax {
-                    off += k * strides[t];
-                }
+                let off = k * strides[t_ax] + j * strides[lat_ax] + i * strides[lon_ax];
                 let (mut uu, mut vv) = (u_all[off] * u_scale, v_all[off] * v_scale);
                 if uu.is_finite() && vv.is_finite() {
                     finite += 1;
@@ -310,6 +395,21 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
                 } else {
                     uu = f64::NAN;
                     vv = f64::NAN;
+                }
+                // Values kept (finite, not masked by valid_min/max, fill or QC) must be currents.
+                for (var, x) in [(u_var, uu), (v_var, vv)] {
+                    if let Some(p) = x.is_finite().then(|| super::velocity_problem(x)).flatten() {
+                        return Err(err(
+                            path,
+                            format!(
+                                "variable `{}` at {} (index {k}), lat {} (index {j}), lon {} (index {i}): {p}",
+                                var.name(),
+                                format_utc(t),
+                                lat[j],
+                                lon[i]
+                            ),
+                        ));
+                    }
                 }
                 u.push(uu);
                 v.push(vv);
@@ -335,6 +435,9 @@ pub fn read_netcdf_bytes(bytes: &[u8], path: &str, qc: QcRule) -> Result<(Gridde
         v_name: v_var.name().to_string(),
         finite_cells: finite,
         qc: flags.map(|(n, g, _)| (n, g)),
+        time_name: time_name.clone(),
+        dropped_times,
+        time_reordered,
     };
     let grid = GriddedCurrents {
         source: path.to_string(),
@@ -473,6 +576,132 @@ mod tests {
         assert!(e.to_string().starts_with("half.nc:"), "{e}");
         let e = read_netcdf(std::path::Path::new("/no/such/file.nc"), QcRule::Primary).unwrap_err();
         assert!(e.to_string().contains("/no/such/file.nc"), "{e}");
+    }
+
+    use crate::currents::test_cdf1::{Att, Var, cdf1, totals};
+
+    const LAT: [f64; 3] = [39.0, 39.1, 39.2];
+    const LON: [f64; 2] = [-73.2, -73.1];
+
+    fn read_err(bytes: &[u8], name: &str) -> String {
+        let e = read_netcdf_bytes(bytes, name, QcRule::Primary).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("{name}: ")), "{e}");
+        e
+    }
+
+    #[test]
+    fn the_test_writer_makes_files_the_reader_reads() {
+        let u: Vec<f64> = (0..12).map(|k| 0.01 * k as f64).collect();
+        let (g, r) =
+            read_netcdf_bytes(&totals(&[0.0, 3600.0], &LAT, &LON, Some(u), None), "ok.nc", QcRule::Primary).unwrap();
+        assert_eq!(
+            (g.times_unix_s.clone(), g.lat_deg.clone(), g.lon_deg.clone()),
+            (vec![0.0, 3600.0], LAT.to_vec(), LON.to_vec())
+        );
+        assert_eq!(g.u_mps[g.index(1, 2, 1)], 0.11);
+        assert!(r.dropped_times.is_empty() && !r.time_reordered);
+    }
+
+    #[test]
+    fn empty_axes_are_errors_naming_the_dimension() {
+        let e = read_err(&totals(&[], &LAT, &LON, None, None), "no_time.nc");
+        assert!(e.contains("dimension `time` (time) has length 0"), "{e}");
+        let e = read_err(&totals(&[0.0], &[], &LON, None, None), "no_lat.nc");
+        assert!(e.contains("dimension `lat` (latitude) has length 0"), "{e}");
+        let e = read_err(&totals(&[0.0], &LAT, &[], None, None), "no_lon.nc");
+        assert!(e.contains("dimension `lon` (longitude) has length 0"), "{e}");
+    }
+
+    #[test]
+    fn time_axes_are_sorted_missing_times_dropped_repeats_refused() {
+        // Stored 2 h, 0 h, 1 h: slice k holds u = k.
+        let u: Vec<f64> = (0..18).map(|n| (n / 6) as f64).collect();
+        let (g, r) =
+            read_netcdf_bytes(&totals(&[7200.0, 0.0, 3600.0], &LAT, &LON, Some(u), None), "d.nc", QcRule::None)
+                .unwrap();
+        assert_eq!(g.times_unix_s, vec![0.0, 3600.0, 7200.0]);
+        assert!(r.time_reordered);
+        assert_eq!([g.u_mps[g.index(0, 0, 0)], g.u_mps[g.index(1, 0, 0)], g.u_mps[g.index(2, 2, 1)]], [1.0, 2.0, 0.0]);
+        // A missing time: its slice is dropped and reported.
+        let u: Vec<f64> = (0..18).map(|n| (n / 6) as f64).collect();
+        let (g, r) =
+            read_netcdf_bytes(&totals(&[0.0, f64::NAN, 7200.0], &LAT, &LON, Some(u), None), "m.nc", QcRule::None)
+                .unwrap();
+        assert_eq!((g.times_unix_s.clone(), r.dropped_times), (vec![0.0, 7200.0], vec![1]));
+        assert_eq!(g.u_mps[g.index(1, 0, 0)], 2.0);
+        let e = read_err(&totals(&[f64::NAN, f64::NAN], &LAT, &LON, None, None), "all.nc");
+        assert!(e.contains("time variable `time`: all 2 values are missing"), "{e}");
+        let e = read_err(&totals(&[0.0, 3600.0, 0.0], &LAT, &LON, None, None), "rep.nc");
+        assert!(e.contains("time variable `time` repeats 1970-01-01T00:00:00Z at indices 0 and 2"), "{e}");
+    }
+
+    #[test]
+    fn absurd_values_are_errors_naming_variable_and_cell() {
+        let mut u = vec![0.1; 6];
+        u[5] = 1e30;
+        let e = read_err(&totals(&[0.0], &LAT, &LON, Some(u), None), "fast.nc");
+        assert!(
+            e.contains(
+                "variable `u` at 1970-01-01T00:00:00Z (index 0), lat 39.2 (index 2), lon -73.1 (index 1): 1e30 m/s"
+            ),
+            "{e}"
+        );
+        assert!(e.contains("at most 10 m/s"), "{e}");
+        let e = read_err(&totals(&[0.0], &[39.0, 95.0], &LON, Some(vec![0.1; 4]), Some(vec![0.1; 4])), "lat.nc");
+        assert!(e.contains("coordinate variable `lat`, index 1: latitude 95 is outside [-90, 90]"), "{e}");
+        let e = read_err(&totals(&[0.0], &LAT, &[-73.0, 400.0], Some(vec![0.1; 6]), Some(vec![0.1; 6])), "lon.nc");
+        assert!(e.contains("coordinate variable `lon`, index 1: longitude 400 is outside [-180, 360]"), "{e}");
+        let e = read_err(&totals(&[0.0], &[39.0, 39.1, 39.0], &LON, None, None), "zigzag.nc");
+        assert!(e.contains("coordinate `lat` is not strictly monotonic (39.1 then 39)"), "{e}");
+    }
+
+    #[test]
+    fn values_outside_valid_max_are_masked_not_refused() {
+        let coord = |name: &'static str, units: &'static str, data: Vec<f64>| Var {
+            name,
+            dims: vec![name],
+            atts: vec![("units", Att::Text(units))],
+            data,
+        };
+        let vel = |name: &'static str, data: Vec<f64>| Var {
+            name,
+            dims: vec!["time", "lat", "lon"],
+            atts: vec![("units", Att::Text("m/s")), ("valid_max", Att::Doubles(vec![10.0]))],
+            data,
+        };
+        let bytes = cdf1(
+            &[("time", 1), ("lat", 2), ("lon", 2)],
+            None,
+            &[
+                coord("time", "hours since 2019-01-01", vec![0.0]),
+                coord("lat", "degrees_north", vec![39.0, 39.1]),
+                coord("lon", "degrees_east", vec![-73.2, -73.1]),
+                vel("u", vec![0.1, 1e30, 0.2, 0.3]),
+                vel("v", vec![0.1, 0.1, 0.2, 0.3]),
+            ],
+        );
+        let (g, _) = read_netcdf_bytes(&bytes, "masked.nc", QcRule::Primary).unwrap();
+        assert_eq!(g.valid_cells(), 3);
+        assert_eq!(g.times_unix_s, vec![1_546_300_800.0]);
+        // A coordinate variable that does not fit its dimension.
+        let mut wrong = vec![
+            coord("time", "hours since 2019-01-01", vec![0.0]),
+            coord("lon", "degrees_east", vec![-73.2, -73.1, -73.0]),
+            vel("u", vec![0.1; 6]),
+            vel("v", vec![0.1; 6]),
+        ];
+        wrong.insert(
+            1,
+            Var {
+                name: "lat",
+                dims: vec!["lon"],
+                atts: vec![("units", Att::Text("degrees_north"))],
+                data: vec![39.0, 39.1, 39.2],
+            },
+        );
+        let bytes = cdf1(&[("time", 1), ("lat", 2), ("lon", 3)], None, &wrong);
+        let e = read_err(&bytes, "curvi.nc");
+        assert!(e.contains("coordinate variable `lat` has 3 values but dimension `lat` has length 2"), "{e}");
     }
 
     #[test]

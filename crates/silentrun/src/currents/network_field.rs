@@ -72,14 +72,40 @@ impl NetworkModel {
         if m.format != NETWORK_FORMAT {
             return Err(e(format!("format `{}`, expected `{NETWORK_FORMAT}`", m.format)));
         }
-        if m.network.n_in != 3 || m.network.n_out != 2 {
-            return Err(e(format!(
-                "the network maps {} inputs to {} outputs; a current network maps (x, y, t) to (u, v)",
-                m.network.n_in, m.network.n_out
-            )));
-        }
-        m.network.check().map_err(|x| e(format!("inconsistent network: {x}")))?;
+        m.validate().map_err(e)?;
         Ok(m)
+    }
+
+    /// Why this model cannot be used, or Ok: its frame origin a real place,
+    /// its epoch finite, 1 to [`super::trainbr::MAX_HIDDEN`] hidden units,
+    /// weight arrays shaped by the unit counts, weights and scalings finite.
+    pub fn validate(&self) -> Result<(), String> {
+        let o = self.origin;
+        if let Some(p) = super::latitude_problem(o.lat_deg).or_else(|| super::longitude_problem(o.lon_deg)) {
+            return Err(format!("field `origin`: {p}; give the frame origin the model was fitted about"));
+        }
+        if !self.epoch_unix_s.is_finite() {
+            return Err(format!(
+                "field `epoch_unix_s` is {}; it must be a finite time in Unix seconds",
+                self.epoch_unix_s
+            ));
+        }
+        let n = &self.network;
+        if n.n_in != 3 || n.n_out != 2 {
+            return Err(format!(
+                "the network maps {} inputs to {} outputs; a current network maps (x, y, t) to (u, v)",
+                n.n_in, n.n_out
+            ));
+        }
+        // Before `check`, whose size products would overflow for absurd counts.
+        if n.n_hidden == 0 || n.n_hidden > super::trainbr::MAX_HIDDEN {
+            return Err(format!(
+                "field `network.n_hidden` is {}; the valid range is 1 to {}",
+                n.n_hidden,
+                super::trainbr::MAX_HIDDEN
+            ));
+        }
+        n.check().map_err(|x| format!("inconsistent network: {x}"))
     }
 
     /// The model as pretty JSON.
@@ -135,5 +161,61 @@ impl CurrentField for NetworkField {
             t_offset_s: self.t_offset,
             reprojected: self.reproject.is_some(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn saved(edit: impl Fn(&mut serde_json::Value)) -> (tempfile::TempDir, std::path::PathBuf) {
+        let samples: Vec<_> = (0..40)
+            .map(|k| super::super::CurrentSample {
+                lon_deg: -73.0 + 0.01 * k as f64,
+                lat_deg: 39.0 + 0.005 * (k % 7) as f64,
+                t_unix_s: 3600.0 * (k % 3) as f64,
+                u_mps: 0.1,
+                v_mps: -0.1,
+            })
+            .collect();
+        let o = super::super::fit::FitOptions {
+            hidden: 2,
+            seed: 1,
+            holdout: super::super::fit::Holdout::None,
+            origin: None,
+            trainbr: super::super::trainbr::TrainbrOptions { epochs: 2, ..Default::default() },
+        };
+        let m = super::super::fit::fit_samples(&samples, vec!["s.csv".into()], &o, &mut |_| {}).unwrap();
+        let mut json: serde_json::Value = serde_json::from_str(&m.to_json()).unwrap();
+        edit(&mut json);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.json");
+        std::fs::write(&path, json.to_string()).unwrap();
+        (dir, path)
+    }
+
+    fn load_err(edit: impl Fn(&mut serde_json::Value)) -> String {
+        let (_dir, path) = saved(edit);
+        let e = NetworkModel::load(&path).unwrap_err().to_string();
+        assert!(e.contains("model.json"), "{e}");
+        e
+    }
+
+    #[test]
+    fn bad_model_files_are_refused_with_the_field_named() {
+        let (_dir, path) = saved(|_| {});
+        NetworkModel::load(&path).unwrap();
+        let e = load_err(|j| j["origin"]["lat_deg"] = 95.0.into());
+        assert!(e.contains("field `origin`: latitude 95 is outside [-90, 90]"), "{e}");
+        let e = load_err(|j| j["origin"]["lon_deg"] = (-200.0).into());
+        assert!(e.contains("longitude -200 is outside [-180, 360]"), "{e}");
+        let e = load_err(|j| j["network"]["n_hidden"] = 3.into());
+        assert!(e.contains("`w1` has 6 entries, expected 9"), "{e}");
+        let e = load_err(|j| j["network"]["n_hidden"] = u64::MAX.into());
+        assert!(e.contains("network.n_hidden") && e.contains("valid range is 1 to 500"), "{e}");
+        let e = load_err(|j| j["epoch_unix_s"] = serde_json::Value::Null);
+        assert!(e.contains("not a current-network model"), "{e}");
+        let e = load_err(|j| j["network"]["w2"][1] = serde_json::Value::Null);
+        assert!(e.contains("not a current-network model") || e.contains("w2"), "{e}");
     }
 }

@@ -138,8 +138,12 @@ impl CurrentsSpec {
                     }
                 }
                 positive("currents.grid_spacing_m", *grid_spacing_m)?;
-                if *hidden == 0 {
-                    return Err(FieldError::new("currents.hidden", "0 hidden units", "give s >= 1"));
+                if *hidden == 0 || *hidden > super::trainbr::MAX_HIDDEN {
+                    return Err(FieldError::new(
+                        "currents.hidden",
+                        format!("{hidden} hidden units"),
+                        format!("give s from 1 to {} (the fit's memory grows as s²)", super::trainbr::MAX_HIDDEN),
+                    ));
                 }
                 Ok(())
             }

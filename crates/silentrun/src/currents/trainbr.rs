@@ -84,6 +84,17 @@ pub enum StopReason {
     MaximumMu,
 }
 
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StopReason::PerformanceGoal => "performance goal reached",
+            StopReason::MaxEpochs => "epoch limit reached",
+            StopReason::MinimumGradient => "minimum gradient reached",
+            StopReason::MaximumMu => "maximum mu reached",
+        })
+    }
+}
+
 /// The state at the start of one epoch (before its stop tests), as MATLAB's
 /// training record has it. For epochs after the first, α and β are those
 /// re-estimated after the previous accepted step, so `β·e_d + α·e_w = n/2`.
@@ -187,6 +198,27 @@ pub enum TrainError {
     /// `n_hidden` is 0.
     #[error("n_hidden is 0; the network needs at least one hidden unit")]
     ZeroHidden,
+    /// `n_hidden` is past [`MAX_HIDDEN`].
+    #[error("{n_hidden} hidden units: the valid range is 1 to {MAX_HIDDEN}; give fewer hidden units")]
+    TooManyHidden {
+        /// The hidden units asked for.
+        n_hidden: usize,
+    },
+    /// The fit would need more memory than [`MEMORY_LIMIT_BYTES`].
+    #[error(
+        "a fit of {n_weights} weights to {n_samples} samples needs about {} of memory (JᵀJ is {n_weights} × {n_weights}, held about {} times, plus the Jacobian blocks), past the limit of {}; give fewer hidden units (the memory grows as their square) or fewer samples",
+        format_bytes(*estimate_bytes), WAVE + 3, format_bytes(*limit_bytes)
+    )]
+    TooLarge {
+        /// Weights and biases N.
+        n_weights: usize,
+        /// Training samples.
+        n_samples: usize,
+        /// The estimate, bytes ([`memory_estimate`]).
+        estimate_bytes: f64,
+        /// The limit, bytes.
+        limit_bytes: f64,
+    },
     /// A training option is out of range.
     #[error("option `{name}` = {value}: must be {requirement}")]
     InvalidOption {
@@ -197,6 +229,43 @@ pub enum TrainError {
         /// What is allowed.
         requirement: &'static str,
     },
+}
+
+/// Largest number of hidden units [`train`] accepts (and `--hidden`,
+/// `currents.hidden`): N = 6·500 + 2 = 3,002 weights for the current
+/// network, whose N × N normal equations (about 19 copies of 72 MB at once)
+/// and O(N³) solves per epoch are the most a fit on one machine should take.
+pub const MAX_HIDDEN: usize = 500;
+
+/// Most memory a fit may need, bytes (4 GiB): past it [`train`] refuses
+/// before allocating, rather than aborting when an allocation fails.
+pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Bytes as a user reads them: MiB, GiB or TiB.
+pub fn format_bytes(bytes: f64) -> String {
+    let g = bytes / (1024.0 * 1024.0 * 1024.0);
+    if g >= 1024.0 {
+        format!("{:.1} TiB", g / 1024.0)
+    } else if g >= 1.0 {
+        format!("{g:.1} GiB")
+    } else {
+        format!("{:.0} MiB", g * 1024.0)
+    }
+}
+
+/// Estimated peak memory of [`train`], bytes, for `n_samples` samples of
+/// `n_in` inputs and `n_out` outputs and `n_hidden` units (N weights): the
+/// N × N matrices alive at once (the running `JᵀJ`, one partial per chunk of
+/// a wave, and the Marquardt system with its factorisation copies), the
+/// N × (CHUNK·n_out) Jacobian blocks of a wave and their transposes, and the
+/// scaled samples. In f64 so that absurd sizes do not overflow.
+pub fn memory_estimate(n_samples: usize, n_in: usize, n_hidden: usize, n_out: usize) -> f64 {
+    let (s, i, o) = (n_hidden as f64, n_in as f64, n_out as f64);
+    let nw = s * i + s + o * s + o;
+    let square = (WAVE as f64 + 3.0) * nw * nw * 8.0;
+    let blocks = WAVE as f64 * 2.0 * nw * (CHUNK as f64 * o) * 8.0;
+    let data = 2.0 * n_samples as f64 * (i + o) * 8.0;
+    square + blocks + data
 }
 
 /// Samples per chunk of the parallel Jacobian products (fixed: results do not
@@ -451,6 +520,20 @@ pub fn train(
         return Err(TrainError::ZeroHidden);
     }
     check_options(options)?;
+    // Before anything of the network's size is allocated (saturating: the
+    // count itself may overflow for absurd sizes, the f64 estimate does not).
+    let estimate_bytes = memory_estimate(inputs.len(), n_in, n_hidden, n_out);
+    if estimate_bytes > MEMORY_LIMIT_BYTES {
+        return Err(TrainError::TooLarge {
+            n_weights: n_hidden.saturating_mul(n_in + n_out + 1).saturating_add(n_out),
+            n_samples: inputs.len(),
+            estimate_bytes,
+            limit_bytes: MEMORY_LIMIT_BYTES,
+        });
+    }
+    if n_hidden > MAX_HIDDEN {
+        return Err(TrainError::TooManyHidden { n_hidden });
+    }
 
     let input_scaling = MinMaxScaling::fit(inputs);
     let output_scaling = MinMaxScaling::fit(targets);
@@ -973,6 +1056,17 @@ mod tests {
         let err = train(&xb, &t, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
         assert!(matches!(err, TrainError::NonFinite { what: "input", sample: 0, component: 1, .. }));
         assert_eq!(train(&x, &t, 0, &o, &mut rng, &mut |_| {}).unwrap_err(), TrainError::ZeroHidden);
+        let e = train(&x, &t, 600, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert_eq!(e, TrainError::TooManyHidden { n_hidden: 600 });
+        assert!(e.to_string().contains("valid range is 1 to 500"), "{e}");
+        // Refused before any allocation of its size (which would abort).
+        let e = train(&x, &t, 100_000, &o, &mut rng, &mut |_| {}).unwrap_err();
+        assert!(matches!(e, TrainError::TooLarge { .. }), "{e}");
+        let m = e.to_string();
+        assert!(
+            m.contains("TiB of memory") && m.contains("limit of 4.0 GiB") && m.contains("fewer hidden units"),
+            "{m}"
+        );
         let empty = vec![vec![]; 3];
         let err = train(&empty, &t, 3, &o, &mut rng, &mut |_| {}).unwrap_err();
         assert_eq!(err, TrainError::ZeroDimension { what: "input" });

@@ -43,11 +43,12 @@ pub enum CurrentsCommand {
         /// NetCDF, CODAR or CSV (lon_deg/lat_deg/time) files.
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Hidden units s.
-        #[arg(long, default_value_t = 10)]
+        /// Hidden units s, 1 to 500 (the fit's memory grows as s²; it is
+        /// estimated first and a fit past 4 GiB is refused).
+        #[arg(long, default_value_t = 10, value_parser = parse_hidden)]
         hidden: usize,
-        /// Hold out every K-th time stamp and report held-out RMSE beside time interpolation's.
-        #[arg(long)]
+        /// Hold out every K-th time stamp (K >= 2) and report held-out RMSE beside time interpolation's.
+        #[arg(long, value_parser = parse_holdout)]
         holdout_every: Option<usize>,
         /// Seed of the initial weights.
         #[arg(long, default_value_t = 1)]
@@ -58,8 +59,8 @@ pub enum CurrentsCommand {
         /// Origin of the network's frame LAT,LON (default: the centre of the samples).
         #[arg(long, value_parser = parse_latlon, allow_hyphen_values = true)]
         origin: Option<LatLon>,
-        /// Training epochs at most.
-        #[arg(long, default_value_t = 1000)]
+        /// Training epochs at most, 1 to 100000.
+        #[arg(long, default_value_t = 1000, value_parser = parse_epochs)]
         epochs: usize,
         /// QC rule for NetCDF flags.
         #[arg(long, default_value = "primary", value_parser = parse_qc)]
@@ -102,6 +103,39 @@ fn parse_latlon(s: &str) -> Result<LatLon, String> {
     }
 }
 
+fn parse_count(s: &str, lo: usize, hi: usize, why: &str) -> Result<usize, String> {
+    let n: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number; give {lo} to {hi}"))?;
+    if (lo..=hi).contains(&n) { Ok(n) } else { Err(format!("{n} is outside the valid range {lo} to {hi}{why}")) }
+}
+
+fn parse_hidden(s: &str) -> Result<usize, String> {
+    use silentrun::currents::trainbr::{MAX_HIDDEN, MEMORY_LIMIT_BYTES, format_bytes, memory_estimate};
+    let why = match s.trim().parse::<usize>() {
+        // Say what such a fit would cost, without the samples (it costs more with them).
+        Ok(n) if n > MAX_HIDDEN => format!(
+            " (a fit of {n} hidden units needs at least {} of memory; the limit is {})",
+            format_bytes(memory_estimate(0, 3, n, 2)),
+            format_bytes(MEMORY_LIMIT_BYTES)
+        ),
+        _ => " (the fit's memory and time grow as the square and cube of the hidden units)".to_string(),
+    };
+    parse_count(s, 1, MAX_HIDDEN, &why)
+}
+
+fn parse_holdout(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 2 => Ok(n),
+        Ok(n) => Err(format!(
+            "{n} is outside the valid range 2 or more (1 would hold out every time stamp, leaving nothing to fit)"
+        )),
+        Err(_) => Err(format!("`{s}` is not a whole number; give 2 or more")),
+    }
+}
+
+fn parse_epochs(s: &str) -> Result<usize, String> {
+    parse_count(s, 1, 100_000, "")
+}
+
 fn parse_qc(s: &str) -> Result<QcRule, String> {
     match s {
         "primary" => Ok(QcRule::Primary),
@@ -114,26 +148,23 @@ fn iso(t: f64) -> String {
     format_utc(t)
 }
 
-fn print_grid(g: &GriddedCurrents, region: &LonLatBox) {
-    let step = |a: &[f64]| if a.len() > 1 { (a[a.len() - 1] - a[0]) / (a.len() - 1) as f64 } else { 0.0 };
+fn print_grid(g: &GriddedCurrents, region: &LonLatBox) -> Result<()> {
+    if let Some(p) = g.shape_problem(1) {
+        bail!("{}: {p}", g.source);
+    }
+    // Not empty: checked above.
+    let ends = |a: &[f64]| (a.first().copied().unwrap_or(f64::NAN), a.last().copied().unwrap_or(f64::NAN));
+    let step = |a: &[f64]| if a.len() > 1 { (ends(a).1 - ends(a).0) / (a.len() - 1) as f64 } else { 0.0 };
+    let ((lon0, lon1), (lat0, lat1), (t0, t1)) = (ends(&g.lon_deg), ends(&g.lat_deg), ends(&g.times_unix_s));
     println!(
-        "  grid: {} lon × {} lat = {} cells; lon {:.4}..{:.4} (step {:.4}°), lat {:.4}..{:.4} (step {:.4}°)",
+        "  grid: {} lon × {} lat = {} cells; lon {lon0:.4}..{lon1:.4} (step {:.4}°), lat {lat0:.4}..{lat1:.4} (step {:.4}°)",
         g.lon_deg.len(),
         g.lat_deg.len(),
         g.cells_per_slice(),
-        g.lon_deg[0],
-        g.lon_deg[g.lon_deg.len() - 1],
         step(&g.lon_deg),
-        g.lat_deg[0],
-        g.lat_deg[g.lat_deg.len() - 1],
         step(&g.lat_deg)
     );
-    println!(
-        "  times: {} from {} to {}",
-        g.times_unix_s.len(),
-        iso(g.times_unix_s[0]),
-        iso(*g.times_unix_s.last().expect("at least one time"))
-    );
+    println!("  times: {} from {} to {}", g.times_unix_s.len(), iso(t0), iso(t1));
     let range =
         |x: &[f64]| x.iter().filter(|v| v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
     let (ulo, uhi) = range(&g.u_mps);
@@ -144,9 +175,21 @@ fn print_grid(g: &GriddedCurrents, region: &LonLatBox) {
     );
     let c = g.coverage(region);
     println!(
-        "  region lon {}..{}, lat {}..{}: {} lon × {} lat cells, valid per time: {:?}",
-        region.lon_min, region.lon_max, region.lat_min, region.lat_max, c.columns, c.rows, c.valid_per_time
+        "  region lon {}..{}, lat {}..{}: {} lon × {} lat cells, valid per time: {}",
+        region.lon_min,
+        region.lon_max,
+        region.lat_min,
+        region.lat_max,
+        c.columns,
+        c.rows,
+        list(&c.valid_per_time)
     );
+    Ok(())
+}
+
+/// Numbers as a user reads them: `1, 2, 3`.
+fn list<T: std::fmt::Display>(x: &[T]) -> String {
+    x.iter().map(T::to_string).collect::<Vec<_>>().join(", ")
 }
 
 fn info(files: &[PathBuf], region: Option<LonLatBox>, qc: QcRule) -> Result<()> {
@@ -164,21 +207,34 @@ fn info(files: &[PathBuf], region: Option<LonLatBox>, qc: QcRule) -> Result<()> 
                 println!("  finite u, v cells: {}", r.finite_cells);
                 match &r.qc {
                     Some((flag, good)) => println!(
-                        "  QC: `{flag}`, keeping flag values {good:?} (pass, not_evaluated): {} cells",
+                        "  QC: `{flag}`, keeping flag values {} (pass, not_evaluated): {} cells",
+                        list(good),
                         g.valid_cells()
                     ),
                     None => println!("  QC: none applied"),
                 }
-                print_grid(&g, &region);
+                if !r.dropped_times.is_empty() {
+                    println!(
+                        "  time: {} of {} values of `{}` are missing (fill values); those slices are dropped (indices {})",
+                        r.dropped_times.len(),
+                        r.dropped_times.len() + g.times_unix_s.len(),
+                        r.time_name,
+                        list(&r.dropped_times)
+                    );
+                }
+                if r.time_reordered {
+                    println!("  time: the slices of `{}` are stored out of time order; they are sorted", r.time_name);
+                }
+                print_grid(&g, &region)?;
             }
             "ruv" | "tuv" => {
                 let c = CtfFile::read(f)?;
                 println!(
-                    "  CODAR CTF {}; site {}; time {}; origin {:?}",
+                    "  CODAR CTF {}; site {}; time {}; origin {}",
                     c.header_value("FileType").unwrap_or("?"),
                     c.header_value("Site").unwrap_or("?"),
                     iso(c.timestamp_unix_s()?),
-                    c.origin()
+                    c.origin().map_or("not given".to_string(), |(lat, lon)| format!("{lat} N, {lon} E"))
                 );
                 for (k, t) in c.tables.iter().enumerate() {
                     println!(
@@ -217,7 +273,6 @@ fn fit(
     out: &Path,
     record_epochs: bool,
 ) -> Result<()> {
-    anyhow::ensure!(hidden >= 1, "--hidden must be at least 1");
     let paths: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
     let samples = geographic_samples(&paths, qc, region.as_ref())?;
     anyhow::ensure!(
@@ -268,7 +323,7 @@ fn report(m: &NetworkModel) {
         t.gamma, t.alpha, t.beta, t.e_d, t.e_w, t.sigma_hat
     );
     println!(
-        "  epochs {}  stop: {:?}  final μ {:.2e}  final gradient {:.2e}",
+        "  epochs {}  stop: {}  final μ {:.2e}  final gradient {:.2e}",
         t.epochs, t.stop, t.final_mu, t.final_gradient
     );
     println!("  training RMSE: u {:.4} m/s, v {:.4} m/s", t.rmse_train[0], t.rmse_train[1]);
@@ -291,6 +346,11 @@ fn sample(source: &Path, at: &str) -> Result<()> {
         .ok()
         .or_else(|| parse_utc(time))
         .with_context(|| format!("--at: time `{time}` is neither ISO 8601 nor seconds"))?;
+    use silentrun::currents::{latitude_problem, longitude_problem};
+    if let Some(p) = latitude_problem(lat).or_else(|| longitude_problem(lon)) {
+        bail!("--at `{at}`: {p}");
+    }
+    anyhow::ensure!(t.is_finite(), "--at `{at}`: time `{time}` is not finite");
     let p = LatLon { lat_deg: lat, lon_deg: lon };
     let ext = source.extension().and_then(|e| e.to_str()).unwrap_or("").to_lowercase();
     let (u, v, how) = if ext == "json" {

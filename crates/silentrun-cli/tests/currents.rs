@@ -101,3 +101,147 @@ fn default_run_on_real_data_reports_its_currents() {
     assert!(ok, "{err}");
     assert!(out.contains("currents: network with 10 hidden units fitted by trainbr"), "{out}");
 }
+
+#[path = "../../silentrun/src/currents/test_cdf1.rs"]
+mod cdf1;
+
+/// Runs the binary on hostile input: it must fail cleanly (no panic, no
+/// abort) with a message naming every one of `needles`.
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(if err.starts_with("error: invalid value") { 2 } else { 1 }), "{args:?}: {err}");
+    assert!(!err.contains("panicked") && !err.contains("Some("), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` missing from: {err}");
+    }
+    err
+}
+
+#[test]
+fn hostile_netcdf_files_are_refused_naming_file_and_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: Vec<u8>| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.display().to_string()
+    };
+    let (lat, lon) = ([39.0, 39.1], [-73.2, -73.1]);
+    let f = write("no_time.nc", cdf1::totals(&[], &lat, &lon, None, None));
+    refused(&["currents", "info", &f], &["no_time.nc", "`time`", "length 0"]);
+    refused(&["currents", "sample", &f, "--at", "-73.15,39.05,0"], &["no_time.nc", "`time`"]);
+    let f = write("no_lat.nc", cdf1::totals(&[0.0], &[], &lon, None, None));
+    refused(&["currents", "info", &f], &["no_lat.nc", "`lat`", "length 0"]);
+    let f = write("no_lon.nc", cdf1::totals(&[0.0], &lat, &[], None, None));
+    let out = dir.path().join("m.json");
+    refused(&["currents", "fit", &f, "--out", out.to_str().unwrap()], &["no_lon.nc", "`lon`", "length 0"]);
+    let f = write("fast.nc", cdf1::totals(&[0.0], &lat, &lon, Some(vec![0.1, 0.2, 1e30, 0.1]), None));
+    refused(&["currents", "info", &f], &["fast.nc", "variable `u`", "1e30 m/s", "at most 10 m/s"]);
+    let f = write("rep.nc", cdf1::totals(&[0.0, 0.0], &lat, &lon, None, None));
+    refused(&["currents", "info", &f], &["rep.nc", "time variable `time` repeats"]);
+    // Descending time: read, sorted and said so.
+    let f = write("desc.nc", cdf1::totals(&[3600.0, 0.0], &lat, &lon, None, None));
+    let (ok, out, err) = silentrun(&["currents", "info", &f]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("out of time order; they are sorted")
+            && out.contains("from 1970-01-01T00:00:00Z to 1970-01-01T01:00:00Z"),
+        "{out}"
+    );
+}
+
+#[test]
+fn hostile_fit_options_and_samples_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.json");
+    let out = out.to_str().unwrap();
+    let nc = data(TOTALS).display().to_string();
+    // Absurd sizes: refused before anything is allocated, with the estimate and the limit.
+    refused(
+        &["currents", "fit", &nc, "--hidden", "100000", "--out", out],
+        &["--hidden", "1 to 500", "TiB", "limit is 4.0 GiB"],
+    );
+    refused(&["currents", "fit", &nc, "--hidden", "0", "--out", out], &["--hidden", "1 to 500"]);
+    refused(
+        &["currents", "fit", &nc, "--holdout-every", "0", "--out", out],
+        &["--holdout-every", "valid range 2 or more"],
+    );
+    refused(
+        &["currents", "fit", &nc, "--holdout-every", "1", "--out", out],
+        &["--holdout-every", "valid range 2 or more"],
+    );
+    let csv = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let head = "lon_deg,lat_deg,time,u_mps,v_mps\n";
+    let one = csv("one.csv", &format!("{head}-73.4,39.0,2022-02-21T12:00:00Z,0.1,-0.2\n"));
+    refused(&["currents", "fit", &one, "--out", out], &["one.csv", "1 training samples", "at least 31"]);
+    let north = csv(
+        "north.csv",
+        &format!("{head}-73.4,39.0,2022-02-21T12:00:00Z,0.1,-0.2\n-73.4,95,2022-02-21T12:00:00Z,0.1,-0.2\n"),
+    );
+    refused(
+        &["currents", "fit", &north, "--out", out],
+        &["north.csv", "line 3, column lat_deg", "latitude 95", "[-90, 90]"],
+    );
+    let dup = csv("dup.csv", "lon_deg,lat_deg,time,u_mps,v_mps,lat_deg\n");
+    refused(&["currents", "info", &dup], &["dup.csv", "line 1", "column `lat_deg` appears twice"]);
+    assert!(!Path::new(out).exists());
+}
+
+#[test]
+fn hostile_model_files_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("seab.json");
+    let files: Vec<String> = (0..2)
+        .map(|h| data(&format!("codar/radials/SEAB/RDLi_SEAB_2019_01_01_{h:02}00.ruv")).display().to_string())
+        .collect();
+    let (ok, _, err) = silentrun(&[
+        "currents",
+        "fit",
+        &files[0],
+        &files[1],
+        "--hidden",
+        "2",
+        "--epochs",
+        "3",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let mut json: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+    json["origin"]["lat_deg"] = 95.0.into();
+    let bad = dir.path().join("north.json");
+    std::fs::write(&bad, json.to_string()).unwrap();
+    refused(
+        &["currents", "sample", bad.to_str().unwrap(), "--at", "-73.9,40.3,0"],
+        &["north.json", "field `origin`", "latitude 95"],
+    );
+    refused(&["currents", "sample", model.to_str().unwrap(), "--at", "-73.9,95,0"], &["--at", "latitude 95"]);
+    // Radial files print their origin as a place, not as debug output.
+    let (ok, out, err) = silentrun(&["currents", "info", &files[0]]);
+    assert!(ok && out.contains("origin 40.3668167 N, -73.9735333 E") && !out.contains("Some("), "{out}{err}");
+}
+
+/// The day aggregated along time (shared data, when present): its time
+/// coordinate has missing values, which are dropped and reported.
+#[test]
+fn aggregated_file_with_missing_times_is_read_or_refused_clearly() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/codar/totals/2019-01-01/20190101T000000Z-20190101T230000Z_aggregated.nc");
+    if !f.exists() {
+        eprintln!("skipped: {} is not here", f.display());
+        return;
+    }
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_silentrun")).args(["currents", "info", f.to_str().unwrap()]).output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    if out.status.success() {
+        assert!(stdout.contains("are missing (fill values); those slices are dropped"), "{stdout}");
+    } else {
+        assert!(stderr.contains("aggregated.nc") && stderr.contains("`time`"), "{stderr}");
+    }
+}

@@ -50,7 +50,8 @@ pub(crate) fn readable(x: f64) -> String {
 
 /// Why a velocity component (m/s) is not a plausible current, or None when it is.
 pub fn velocity_problem(component_mps: f64) -> Option<String> {
-    (!(component_mps.abs() <= MAX_CURRENT_MPS)).then(|| {
+    // NaN is not a current either: written so that it fails the test.
+    (component_mps.is_nan() || component_mps.abs() > MAX_CURRENT_MPS).then(|| {
         format!(
             "{} m/s is not a plausible current: |u| and |v| must be at most {MAX_CURRENT_MPS} m/s (check the units and the fill value)",
             readable(component_mps)

@@ -65,9 +65,12 @@ pub enum CurrentsCommand {
         /// QC rule for NetCDF flags.
         #[arg(long, default_value = "primary", value_parser = parse_qc)]
         qc: QcRule,
-        /// Where to write the model (JSON).
+        /// Where to write the model (JSON); refused if the file exists (see --force).
         #[arg(long)]
         out: PathBuf,
+        /// Replace an existing model file.
+        #[arg(long)]
+        force: bool,
         /// Also keep every epoch's record in the model file.
         #[arg(long)]
         record_epochs: bool,
@@ -373,7 +376,25 @@ fn sample(source: &Path, at: &str) -> Result<()> {
 pub fn run(cmd: &CurrentsCommand) -> Result<()> {
     match cmd {
         CurrentsCommand::Info { files, region, qc } => info(files, *region, *qc),
-        CurrentsCommand::Fit { files, hidden, holdout_every, seed, region, origin, epochs, qc, out, record_epochs } => {
+        CurrentsCommand::Fit {
+            files,
+            hidden,
+            holdout_every,
+            seed,
+            region,
+            origin,
+            epochs,
+            qc,
+            out,
+            force,
+            record_epochs,
+        } => {
+            // As every output: nothing a user wrote is replaced unless they ask, and they learn it before the fit.
+            anyhow::ensure!(
+                *force || !out.exists(),
+                "{}: the file exists; pass --force to replace it, or choose another --out",
+                out.display()
+            );
             fit(files, *hidden, *holdout_every, *seed, *region, *origin, *epochs, *qc, out, *record_epochs)
         }
         CurrentsCommand::Sample { source, at } => sample(source, at),

@@ -61,6 +61,13 @@ fn fit_radials_with_held_out_hours_then_run_a_scenario_on_the_model() {
     let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
     assert_eq!(json["format"], "silentrun-current-network/1");
     assert_eq!(json["network"]["n_hidden"], 6);
+    // The model is not replaced unless asked, and the refusal comes before the fit.
+    let (ok, _, err) = silentrun(&args);
+    assert!(!ok && err.contains("the file exists") && err.contains("--force"), "{err}");
+    args.push("--force");
+    let (ok, _, err) = silentrun(&args);
+    assert!(ok, "{err}");
+    assert_eq!(serde_json::from_slice::<serde_json::Value>(&std::fs::read(&model).unwrap()).unwrap(), json);
 
     // Sampling the model gives a current of plausible size near Sea Bright.
     let (ok, out, err) =

@@ -97,7 +97,9 @@ pub fn write_run(
     let world = World::build_with(&explicit, current.field.clone())?;
     let strategy = world.strategy_in(&Registry::builtin())?;
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log);
+    let mut progress = RunProgress::new(&world, verbose);
+    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut (&mut log, &mut progress));
+    progress.finish();
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
     run.write(out)?;
     if verbose {
@@ -113,6 +115,56 @@ pub fn write_run(
         plot_cmd::after_run(out, shown, &run, &FigureOptions::default(), verbose)?;
     }
     Ok(outcome)
+}
+
+/// A run's progress: a bar on a terminal; otherwise a line every tenth of the run when the run
+/// is long enough to wonder (more than 10⁷ vehicle-steps), so a long run is never silent.
+struct RunProgress {
+    bar: Option<indicatif::ProgressBar>,
+    lines: bool,
+    t0: f64,
+    span: f64,
+    next_tenth: u32,
+}
+
+impl RunProgress {
+    fn new(world: &World, show: bool) -> Self {
+        let span = world.steps as f64 * world.dt;
+        let work = world.steps as f64 * world.vehicles.len() as f64;
+        let terminal = show && std::io::stderr().is_terminal();
+        let bar = terminal.then(|| {
+            let b = indicatif::ProgressBar::new(world.steps as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} run [{bar:30}] {pos}/{len} steps, {eta} left")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            b
+        });
+        let lines = show && !terminal && work > 1e7;
+        if lines {
+            eprintln!("silentrun run: {} vehicles × {} steps", world.vehicles.len(), world.steps);
+        }
+        Self { bar, lines, t0: world.t0, span, next_tenth: 1 }
+    }
+
+    fn finish(self) {
+        if let Some(b) = self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl silentrun::sim::Observer for RunProgress {
+    fn stepped(&mut self, e: &silentrun::sim::Stepped<'_>) {
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+        if self.lines && e.t - self.t0 >= self.span * f64::from(self.next_tenth) / 10.0 {
+            eprintln!("silentrun run: {} % (t = {:.2} h)", self.next_tenth * 10, e.t / 3600.0);
+            self.next_tenth += 1;
+        }
+    }
 }
 
 fn print_run(outcome: &RunOutcome, file: &str, seed: u64, notes: &[String], out: &Path) {

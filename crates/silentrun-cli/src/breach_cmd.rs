@@ -22,20 +22,27 @@ pub fn breach(a: &BreachArgs) -> Result<()> {
     let explicit = resolve_named(&spec, 0, &file)?;
     // Breach analysis needs no currents: a still field keeps it cheap.
     let world = World::build_with(&explicit, std::sync::Arc::new(silentrun::currents::NoCurrent))?;
+    // Refuse a grid that cannot fit before allocating it.
+    let bytes_per_node = silentrun::limits::BREACH_BYTES_PER_NODE;
+    silentrun::limits::grid_request("--resolution-m", world.region, h, bytes_per_node).map_err(anyhow::Error::msg)?;
     let at = a.at.unwrap_or(world.t0);
     let r = analyse(&world.reference_scene(), from, to, at, h)
-        .with_context(|| format!("no crossing from {from:?} to {to:?} avoids the obstacles"))?;
-    println!("silentrun breach: {file}, sensors frozen at t = {at} s, grid {h} m, {from:?} → {to:?}");
+        .with_context(|| format!("no crossing from {from} to {to} avoids the obstacles"))?;
+    println!("silentrun breach: {file}, sensors frozen at t = {at} s, grid {h} m, {from} → {to}");
     println!(
         "  least exposure of any crossing: {:.1} E·m (grid value {:.1}), path {:.1} km",
         r.least_exposure_e_m,
         r.least_exposure_grid_e_m,
         path_length(&r.least_exposure_path) / 1000.0
     );
-    println!(
-        "  maximal breach: every crossing comes within {:.0} m of a sensor; the best path keeps that distance",
-        r.breach_distance_m
-    );
+    if world.network.sensors.is_empty() {
+        println!("  maximal breach: the scenario has no sensors, so no crossing comes near one");
+    } else {
+        println!(
+            "  maximal breach: every crossing comes within {:.0} m of a sensor; the best path keeps that distance",
+            r.breach_distance_m
+        );
+    }
     create_dir(&a.out)?;
     write_json(&a.out.join("breach.json"), &r, KeyOrder::Declared)?;
     let mut rows = Vec::new();

@@ -58,6 +58,10 @@ pub fn optimal(a: &OptimalArgs) -> Result<()> {
     let s = explicit.spec();
     let current = silentrun::currents::build::build_current(&s.currents, &s.current_domain(), &file, &mut |_| {})?;
     let world = World::build_with(&explicit, current.field)?;
+    // The references re-solve at h/2: size that grid before allocating it.
+    let per_node = silentrun::limits::OPTIMAL_BYTES_PER_NODE;
+    silentrun::limits::grid_request("--resolution-m", world.region, a.resolution_m / 2.0, per_node)
+        .map_err(|e| anyhow::anyhow!("{e} (the optimal references re-solve at half the spacing)"))?;
     let options = ReferenceOptions { h: a.resolution_m, refine_sweeps: a.refine };
     run(&world, a.run_index, a.vehicle, options, &a.out)
 }
@@ -76,7 +80,8 @@ fn run(
     }
     let registry = Registry::builtin();
     let strategies = registry.strategies();
-    let outcomes: Vec<_> = strategies.iter().map(|s| simulate(world, s.as_ref(), run_index, &mut ())).collect();
+    let outcomes =
+        strategies.iter().map(|s| simulate(world, s.as_ref(), run_index, &mut ())).collect::<Result<Vec<_>, _>>()?;
     let (scene, vehicles) = (world.reference_scene(), world.reference_vehicles());
     // The reference of a vehicle that runs out of time: moving for all of tf, ending anywhere.
     let free_end = free_end_with_bound(&scene, &vehicles, FREE_END_H_M);

@@ -87,7 +87,7 @@ pub fn write_run(
     let world = World::build_with(&explicit, current.field.clone())?;
     let strategy = world.strategy_in(&Registry::builtin())?;
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log);
+    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log)?;
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
     run.write(out)?;
     if verbose {

@@ -43,7 +43,7 @@
 //! spec.vehicles.random.as_mut().unwrap().goal_distance_km = [2.0, 3.0];
 //! let explicit = resolve(&spec, 0).unwrap();
 //! let world = World::build(&explicit).unwrap();
-//! let out = simulate(&world, &PotentialField, 0, &mut ());
+//! let out = simulate(&world, &PotentialField, 0, &mut ()).unwrap();
 //! assert_eq!(out.vehicles.len(), 5);
 //! ```
 
@@ -54,6 +54,7 @@ pub mod experiment;
 pub mod figures;
 pub mod frames;
 pub mod geometry;
+pub mod limits;
 pub mod metrics;
 pub mod optimal;
 pub mod output;

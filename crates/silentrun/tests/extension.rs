@@ -149,7 +149,7 @@ fn a_strategy_and_a_vehicle_model_from_outside_run_compare_and_draw() {
     // It runs in the simulator: the hovercraft keeps its speed and every vehicle arrives.
     let mut check = TurnsAtOnce::default();
     let mut log = TrajectoryLog::default();
-    let out = simulate(&world, strategy.as_ref(), 0, &mut (&mut check, &mut log));
+    let out = simulate(&world, strategy.as_ref(), 0, &mut (&mut check, &mut log)).unwrap();
     assert!(check.steps > 100 && check.worst < 1e-9, "{} steps, speed error {}", check.steps, check.worst);
     assert_eq!(out.strategy, "bee-line");
     assert_eq!(out.fleet.arrivals, 2, "{:?}", out.vehicles);

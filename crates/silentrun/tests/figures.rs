@@ -25,7 +25,7 @@ fn small_run(toml: &str) -> Run {
     let explicit = resolve_named(&spec, 0, "small.toml").unwrap();
     let world = World::build(&explicit).unwrap();
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, &PotentialField, 0, &mut log);
+    let outcome = simulate(&world, &PotentialField, 0, &mut log).unwrap();
     let output =
         RunOutput::from_simulation(world, Arc::new(PotentialField), &log.rows, &outcome, "small.toml", 0).unwrap();
     Run { output }

@@ -29,7 +29,7 @@ fn no_arriving_vehicle_beats_the_optimum() {
             .collect();
         let mut compared = 0;
         for s in Registry::builtin().strategies() {
-            let out = simulate(&w, s.as_ref(), 0, &mut ());
+            let out = simulate(&w, s.as_ref(), 0, &mut ()).unwrap();
             for (v, (o, lower)) in out.vehicles.iter().zip(&optima) {
                 assert!(
                     o.arrival_time_s <= w.t_final() && o.length_m <= w.vehicles[v.vehicle].speed * w.t_final() + 1.0

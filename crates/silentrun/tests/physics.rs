@@ -46,7 +46,7 @@ fn straight_pass_by_a_sensor_has_exposure_k_pi_over_d() {
         sy = 10.0 + d_km,
     );
     let w = world(&toml);
-    let out = simulate(&w, &ObstacleAvoidance, 0, &mut ());
+    let out = simulate(&w, &ObstacleAvoidance, 0, &mut ()).unwrap();
     let exposure = out.vehicles[0].exposure_e_m;
     let infinite_line = 1000.0 * k * std::f64::consts::PI / d_km;
     let finite_line = 1000.0 * k / d_km * 2.0 * (length_km / 2.0 / d_km).atan();
@@ -83,7 +83,7 @@ fn goes_around_an_obstacle_on_the_straight_line() {
     for s in Registry::builtin().strategies() {
         let strategy = s.name();
         let mut log = TrajectoryLog::default();
-        let out = simulate(&w, s.as_ref(), 0, &mut log);
+        let out = simulate(&w, s.as_ref(), 0, &mut log).unwrap();
         let v = &out.vehicles[0];
         assert!(v.arrived, "{strategy}: {:?}", v.outcome);
         assert_eq!(v.obstacle_entries, 0, "{strategy}");
@@ -113,7 +113,7 @@ fn escapes_the_local_minimum_behind_a_symmetric_obstacle() {
     let mut spec = ScenarioSpec::from_toml_str(&toml, "test").unwrap();
     spec.time.end_s = 12.0 * 3600.0; // time for a few escapes of growing length
     let w = World::build(&resolve(&spec, 0).unwrap()).unwrap();
-    let out = simulate(&w, &ObstacleAvoidance, 0, &mut ());
+    let out = simulate(&w, &ObstacleAvoidance, 0, &mut ()).unwrap();
     let v = &out.vehicles[0];
     assert!(v.local_minimum_escapes >= 1, "{v:?}");
     assert!(v.arrived, "{:?}", v.outcome);
@@ -136,7 +136,7 @@ fn head_on_vehicles_do_not_collide() {
     let w = world(&toml);
     for s in Registry::builtin().strategies() {
         let strategy = s.name();
-        let out = simulate(&w, s.as_ref(), 0, &mut ());
+        let out = simulate(&w, s.as_ref(), 0, &mut ()).unwrap();
         assert_eq!(out.fleet.collisions, 0, "{strategy}");
         assert!(out.fleet.min_separation_m.unwrap() > 1000.0, "{strategy}: {:?}", out.fleet.min_separation_m);
         assert_eq!(
@@ -163,8 +163,8 @@ fn potential_field_avoids_a_sensor_that_obstacle_avoidance_meets() {
         "
     );
     let w = world(&toml);
-    let pf = simulate(&w, &PotentialField, 0, &mut ());
-    let oa = simulate(&w, &ObstacleAvoidance, 0, &mut ());
+    let pf = simulate(&w, &PotentialField, 0, &mut ()).unwrap();
+    let oa = simulate(&w, &ObstacleAvoidance, 0, &mut ()).unwrap();
     assert!(oa.vehicles[0].detected);
     assert!(!pf.vehicles[0].detected);
     assert!(
@@ -191,8 +191,8 @@ fn power_uses_the_water_relative_velocity() {
             "
         )
     };
-    let follow = simulate(&world(&base(0.3)), &ObstacleAvoidance, 0, &mut ());
-    let head = simulate(&world(&base(-0.3)), &ObstacleAvoidance, 0, &mut ());
+    let follow = simulate(&world(&base(0.3)), &ObstacleAvoidance, 0, &mut ()).unwrap();
+    let head = simulate(&world(&base(-0.3)), &ObstacleAvoidance, 0, &mut ()).unwrap();
     let (f, h) = (&follow.vehicles[0], &head.vehicles[0]);
     let t = f.time_under_way_s;
     // Straight track at 2 m/s: ‖q̇ − υ‖² = 1.7² or 2.3², times the time under way.
@@ -227,8 +227,8 @@ fn guided_goes_around_a_sensor_and_replans_around_a_sensed_obstacle() {
     "#;
     let w = world(toml);
     let mut log = TrajectoryLog::default();
-    let guided = simulate(&w, &Guided, 0, &mut log);
-    let oa = simulate(&w, &ObstacleAvoidance, 0, &mut ());
+    let guided = simulate(&w, &Guided, 0, &mut log).unwrap();
+    let oa = simulate(&w, &ObstacleAvoidance, 0, &mut ()).unwrap();
     let g = &guided.vehicles[0];
     assert!(g.arrived, "{g:?}");
     assert_eq!(g.obstacle_entries, 0);

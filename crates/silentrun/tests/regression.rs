@@ -32,7 +32,7 @@ fn write_outputs(dir: &Path) {
     for strategy in Registry::builtin().strategies() {
         let world = World::build(&resolve_named(&spec, 0, FILE).unwrap()).unwrap();
         let mut log = TrajectoryLog::default();
-        let outcome = simulate(&world, strategy.as_ref(), 0, &mut log);
+        let outcome = simulate(&world, strategy.as_ref(), 0, &mut log).unwrap();
         let run = RunOutput::from_simulation(world, strategy.clone(), &log.rows, &outcome, FILE, 0).unwrap();
         let out = dir.join("runs").join(strategy.name());
         run.write(&out).unwrap();

@@ -50,7 +50,7 @@ fn default_sub_step_is_converged() {
         let mut s = spec.clone();
         s.vehicles.sub_step_s = sub;
         let w = World::build(&resolve(&s, 0).unwrap()).unwrap();
-        simulate(&w, &PotentialField, 0, &mut ()).fleet
+        simulate(&w, &PotentialField, 0, &mut ()).unwrap().fleet
     };
     let (a, b) = (metrics(0.05), metrics(0.025));
     for (name, x, y) in [
@@ -70,7 +70,7 @@ fn remus_rows_carry_telemetry_and_hold_ground_speed() {
     spec.vehicles.random.as_mut().unwrap().goal_distance_km = [3.0, 3.5];
     let w = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let mut log = TrajectoryLog::default();
-    let out = simulate(&w, &ObstacleAvoidance, 0, &mut log);
+    let out = simulate(&w, &ObstacleAvoidance, 0, &mut log).unwrap();
     let settled: Vec<_> = log.rows.iter().filter(|r| r.moving && r.t > 120.0).collect();
     assert!(!settled.is_empty());
     for r in &settled {

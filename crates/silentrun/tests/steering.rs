@@ -45,7 +45,7 @@ fn run_with(strategy: Arc<dyn Strategy>, after: f64) -> (RunOutput, Seen) {
     let world = World::build(&resolve_named(&spec, 0, "small.toml").unwrap()).unwrap();
     let mut probe = Probe { after, seen: None };
     let mut log = TrajectoryLog::default();
-    let out = simulate(&world, strategy.as_ref(), 0, &mut (&mut probe, &mut log));
+    let out = simulate(&world, strategy.as_ref(), 0, &mut (&mut probe, &mut log)).unwrap();
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &out, "small.toml", 0).unwrap();
     (run, probe.seen.expect("vehicle 0 was steered without an escape"))
 }

@@ -201,7 +201,7 @@ pub fn compare_in(
             progress();
             out
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let per_run: Vec<CompareRun> = outcomes
         .chunks(strategies.len().max(1))
         .enumerate()

@@ -17,6 +17,46 @@ pub enum PolygonError {
     /// The vertex list turns both ways or winds more than once.
     #[error("the polygon is not convex (the boundary turns the other way at vertex {0})")]
     NotConvex(usize),
+    /// Two edges that do not share a vertex cross (a bow-tie or a star):
+    /// edge `i` runs from vertex `i` to vertex `i + 1` (the last one back to vertex 0).
+    #[error(
+        "the polygon is self-intersecting: edge {first} (vertex {first} to {first_end}) crosses edge {second} (vertex {second} to {second_end})"
+    )]
+    SelfIntersecting {
+        /// The first crossing edge.
+        first: usize,
+        /// Its end vertex.
+        first_end: usize,
+        /// The second crossing edge.
+        second: usize,
+        /// Its end vertex.
+        second_end: usize,
+    },
+}
+
+/// The first pair of non-adjacent edges of the closed vertex list that cross, if any.
+fn self_intersection(vertices: &[Vec2]) -> Option<PolygonError> {
+    let n = vertices.len();
+    let edge = |i: usize| (vertices[i], vertices[(i + 1) % n]);
+    for i in 0..n {
+        for j in (i + 2)..n {
+            // Edges i and j share a vertex when j == i + 1 or (i == 0 and j == n - 1).
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            let (a, b) = edge(i);
+            let (c, d) = edge(j);
+            if segments_intersect(a, b, c, d) {
+                return Some(PolygonError::SelfIntersecting {
+                    first: i,
+                    first_end: (i + 1) % n,
+                    second: j,
+                    second_end: (j + 1) % n,
+                });
+            }
+        }
+    }
+    None
 }
 
 /// A convex polygon with vertices stored counter-clockwise, metres.
@@ -41,7 +81,8 @@ impl ConvexPolygon {
         let eps = 1e-12 * scale * scale;
         let area2: f64 = (0..n).map(|i| cross(vertices[i], vertices[(i + 1) % n])).sum();
         if area2.abs() <= eps {
-            return Err(PolygonError::Degenerate(0));
+            // A bow-tie has zero net area too: say it crosses itself, not that it is flat.
+            return Err(self_intersection(&vertices).unwrap_or(PolygonError::Degenerate(0)));
         }
         if area2 < 0.0 {
             vertices.reverse();
@@ -63,12 +104,12 @@ impl ConvexPolygon {
                 return Err(PolygonError::Degenerate((i + 1) % n));
             }
             if turn < 0.0 {
-                return Err(PolygonError::NotConvex((i + 1) % n));
+                return Err(self_intersection(&vertices).unwrap_or(PolygonError::NotConvex((i + 1) % n)));
             }
             total_turn += turn.atan2(e1.dot(&e2));
         }
         if (total_turn - std::f64::consts::TAU).abs() > 1e-6 {
-            return Err(PolygonError::NotConvex(0));
+            return Err(self_intersection(&vertices).unwrap_or(PolygonError::NotConvex(0)));
         }
         let mut lo = vertices[0];
         let mut hi = vertices[0];
@@ -181,7 +222,12 @@ mod tests {
                 vec2(a.cos(), a.sin())
             })
             .collect();
-        assert!(matches!(ConvexPolygon::new(star), Err(PolygonError::NotConvex(_))));
+        assert!(matches!(ConvexPolygon::new(star), Err(PolygonError::SelfIntersecting { .. })));
+        let bow_tie = vec![vec2(0.0, 0.0), vec2(1.0, 1.0), vec2(1.0, 0.0), vec2(0.0, 1.0)];
+        assert_eq!(
+            ConvexPolygon::new(bow_tie),
+            Err(PolygonError::SelfIntersecting { first: 0, first_end: 1, second: 2, second_end: 3 })
+        );
         assert!(matches!(
             ConvexPolygon::new(vec![vec2(0.0, f64::NAN), vec2(1.0, 0.0), vec2(0.0, 1.0)]),
             Err(PolygonError::NotFinite(0))

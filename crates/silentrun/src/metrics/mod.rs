@@ -69,8 +69,9 @@ pub struct VehicleMetrics {
     pub local_minimum_escapes: usize,
     /// Whether it used up its escapes and stayed stuck.
     pub gave_up_escaping: bool,
-    /// Time during which the commanded ground speed was out of reach (dynamic
-    /// models: the needed water speed exceeds the top speed), s.
+    /// Time during which the propeller ran at its rpm limit, the commanded
+    /// ground speed out of reach (dynamic models; feed-forward or PI loop at
+    /// the limit), s.
     pub propeller_saturated_s: f64,
 }
 

@@ -28,6 +28,17 @@ pub enum Side {
     North,
 }
 
+impl std::fmt::Display for Side {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Side::West => "west",
+            Side::East => "east",
+            Side::South => "south",
+            Side::North => "north",
+        })
+    }
+}
+
 impl std::str::FromStr for Side {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

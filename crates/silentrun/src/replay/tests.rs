@@ -42,7 +42,7 @@ fn tiny() -> (World, Vec<TrajectoryRow>, RunOutcome) {
     let spec = ScenarioSpec::from_toml_str(TINY, "tiny").unwrap();
     let world = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, &PotentialField, 0, &mut log);
+    let outcome = simulate(&world, &PotentialField, 0, &mut log).unwrap();
     (world, log.rows, outcome)
 }
 

@@ -18,6 +18,7 @@ use crate::planner::PlannerSpec;
 use crate::registry::Registry;
 use crate::sensors::{DetectionSpec, SensorSpec};
 use crate::units::km_to_m;
+use crate::vehicle::VehicleInit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -116,7 +117,7 @@ pub struct RandomSensorsSpec {
     #[serde(default = "default_noise")]
     pub noise_sigma: f64,
     /// [min, max] speed, m/s.
-    #[serde(default = "default_sensor_speed")]
+    #[serde(default = "default_sensor_speed", deserialize_with = "crate::checks::pair::one")]
     pub speed_mps: [f64; 2],
 }
 
@@ -146,6 +147,7 @@ impl Default for ObstaclesSpec {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Vertices in order (either orientation), km.
+    #[serde(deserialize_with = "crate::checks::pair::list")]
     pub vertices_km: Vec<[f64; 2]>,
 }
 
@@ -198,9 +200,10 @@ pub struct VehiclesSpec {
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Start, km.
+    #[serde(deserialize_with = "crate::checks::pair::one")]
     pub start_km: [f64; 2],
     /// Goal, km; without one the vehicle keeps `course_deg`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "crate::checks::pair::optional")]
     pub goal_km: Option<[f64; 2]>,
     /// Course to keep when there is no goal, degrees clockwise from north.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -225,6 +228,7 @@ pub struct RandomVehiclesSpec {
     /// How many.
     pub count: usize,
     /// [min, max] straight-line distance from start to goal, km.
+    #[serde(deserialize_with = "crate::checks::pair::one")]
     pub goal_distance_km: [f64; 2],
     /// Starts and goals keep this distance from the sides of S, km.
     #[serde(default = "default_margin")]
@@ -302,7 +306,29 @@ impl ScenarioSpec {
     /// The strategy and the vehicle model it names are registered in `registry`.
     pub fn check_names(&self, registry: &Registry) -> std::result::Result<(), crate::error::FieldError> {
         registry.strategy(&self.planner.strategy, "planner.strategy")?;
-        registry.vehicle_model(&self.vehicles.vehicle, "vehicles.vehicle").map(|_| ())
+        let model = registry.vehicle_model(&self.vehicles.vehicle, "vehicles.vehicle")?;
+        // The model checks the settings it uses (a REMUS 100 its sub-step and
+        // top speed; the kinematic model none): with the fleet's speed, then
+        // with every vehicle's own, blaming the field that set it.
+        let init = |speed: f64| VehicleInit {
+            position: crate::geometry::Vec2::zeros(),
+            heading: 0.0,
+            speed,
+            max_turn_rate: self.vehicles.max_turn_rate_deg_s.to_radians(),
+            sub_step_s: self.vehicles.sub_step_s,
+        };
+        model.validate(&init(self.vehicles.speed_mps))?;
+        for (i, v) in self.vehicles.list.iter().enumerate() {
+            if let Some(speed) = v.speed_mps {
+                model.validate(&init(speed)).map_err(|mut e| {
+                    if e.field == "vehicles.speed_mps" {
+                        e.field = format!("vehicles.list[{i}].speed_mps");
+                    }
+                    e
+                })?;
+            }
+        }
+        Ok(())
     }
 
     /// Reads, parses and validates a scenario file (built-in strategies and

@@ -135,7 +135,10 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
                 })
         };
+        // Why draws were rejected, rule by rule, so that a failure names the
+        // rule that bit and its own fix (not a generic "lower the distances").
         for _ in 0..r.count {
+            let mut rejected = VehicleRejections::default();
             let mut drawn = None;
             for _ in 0..MAX_ATTEMPTS {
                 let start = [round_m(rng.random_range(m..=w - m)), round_m(rng.random_range(m..=h - m))];
@@ -147,7 +150,22 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     (km(v.start_km) - km(start)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM)
                         && v.goal_km.is_none_or(|g| (km(g) - km(goal)).norm() >= km_to_m(MIN_VEHICLE_SPACING_KM))
                 });
-                if inside(goal) && spaced && free(start) && free(goal) && quiet(start) && quiet_goal(goal, d) {
+                let rule = if !inside(goal) {
+                    Some(VehicleRule::Margin)
+                } else if !spaced {
+                    Some(VehicleRule::Spacing)
+                } else if !(free(start) && free(goal)) {
+                    Some(VehicleRule::Clearance)
+                } else if !quiet(start) {
+                    Some(VehicleRule::QuietStart)
+                } else if !quiet_goal(goal, d) {
+                    Some(VehicleRule::QuietGoal)
+                } else {
+                    None
+                };
+                if let Some(rule) = rule {
+                    rejected.count(rule);
+                } else {
                     drawn = Some(VehicleSpec {
                         start_km: start,
                         goal_km: Some(goal),
@@ -159,11 +177,8 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                 }
             }
             out.vehicles.list.push(drawn.ok_or_else(|| {
-                fail(
-                    "vehicles.random",
-                    "no start and goal fit the margin, spacing, obstacle clearance, quiet start and quiet goal",
-                    "lower vehicles.random.goal_distance_km or margin_km, or the obstacle clearance",
-                )
+                let (rule, why) = rejected.worst();
+                fail("vehicles.random", &why, rule.fix())
             })?);
         }
     }
@@ -173,9 +188,19 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         let half = 0.5 * r.size_km;
         for _ in 0..r.count {
             let mut drawn = None;
+            let (mut too_close_to_vehicles, mut too_close_to_obstacles) = (0usize, 0usize);
             for _ in 0..MAX_ATTEMPTS {
                 let c = [round_m(rng.random_range(half..=w - half)), round_m(rng.random_range(half..=h - half))];
-                let sq = ConvexPolygon::square(km(c), km_to_m(r.size_km)).expect("a positive square is convex");
+                // Validation keeps squares well above the polygon tolerance;
+                // should one still be flat, say so instead of panicking.
+                let sq = ConvexPolygon::square(km(c), km_to_m(r.size_km)).map_err(|e| Error::Invalid {
+                    file: file.to_string(),
+                    error: crate::error::FieldError::new(
+                        "obstacles.random.size_km",
+                        format!("a {} km square at [{}, {}] km is not a valid polygon: {e}", r.size_km, c[0], c[1]),
+                        "give a larger size_km or a smaller region",
+                    ),
+                })?;
                 let clear_of_vehicles = out.vehicles.list.iter().all(|v| {
                     m_to_km(sq.distance(km(v.start_km))) >= r.clearance_km
                         && v.goal_km.is_none_or(|g| m_to_km(sq.distance(km(g))) >= r.clearance_km)
@@ -184,17 +209,34 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     o.vertices().iter().all(|v| m_to_km(sq.distance(*v)) >= MIN_OBSTACLE_GAP_KM)
                         && sq.vertices().iter().all(|v| m_to_km(o.distance(*v)) >= MIN_OBSTACLE_GAP_KM)
                 });
-                if clear_of_vehicles && apart {
+                if !clear_of_vehicles {
+                    too_close_to_vehicles += 1;
+                } else if !apart {
+                    too_close_to_obstacles += 1;
+                } else {
                     drawn = Some(sq);
                     break;
                 }
             }
             let sq = drawn.ok_or_else(|| {
-                fail(
-                    "obstacles.random",
-                    "no square fits away from the starts, goals and other obstacles",
-                    "lower obstacles.random.count, size_km or clearance_km",
-                )
+                if too_close_to_vehicles >= too_close_to_obstacles {
+                    fail(
+                        "obstacles.random",
+                        &format!(
+                            "clearance: {too_close_to_vehicles} draws came within clearance_km = {} km of a start or goal ({too_close_to_obstacles} within {MIN_OBSTACLE_GAP_KM} km of another obstacle)",
+                            r.clearance_km
+                        ),
+                        "lower obstacles.random.clearance_km or size_km, or use fewer vehicles",
+                    )
+                } else {
+                    fail(
+                        "obstacles.random",
+                        &format!(
+                            "obstacle spacing: {too_close_to_obstacles} draws came within {MIN_OBSTACLE_GAP_KM} km of another obstacle ({too_close_to_vehicles} within the clearance of a start or goal)"
+                        ),
+                        "lower obstacles.random.count or size_km (obstacles keep 1 km apart)",
+                    )
+                }
             })?;
             out.obstacles.list.push(ObstacleSpec { vertices_km: sq.vertices().iter().map(|v| to_km(*v)).collect() });
             placed.push(sq);
@@ -203,6 +245,79 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
 
     validate(&out).map_err(|error| Error::Invalid { file: file.to_string(), error })?;
     Ok(ExplicitScenario { spec: out, file: file.to_string() })
+}
+
+/// The rules a drawn start and goal must pass, in the order they are checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum VehicleRule {
+    Margin,
+    Spacing,
+    Clearance,
+    QuietStart,
+    QuietGoal,
+}
+
+impl VehicleRule {
+    const ALL: [VehicleRule; 5] = [Self::Margin, Self::Spacing, Self::Clearance, Self::QuietStart, Self::QuietGoal];
+
+    /// The rule as the message names it.
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Margin => "margin: the goal fell within margin_km of a side of S",
+            Self::Spacing => "spacing: the start or goal fell within 1 km of another vehicle's",
+            Self::Clearance => "clearance: the start or goal fell within the obstacle clearance of an obstacle",
+            Self::QuietStart => "quiet start: the start saw E_tot >= threshold/2 at t0",
+            Self::QuietGoal => "quiet goal: the goal saw E_tot >= threshold/2 after the earliest arrival",
+        }
+    }
+
+    /// What to change when this rule rejects every draw.
+    fn fix(self) -> &'static str {
+        match self {
+            Self::Margin => "lower vehicles.random.margin_km or goal_distance_km, or enlarge the region",
+            Self::Spacing => "lower vehicles.random.count (starts and goals keep 1 km apart) or enlarge the region",
+            Self::Clearance => "lower obstacles.random.clearance_km, or move or shrink the obstacles in obstacles.list",
+            Self::QuietStart => {
+                "use fewer or weaker sensors (sensors.random.count, k) or raise detection.threshold: no start is quiet"
+            }
+            Self::QuietGoal => {
+                "set vehicles.random.quiet_goals = false, use fewer or weaker sensors, or raise detection.threshold"
+            }
+        }
+    }
+}
+
+/// How many draws each [`VehicleRule`] rejected.
+#[derive(Debug, Default)]
+struct VehicleRejections([usize; 5]);
+
+impl VehicleRejections {
+    fn count(&mut self, rule: VehicleRule) {
+        if let Some(i) = VehicleRule::ALL.iter().position(|r| *r == rule) {
+            self.0[i] += 1;
+        }
+    }
+
+    /// The rule that rejected most draws, and a message with every count.
+    fn worst(&self) -> (VehicleRule, String) {
+        let mut best = (VehicleRule::Margin, 0usize);
+        for (rule, &n) in VehicleRule::ALL.iter().zip(&self.0) {
+            if n > best.1 {
+                best = (*rule, n);
+            }
+        }
+        let others: Vec<String> = VehicleRule::ALL
+            .iter()
+            .zip(&self.0)
+            .filter(|(r, n)| **r != best.0 && **n > 0)
+            .map(|(r, n)| format!("{n} by {}", r.describe().split(':').next().unwrap_or("")))
+            .collect();
+        let mut why = format!("{} rejected {} draws", best.0.describe(), best.1);
+        if !others.is_empty() {
+            why.push_str(&format!("; also rejected: {}", others.join(", ")));
+        }
+        (best.0, why)
+    }
 }
 
 #[cfg(test)]

@@ -2,9 +2,10 @@
 //! says what is allowed.
 
 use super::*;
-use crate::checks::{Check, finite, non_negative, point, positive, range};
+use crate::checks::{Check, count_at_most, finite, non_negative, point, positive, range};
 use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Region};
+use crate::limits::*;
 
 use crate::units::km_point as km;
 
@@ -21,11 +22,44 @@ fn inside_region(field: &str, p: [f64; 2], region: &Region) -> Check {
     }
 }
 
+/// `v` is finite, > 0 and at most `max` (`unit` after the numbers, `why` the limit's reason).
+fn positive_at_most(field: &str, v: f64, max: f64, unit: &str, why: &str) -> Check {
+    positive(field, v)?;
+    if v <= max {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("{v}{unit} exceeds the limit of {max}{unit} ({why})"),
+            format!("give a value in (0, {max}]{unit}"),
+        ))
+    }
+}
+
+/// A speed in m/s: finite, ≥ 0 (> 0 when `strict`) and at most [`MAX_SPEED_MPS`].
+fn speed(field: &str, v: f64, strict: bool) -> Check {
+    if strict {
+        positive(field, v)?
+    } else {
+        non_negative(field, v)?
+    }
+    if v <= MAX_SPEED_MPS {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("{v} m/s exceeds the limit of {MAX_SPEED_MPS} m/s (faster than any AUV or survey vessel)"),
+            format!("give a speed in m/s of at most {MAX_SPEED_MPS} (REMUS 100: at most 2.5)"),
+        ))
+    }
+}
+
 /// Builds the obstacle polygons of an explicit list, naming the field on error.
 pub(crate) fn obstacle_polygons(list: &[ObstacleSpec]) -> std::result::Result<Vec<ConvexPolygon>, FieldError> {
     list.iter()
         .enumerate()
         .map(|(i, o)| {
+            count_at_most(&format!("obstacles.list[{i}].vertices_km"), o.vertices_km.len(), MAX_VERTICES, "vertices")?;
             ConvexPolygon::new(o.vertices_km.iter().map(|v| km(*v)).collect()).map_err(|e| {
                 FieldError::new(
                     format!("obstacles.list[{i}].vertices_km"),
@@ -39,8 +73,9 @@ pub(crate) fn obstacle_polygons(list: &[ObstacleSpec]) -> std::result::Result<Ve
 
 /// Checks every field of a parsed scenario.
 pub fn validate(s: &ScenarioSpec) -> Check {
-    positive("region.width_km", s.region.width_km)?;
-    positive("region.height_km", s.region.height_km)?;
+    let why = "an ocean basin; larger regions lose metre resolution";
+    positive_at_most("region.width_km", s.region.width_km, MAX_REGION_KM, " km", why)?;
+    positive_at_most("region.height_km", s.region.height_km, MAX_REGION_KM, " km", why)?;
     let region = s.region();
     match (s.region.centre_lat_deg, s.region.centre_lon_deg) {
         (None, None) => {}
@@ -71,8 +106,9 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         }
     }
 
-    finite("time.start_s", s.time.start_s)?;
-    finite("time.end_s", s.time.end_s)?;
+    let why = "about 317 years either side of 0";
+    crate::checks::within("time.start_s", s.time.start_s, -MAX_ABS_TIME_S, MAX_ABS_TIME_S, " s", why)?;
+    crate::checks::within("time.end_s", s.time.end_s, -MAX_ABS_TIME_S, MAX_ABS_TIME_S, " s", why)?;
     if s.time.end_s <= s.time.start_s {
         return Err(FieldError::new(
             "time.end_s",
@@ -89,6 +125,33 @@ pub fn validate(s: &ScenarioSpec) -> Check {
             "give step_s <= end_s - start_s",
         ));
     }
+    let steps = duration / s.time.step_s;
+    if steps > MAX_STEPS {
+        return Err(FieldError::new(
+            "time.step_s",
+            format!(
+                "(tf - t0) / ts = {duration} s / {} s = {steps:.3e} planner steps exceed the limit of {MAX_STEPS:.0e} (about a minute of computing per vehicle per 10^8 steps, before sensors)",
+                s.time.step_s
+            ),
+            format!("give step_s >= {} s or a shorter [t0, tf]", duration / MAX_STEPS),
+        ));
+    }
+    let sensors = s.sensors.list.len().saturating_add(s.sensors.random.as_ref().map_or(0, |r| r.count));
+    count_at_most("sensors", sensors, MAX_SENSORS, "sensors (explicit and random)")?;
+    let obstacles = s.obstacles.list.len().saturating_add(s.obstacles.random.as_ref().map_or(0, |r| r.count));
+    count_at_most("obstacles", obstacles, MAX_OBSTACLES, "obstacles (explicit and random)")?;
+    count_at_most("vehicles", s.fleet_size(), MAX_VEHICLES, "vehicles (explicit and random)")?;
+    let evaluations = steps * s.fleet_size() as f64 * sensors.max(1) as f64;
+    if evaluations > MAX_SENSOR_EVALUATIONS {
+        return Err(FieldError::new(
+            "time.step_s",
+            format!(
+                "a run would evaluate {evaluations:.3e} sensor energies ({steps:.3e} steps x {} vehicles x {sensors} sensors), over the limit of {MAX_SENSOR_EVALUATIONS:.0e} (about 30 min of one core at 20 ns each)",
+                s.fleet_size()
+            ),
+            "give a longer step_s, a shorter [t0, tf], or fewer vehicles or sensors",
+        ));
+    }
 
     s.detection.validate()?;
     for (i, sensor) in s.sensors.list.iter().enumerate() {
@@ -99,6 +162,7 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         positive("sensors.random.alpha", r.alpha)?;
         non_negative("sensors.random.noise_sigma", r.noise_sigma)?;
         range("sensors.random.speed_mps", r.speed_mps)?;
+        speed("sensors.random.speed_mps[1]", r.speed_mps[1], false)?;
         let diag = (region.width.powi(2) + region.height.powi(2)).sqrt();
         if r.speed_mps[0] * duration >= diag {
             return Err(FieldError::new(
@@ -122,6 +186,14 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     }
     if let Some(r) = &s.obstacles.random {
         positive("obstacles.random.size_km", r.size_km)?;
+        let smallest = MIN_OBSTACLE_SIZE_FRACTION * s.region.width_km.max(s.region.height_km);
+        if r.size_km < smallest {
+            return Err(FieldError::new(
+                "obstacles.random.size_km",
+                format!("{} km is too small to be told from a point at the scale of S", r.size_km),
+                format!("give size_km >= {smallest} km (1e-5 of S's largest side)"),
+            ));
+        }
         non_negative("obstacles.random.clearance_km", r.clearance_km)?;
         if r.size_km >= s.region.width_km.min(s.region.height_km) {
             return Err(FieldError::new(
@@ -133,17 +205,12 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     }
 
     let v = &s.vehicles;
-    positive("vehicles.speed_mps", v.speed_mps)?;
-    positive("vehicles.max_turn_rate_deg_s", v.max_turn_rate_deg_s)?;
+    speed("vehicles.speed_mps", v.speed_mps, true)?;
+    let why = "a full turn per second";
+    positive_at_most("vehicles.max_turn_rate_deg_s", v.max_turn_rate_deg_s, MAX_TURN_RATE_DEG_S, " deg/s", why)?;
     positive("vehicles.goal_tolerance_m", v.goal_tolerance_m)?;
-    positive("vehicles.sub_step_s", v.sub_step_s)?;
-    if v.sub_step_s > s.time.step_s {
-        return Err(FieldError::new(
-            "vehicles.sub_step_s",
-            "the sub-step is longer than the planner step",
-            "give sub_step_s <= time.step_s",
-        ));
-    }
+    // vehicles.sub_step_s is checked by the vehicle model that integrates with
+    // it (see `VehicleModel::validate`): the kinematic model has none.
     non_negative("vehicles.collision_distance_m", v.collision_distance_m)?;
     if s.fleet_size() == 0 {
         return Err(FieldError::new(
@@ -166,14 +233,22 @@ pub fn validate(s: &ScenarioSpec) -> Check {
                     "give goal_km = [x, y] or course_deg (clockwise from north)",
                 ));
             }
+            (Some(_), Some(_)) => {
+                return Err(FieldError::new(
+                    f,
+                    "the vehicle has both a goal and a course (goal_km and course_deg)",
+                    "give goal_km to steer to a goal, or course_deg to keep a course without one, not both",
+                ));
+            }
             (_, Some(c)) => finite(&format!("{f}.course_deg"), c)?,
             _ => {}
         }
         if let Some(sp) = veh.speed_mps {
-            positive(&format!("{f}.speed_mps"), sp)?;
+            speed(&format!("{f}.speed_mps"), sp, true)?;
         }
         if let Some(tr) = veh.max_turn_rate_deg_s {
-            positive(&format!("{f}.max_turn_rate_deg_s"), tr)?;
+            let field = format!("{f}.max_turn_rate_deg_s");
+            positive_at_most(&field, tr, MAX_TURN_RATE_DEG_S, " deg/s", "a full turn per second")?;
         }
         for (j, poly) in polygons.iter().enumerate() {
             if poly.contains(km(veh.start_km)) {

@@ -67,13 +67,16 @@ pub enum SensorPathSpec {
     /// Fixed at a point.
     Fixed {
         /// Position, km.
+        #[serde(deserialize_with = "crate::checks::pair::one")]
         at_km: [f64; 2],
     },
     /// Straight line at constant velocity through `from_km` at `t_ref_s`.
     Linear {
         /// Position at `t_ref_s`, km.
+        #[serde(deserialize_with = "crate::checks::pair::one")]
         from_km: [f64; 2],
         /// Velocity, m/s (east, north).
+        #[serde(deserialize_with = "crate::checks::pair::one")]
         velocity_mps: [f64; 2],
         /// Reference time, s.
         #[serde(default)]
@@ -93,6 +96,7 @@ pub struct WaypointSpec {
     /// Time, s.
     pub t_s: f64,
     /// Position, km.
+    #[serde(deserialize_with = "crate::checks::pair::one")]
     pub at_km: [f64; 2],
 }
 
@@ -126,6 +130,14 @@ impl SensorSpec {
             SensorPathSpec::Linear { from_km, velocity_mps, t_ref_s } => {
                 point(&format!("{f}.path.from_km"), *from_km)?;
                 point(&format!("{f}.path.velocity_mps"), *velocity_mps)?;
+                let speed = velocity_mps[0].hypot(velocity_mps[1]);
+                if speed > crate::limits::MAX_SPEED_MPS {
+                    return Err(FieldError::new(
+                        format!("{f}.path.velocity_mps"),
+                        format!("the speed {speed} m/s exceeds the limit of {} m/s", crate::limits::MAX_SPEED_MPS),
+                        format!("give a velocity (east, north) in m/s of at most {} m/s", crate::limits::MAX_SPEED_MPS),
+                    ));
+                }
                 finite(&format!("{f}.path.t_ref_s"), *t_ref_s)
             }
             SensorPathSpec::Waypoints { points } => {

@@ -91,6 +91,7 @@ pub fn steering_potentials(
     times: &[f64],
 ) -> Vec<Option<Captured>> {
     let mut probe = SteeringProbe::new(vehicle, times);
-    simulate(world, strategy, run, &mut probe);
+    // A run that fails part-way still hands back what was captured before.
+    let _ = simulate(world, strategy, run, &mut probe);
     probe.into_captured()
 }

@@ -3,6 +3,7 @@
 use super::World;
 use super::metrics::MetricsObserver;
 use super::observer::{Detected, Escaped, Moved, Observer, Sensed, Steered, Stepped, Stopped};
+use crate::error::{Error, FieldError, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::metrics::{FleetMetrics, VehicleMetrics};
 use crate::planner::{Steer, Steering, Strategy};
@@ -50,7 +51,10 @@ struct Craft<'w> {
 /// selects the random streams of the sensor noise and of the steering.
 /// `observer` sees every event (see [`Observer`]); the metrics are
 /// accumulated by an observer of their own.
-pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut dyn Observer) -> RunOutcome {
+///
+/// Fails, naming the setting to change, when a vehicle's integration
+/// diverges or a position stops being finite: no NaN reaches a metric.
+pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut dyn Observer) -> Result<RunOutcome> {
     let mut crafts = launch(world, strategy, run);
     let mut positions: Vec<Vec2> = crafts.iter().map(|c| c.vehicle.position()).collect();
     let mut metrics = MetricsObserver::new(world);
@@ -69,7 +73,7 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
             sense_and_steer(world, &mut crafts[j], j, t, &snapshot, &others, &mut obs);
         }
         for (j, craft) in crafts.iter_mut().enumerate().filter(|(_, c)| c.under_way) {
-            positions[j] = move_craft(world, craft, j, t, &mut obs);
+            positions[j] = move_craft(world, craft, j, t, &mut obs)?;
         }
         obs.stepped(&Stepped { t: t + world.dt, positions: &positions, under_way: &under_way });
         arrivals(world, &mut crafts, t + world.dt, &mut obs);
@@ -84,7 +88,7 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
     let escapes: Vec<_> = crafts.iter().map(|c| c.steering.escapes()).collect();
     let vehicles = metrics.finish(&escapes);
     let fleet = FleetMetrics::from_vehicles(&vehicles);
-    RunOutcome { strategy: strategy.name().to_string(), vehicles, fleet }
+    Ok(RunOutcome { strategy: strategy.name().to_string(), vehicles, fleet })
 }
 
 /// Every vehicle at its start, with its steering and its noise stream.
@@ -153,14 +157,28 @@ fn sense_and_steer(
     }
 }
 
-/// Moves vehicle `j` over [t, t + ts] under its command; returns its new position.
-fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut dyn Observer) -> Vec2 {
+/// Moves vehicle `j` over [t, t + ts] under its command; returns its new
+/// position, or the error of a vehicle whose integration diverged.
+fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut dyn Observer) -> Result<Vec2> {
     let from = craft.vehicle.position();
     let heading = craft.vehicle.heading();
     let telemetry = craft.vehicle.telemetry();
     let command = Command { heading: craft.steer.heading, ground_speed: world.vehicles[j].speed };
     craft.vehicle.step(command, world.current.as_ref(), t, world.dt);
     let to = craft.vehicle.position();
+    let fault = craft.vehicle.diverged().or_else(|| {
+        (!(to.x.is_finite() && to.y.is_finite() && craft.vehicle.heading().is_finite())).then(|| {
+            FieldError::new(
+                "vehicles.vehicle",
+                format!("the `{}` model gave a non-finite position or heading", world.vehicle_model.name()),
+                "check the model's settings (for dynamic models, a smaller vehicles.sub_step_s)",
+            )
+        })
+    });
+    if let Some(mut error) = fault {
+        error.problem = format!("vehicle {j}, step from t = {t} s: {}", error.problem);
+        return Err(Error::Invalid { file: world.file.clone(), error });
+    }
     obs.moved(&Moved {
         t,
         dt: world.dt,
@@ -178,7 +196,7 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
         telemetry,
         saturated_s: craft.vehicle.telemetry().map_or(0.0, |after| after.saturated_s),
     });
-    to
+    Ok(to)
 }
 
 /// Vehicles within the goal tolerance at `t` (= t_{k+1}) stop and are

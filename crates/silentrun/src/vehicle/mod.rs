@@ -77,6 +77,13 @@ pub trait Vehicle: Send + std::fmt::Debug {
     fn telemetry(&self) -> Option<Telemetry> {
         None
     }
+    /// Set once the vehicle's integration has diverged (its state no longer
+    /// a motion it can make): the setting to blame, what happened and the
+    /// fix. The simulator stops the run with this error, so that no NaN
+    /// reaches a metric. Kinematic models never diverge (default None).
+    fn diverged(&self) -> Option<crate::error::FieldError> {
+        None
+    }
 }
 
 /// The vehicle models shipped with silentrun, in the order they are listed.
@@ -98,7 +105,7 @@ pub struct Telemetry {
     pub v_mps: f64,
     /// Yaw rate, degrees per second (positive clockwise seen from above, i.e. towards starboard).
     pub r_deg_s: f64,
-    /// Seconds of the last planner step during which the commanded ground speed was out of reach
-    /// (the water speed it needs, in the local current, exceeds the top speed).
+    /// Seconds of the last planner step during which the propeller ran at its rpm limit (the
+    /// commanded ground speed out of reach: feed-forward or PI loop saturated).
     pub saturated_s: f64,
 }

@@ -63,6 +63,18 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 /// Interval of the trajectory samples of [`Remus100::turn`], seconds.
 pub const TURN_RECORD_EVERY_S: f64 = 1.0;
 
+/// RK4's stability limit on the negative real axis, |λ·h| ≤ 2.785.
+pub const RK4_STABILITY_LIMIT: f64 = 2.785;
+
+/// A speed through the water above this multiple of the top speed is
+/// divergence: no current or turn makes the vehicle faster through the water
+/// than its propeller can.
+pub const DIVERGED_SPEED_FACTOR: f64 = 2.0;
+
+/// A yaw rate above this is divergence, rad/s (3 rad/s ≈ 172°/s; the full
+/// rudder turn at top speed is about 30°/s).
+pub const DIVERGED_YAW_RATE_RAD_S: f64 = 3.0;
+
 /// Every coefficient, limit and gain of the model: the vehicle is data.
 ///
 /// [`Default`] is the REMUS 100 of Prestero (2001), Appendix B ("Final Model
@@ -230,6 +242,14 @@ impl Remus100Params {
         positive("max_rudder_deg", self.max_rudder_deg, "give a positive rudder limit in degrees");
         positive("sub_step_s", self.sub_step_s, "give a positive integration sub-step, e.g. 0.05 s");
         positive("-x_uu", -self.x_uu, "the axial drag x_uu must be negative");
+        let limit = Remus100::new(self.clone()).max_stable_sub_step_s();
+        if self.sub_step_s.is_finite() && self.sub_step_s > limit {
+            errors.push(FieldError::new(
+                format!("{prefix}.sub_step_s"),
+                format!("{} s exceeds the RK4 stability limit of this table, {limit:.3} s", self.sub_step_s),
+                format!("give a sub-step in (0, {:.3}] s", (limit * 1000.0).floor() / 1000.0),
+            ));
+        }
         let m = self.mass_kg();
         let (a, b, c, d) = (m - self.y_vdot, -self.y_rdot, -self.n_vdot, self.izz_kg_m2 - self.n_rdot);
         if !(m - self.x_udot > 0.0 && (a * d - b * c) > 0.0 && a > 0.0) {
@@ -292,8 +312,13 @@ pub struct Remus100State {
     pub last_speed_along_course: Option<f64>,
     /// Velocity over ground (x = east, y = north, m/s) at the end of the last sub-step.
     pub ground_velocity: Vec2,
-    /// Seconds of the last `step()` during which the propeller command was at its limit.
+    /// Seconds of the last `step()` during which the propeller ran at its rpm
+    /// limit (feed-forward or PI loop: the commanded ground speed out of reach).
     pub saturated_s: f64,
+    /// Set when the integration diverged (non-finite state, or speeds the
+    /// vehicle cannot reach): what went wrong, at what time. The state keeps
+    /// its last sound values and the vehicle no longer moves.
+    pub diverged: Option<String>,
 }
 
 /// Result of an open-loop turn ([`Remus100::turn`]).
@@ -522,10 +547,11 @@ impl Remus100 {
         let n_raw = n_ff + p.speed_kp * e_speed + p.speed_ki * st.speed_integral - p.speed_kd * d_meas;
         let n_max = p.max_rpm;
         let rpm = n_raw.clamp(0.0, n_max);
-        // "Saturated" means the commanded ground speed is out of reach in this
-        // current (the water speed it needs exceeds the top speed), not the
-        // brief propeller peaks of a sharp turn.
-        let saturated = n_ff >= n_max;
+        // "Saturated": the propeller runs at its limit, whether the
+        // feed-forward alone asks for more (the water speed needed exceeds the
+        // top speed) or the PI loop does (a head current the feed-forward
+        // underestimates): either way the commanded ground speed is out of reach.
+        let saturated = n_raw >= n_max;
         // Conditional integration: integrate only when it does not push further into a limit.
         if (n_raw < n_max || e_speed < 0.0) && (n_raw > 0.0 || e_speed > 0.0) {
             st.speed_integral += e_speed * h;
@@ -671,6 +697,7 @@ impl Remus100 {
             last_speed_along_course: None,
             ground_velocity: Vec2::zeros(),
             saturated_s: 0.0,
+            diverged: None,
         }
     }
 
@@ -679,12 +706,20 @@ impl Remus100 {
     /// up at every RK4 stage.
     pub fn step(&self, st: &mut Remus100State, command: Command, current: &dyn CurrentField, t: f64, dt: f64) {
         st.saturated_s = 0.0;
+        if st.diverged.is_some() {
+            return;
+        }
         let mut tk = t;
         for h in sub_steps(dt, self.params.sub_step_s) {
             let c = current.velocity(Vec2::new(st.east_m, st.north_m), tk);
             let (act, saturated) = self.autopilot(st, command, c, h);
             let x = self.rk4(Self::to_x(st), act, c, h);
             tk += h;
+            if let Some(why) = self.unsound(&x) {
+                // Keep the last sound state: no NaN leaves the vehicle.
+                st.diverged = Some(format!("at t = {tk:.2} s {why}"));
+                return;
+            }
             st.north_m = x[N];
             st.east_m = x[E];
             st.psi_rad = x[PSI].rem_euclid(TAU);
@@ -698,6 +733,74 @@ impl Remus100 {
                 st.saturated_s += h;
             }
         }
+    }
+
+    /// Why the integrated state `x` cannot be a motion of this vehicle (None
+    /// when it can): a non-finite value, a speed through the water above
+    /// [`DIVERGED_SPEED_FACTOR`] × top speed, or a yaw rate above
+    /// [`DIVERGED_YAW_RATE_RAD_S`]. Either is RK4 blowing up, not physics.
+    fn unsound(&self, x: &X) -> Option<String> {
+        if x.iter().any(|v| !v.is_finite()) {
+            return Some("the state became non-finite (NaN or infinite)".to_string());
+        }
+        let top = self.steady_speed(self.params.max_rpm);
+        let speed = x[U].hypot(x[V]);
+        if speed > DIVERGED_SPEED_FACTOR * top {
+            return Some(format!(
+                "the speed through the water reached {speed:.3e} m/s, over {DIVERGED_SPEED_FACTOR} x the top speed of {top:.2} m/s"
+            ));
+        }
+        if x[R].abs() > DIVERGED_YAW_RATE_RAD_S {
+            return Some(format!(
+                "the yaw rate reached {:.3e} deg/s, over {:.0} deg/s",
+                x[R].to_degrees(),
+                DIVERGED_YAW_RATE_RAD_S.to_degrees()
+            ));
+        }
+        None
+    }
+
+    /// Largest RK4 sub-step for which the closed loop (dynamics plus
+    /// autopilots) is stable, s: RK4's real-axis stability limit
+    /// [`RK4_STABILITY_LIMIT`] over the fastest rate of the model linearised
+    /// about a straight run at top speed (with the autopilot gains and any
+    /// actuator lags). For the REMUS 100 table the fastest mode is the
+    /// sway-yaw mode damped by the heading loop's derivative term, about
+    /// 13 s⁻¹, giving about 0.21 s.
+    pub fn max_stable_sub_step_s(&self) -> f64 {
+        let rate = self.fastest_rate();
+        if rate.is_finite() && rate > 0.0 { RK4_STABILITY_LIMIT / rate } else { 0.0 }
+    }
+
+    /// Largest |λ| of the Jacobian of the linearised closed loop, s⁻¹.
+    fn fastest_rate(&self) -> f64 {
+        let p = &self.params;
+        let n0 = p.max_rpm;
+        let u0 = self.steady_speed(n0);
+        // Closed-loop field of (u, v, r, ψ) about a straight run north at u0,
+        // with the proportional and derivative paths of the autopilots (the
+        // integrators are slow and do not set the sub-step).
+        let f = |z: nalgebra::Vector4<f64>| {
+            let rpm = self.rpm_for_speed(u0) + p.speed_kp * (u0 - z[0]);
+            let rudder = p.heading_kp * z[3] + p.heading_kd * z[2];
+            let (du, dv, dr) = self.accelerations(z[0], z[1], z[2], rpm, rudder);
+            nalgebra::Vector4::new(du, dv, dr, z[2])
+        };
+        let z0 = nalgebra::Vector4::new(u0, 0.0, 0.0, 0.0);
+        let eps = 1e-6;
+        let mut jac = nalgebra::Matrix4::<f64>::zeros();
+        for k in 0..4 {
+            let mut dz = nalgebra::Vector4::zeros();
+            dz[k] = eps;
+            jac.set_column(k, &((f(z0 + dz) - f(z0 - dz)) / (2.0 * eps)));
+        }
+        let mut rate = jac.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
+        for tau in [p.rpm_time_constant_s, p.rudder_time_constant_s] {
+            if tau > 0.0 {
+                rate = rate.max(1.0 / tau);
+            }
+        }
+        rate
     }
 
     /// Position (east, north), metres.
@@ -738,6 +841,37 @@ impl VehicleModel for Remus100 {
         "REMUS 100"
     }
 
+    /// The sub-step must keep RK4 stable ([`Remus100::max_stable_sub_step_s`])
+    /// and the commanded ground speed must be within the top speed through
+    /// the water (in still water it could not be reached at all).
+    fn validate(&self, init: &VehicleInit) -> crate::checks::Check {
+        let limit = self.max_stable_sub_step_s();
+        let h = init.sub_step_s;
+        crate::checks::positive("vehicles.sub_step_s", h)?;
+        if h > limit {
+            return Err(FieldError::new(
+                "vehicles.sub_step_s",
+                format!(
+                    "{h} s exceeds the RK4 stability limit of this model, {limit:.3} s (2.785 / the fastest closed-loop rate, {:.2} 1/s): the integration would diverge",
+                    RK4_STABILITY_LIMIT / limit.max(f64::MIN_POSITIVE)
+                ),
+                format!("give sub_step_s in (0, {:.3}] s (default 0.05 s)", (limit * 1000.0).floor() / 1000.0),
+            ));
+        }
+        let top = self.steady_speed(self.params.max_rpm);
+        if !(init.speed.is_finite() && init.speed > 0.0 && init.speed <= top) {
+            return Err(FieldError::new(
+                "vehicles.speed_mps",
+                format!(
+                    "{} m/s is out of reach: the REMUS 100's top speed through the water is {top:.2} m/s",
+                    init.speed
+                ),
+                format!("give a speed over ground in (0, {:.2}] m/s (the paper: 2.0)", (top * 100.0).floor() / 100.0),
+            ));
+        }
+        Ok(())
+    }
+
     fn build(&self, init: &VehicleInit) -> Box<dyn Vehicle> {
         // The turn rate comes from the dynamics; max_turn_rate_deg_s does not apply.
         let dynamics = Remus100::new(Remus100Params { sub_step_s: init.sub_step_s, ..self.params.clone() });
@@ -770,6 +904,16 @@ impl Vehicle for Remus100Vehicle {
 
     fn telemetry(&self) -> Option<Telemetry> {
         self.dynamics.telemetry(&self.state)
+    }
+
+    fn diverged(&self) -> Option<FieldError> {
+        let why = self.state.diverged.as_ref()?;
+        let limit = self.dynamics.max_stable_sub_step_s();
+        Some(FieldError::new(
+            "vehicles.sub_step_s",
+            format!("the REMUS 100 integration diverged {why} (sub-step {} s)", self.dynamics.params.sub_step_s),
+            format!("give a smaller sub_step_s, at most {:.3} s (default 0.05 s)", (limit * 1000.0).floor() / 1000.0),
+        ))
     }
 }
 
@@ -991,6 +1135,53 @@ mod tests {
             }
             assert!(worst_after_settling < 0.5, "speed {speed}: {worst_after_settling}");
         }
+    }
+
+    #[test]
+    fn stability_limit_is_derived_and_the_limit_itself_is_stable() {
+        let v = Remus100::default();
+        let limit = v.max_stable_sub_step_s();
+        // The fastest closed-loop rate is the heading-damped sway-yaw mode, ≈ 13 s⁻¹.
+        assert!((0.18..0.27).contains(&limit), "limit {limit}");
+        // At the limit itself: turns in a cross current, a saturating head
+        // current and a full-rudder turn at top speed all stay finite and sound.
+        let at = Remus100::new(Remus100Params { sub_step_s: limit, ..Default::default() });
+        let mut st = at.initial_state(Vec2::zeros(), 0.0);
+        let current = UniformCurrent(Vec2::new(0.1, -0.2));
+        for k in 0..480 {
+            let heading = [0.0, FRAC_PI_2, -2.5, 0.7][k / 120];
+            at.step(&mut st, Command { heading, ground_speed: 2.0 }, &current, k as f64, 1.0);
+        }
+        assert!(st.diverged.is_none(), "{:?}", st.diverged);
+        assert!(st.u.is_finite() && (st.ground_velocity.norm() - 2.0).abs() < 0.05, "{st:?}");
+        let head = at.closed_loop(90.0, 2.0, (-1.0, 0.0), 600.0);
+        assert!(head.iter().all(|s| s.u_mps.is_finite() && s.u_mps < 2.6), "{:?}", head.last());
+        let turn = at.turn(at.max_rpm(), 13.6, 200.0, limit);
+        assert!(turn.r_deg_s.is_finite() && turn.u_mps.is_finite() && turn.u_mps < 2.6);
+        // Well past it the integration blows up, and is caught, not propagated.
+        let past = Remus100::new(Remus100Params { sub_step_s: 0.5, ..Default::default() });
+        let mut st = past.initial_state(Vec2::zeros(), 0.0);
+        for k in 0..600 {
+            let heading = if k < 300 { 0.0 } else { FRAC_PI_2 };
+            past.step(&mut st, Command { heading, ground_speed: 2.0 }, &NoCurrent, k as f64, 1.0);
+        }
+        let why = st.diverged.as_ref().expect("a 0.5 s sub-step diverges");
+        assert!(why.contains("t = "), "{why}");
+        assert!([st.north_m, st.east_m, st.u, st.v, st.r].iter().all(|x| x.is_finite()), "{st:?}");
+    }
+
+    #[test]
+    fn saturated_time_counts_the_propeller_at_its_limit() {
+        let v = Remus100::default();
+        // 2 m/s over ground against a 1 m/s head current needs 3 m/s through
+        // the water, over the 2.5 m/s top speed: saturated almost throughout.
+        let head = v.closed_loop(90.0, 2.0, (-1.0, 0.0), 1500.0);
+        let saturated: f64 = head.iter().map(|s| s.saturated_s).sum();
+        assert!(saturated > 1400.0, "saturated {saturated} s of 1500 s");
+        // 0.3 m/s of head current needs 2.3 m/s: never at the limit once settled.
+        let easy = v.closed_loop(90.0, 2.0, (-0.3, 0.0), 1500.0);
+        let late: f64 = easy.iter().filter(|s| s.t_s > 300.0).map(|s| s.saturated_s).sum();
+        assert!(late < 1e-9, "saturated {late} s");
     }
 
     /// Prints the figures of the acceptance items (`cargo test -p silentrun remus100 -- --ignored --nocapture`).

@@ -23,6 +23,37 @@ pub struct Manoeuvres {
     pub sub_step_s: f64,
 }
 
+/// Refuses options the model cannot run: a sub-step past the RK4 stability
+/// limit, a speed past the top speed, an rpm or rudder past the actuators.
+fn check(o: &Manoeuvres, remus: &Remus100) -> Result<()> {
+    let limit = (remus.max_stable_sub_step_s() * 1000.0).floor() / 1000.0;
+    anyhow::ensure!(
+        o.sub_step_s.is_finite() && o.sub_step_s > 0.0 && o.sub_step_s <= limit,
+        "--sub-step {}: outside (0, {limit}] s, the RK4 stability limit of the REMUS 100 closed loop (2.785 / its fastest rate); the integration would diverge; give e.g. --sub-step 0.05",
+        o.sub_step_s
+    );
+    let top = remus.steady_speed(remus.max_rpm());
+    anyhow::ensure!(
+        o.speed.is_finite() && o.speed > 0.0 && o.speed <= top,
+        "--speed {}: outside (0, {:.2}] m/s, the REMUS 100's top speed through the water; give e.g. --speed 2",
+        o.speed,
+        (top * 100.0).floor() / 100.0
+    );
+    anyhow::ensure!(
+        o.rpm.is_finite() && o.rpm > 0.0 && o.rpm <= remus.max_rpm(),
+        "--rpm {}: outside (0, {:.0}] rpm, the propeller limit; give e.g. --rpm 1500",
+        o.rpm,
+        remus.max_rpm().floor()
+    );
+    let rudder = remus.params.max_rudder_deg;
+    anyhow::ensure!(
+        o.rudder_deg.is_finite() && o.rudder_deg.abs() <= rudder,
+        "--rudder {}: outside [-{rudder}, {rudder}] degrees, the rudder limit; give e.g. --rudder 10",
+        o.rudder_deg
+    );
+    Ok(())
+}
+
 fn course_deg(v: Vec2) -> f64 {
     v.x.atan2(v.y).to_degrees().rem_euclid(360.0)
 }
@@ -30,9 +61,8 @@ fn course_deg(v: Vec2) -> f64 {
 /// Prints steady speed against rpm, a turning circle, a heading step response
 /// and the closed loop in following, head and cross currents.
 pub fn run(o: &Manoeuvres) -> Result<()> {
-    anyhow::ensure!(o.sub_step_s > 0.0 && o.sub_step_s <= 1.0, "--sub-step must be in (0, 1] s");
-    anyhow::ensure!(o.speed > 0.0, "--speed must be positive");
     let remus = Remus100::new(Remus100Params { sub_step_s: o.sub_step_s, ..Remus100Params::default() });
+    check(o, &remus)?;
     println!("REMUS 100 (Prestero 2001, horizontal plane), RK4 sub-step {} s", o.sub_step_s);
     println!(
         "  propeller limit {:.0} rpm (top speed {:.3} m/s), rudder limit ±{}°",

@@ -211,3 +211,32 @@ fn the_independent_check_agrees_on_remus_runs_and_fails_on_a_tampered_metric() {
     let (agree, text) = verify(&out);
     assert!(!agree, "a tampered power must fail the check:\n{text}");
 }
+
+#[test]
+fn impossible_requests_are_refused_with_the_estimate_and_the_fix() {
+    // A grid of 90 km x 82.5 km at 1 mm would need petabytes: refused before allocating.
+    let dir = tempfile::tempdir().unwrap();
+    let out = silentrun(&["breach", "--resolution-m", "0.001", "--out", dir.path().join("b").to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--resolution-m") && err.contains("4.0 GiB") && err.contains("nodes"), "{err}");
+    assert!(err.contains("give --resolution-m >="), "{err}");
+    let out = silentrun(&["optimal", "--resolution-m", "0.01", "--out", dir.path().join("o").to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4.0 GiB"), "{}", String::from_utf8_lossy(&out.stderr));
+    // The REMUS 100 manoeuvres: a sub-step past the stability limit, a speed past the top speed.
+    for (flag, value, needle) in [
+        ("--sub-step", "0.3", "stability limit"),
+        ("--speed", "1000", "top speed"),
+        ("--rpm", "1e9", "propeller limit"),
+    ] {
+        let out = silentrun(&["vehicle", flag, value]);
+        assert!(!out.status.success(), "{flag} {value} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag) && err.contains(needle) && err.contains("give e.g."), "{err}");
+    }
+    // Each strategy once.
+    let out = silentrun(&["compare", "--runs", "1", "--strategies", "guided,guided"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("listed twice"));
+}

@@ -207,3 +207,177 @@ fn guided_planner_settings_are_checked() {
     error_of(&bad("lookahead = 1.0"), &["lookahead"]);
     error_of(&format!("{}\n[planner]\nstrategy = \"guidance\"\n", minimal()), &["guidance", "guided"]);
 }
+
+// ---- Issue 12: never crash, never silently wrong ----
+
+#[test]
+fn sizes_speeds_times_and_counts_have_physical_limits() {
+    // A continent-sized typo: refused before any geometry is built (it used to panic).
+    let err = error_of(&minimal().replace("width_km = 40.0", "width_km = 1e8"), &["region.width_km", "10000"]);
+    assert!(err.contains("give a value in (0, 10000] km"), "{err}");
+    error_of(&minimal().replace("height_km = 30.0", "height_km = 1e5"), &["region.height_km", "10000"]);
+    // 10^9 steps of 1 s: the step count and the fix are stated.
+    let err = error_of(&minimal().replace("end_s = 3600.0", "end_s = 1e9"), &["time.step_s", "planner steps"]);
+    assert!(err.contains("1e8") && err.contains("give step_s >= 10"), "{err}");
+    error_of(&minimal().replace("end_s = 3600.0", "end_s = 1e11"), &["time.end_s", "317 years"]);
+    // Speeds: the fleet's, a vehicle's own, a sensor's.
+    error_of(
+        &minimal().replace("[[vehicles.list]]", "[vehicles]\nspeed_mps = 1e6\n\n[[vehicles.list]]"),
+        &["vehicles.speed_mps", "20 m/s", "give a speed"],
+    );
+    error_of(
+        &minimal().replace("goal_km = [6.0, 3.0]", "goal_km = [6.0, 3.0]\nspeed_mps = 25.0"),
+        &["vehicles.list[0].speed_mps", "20 m/s"],
+    );
+    let sensor = "[[sensors.list]]\npath = { kind = \"linear\", from_km = [20.0, 20.0], velocity_mps = [300.0, 0.0] }\n\n[[vehicles.list]]";
+    error_of(&minimal().replace("[[vehicles.list]]", sensor), &["sensors.list[0].path.velocity_mps", "20 m/s"]);
+    error_of(
+        &minimal().replace("[[vehicles.list]]", "[vehicles]\nmax_turn_rate_deg_s = 1e9\n\n[[vehicles.list]]"),
+        &["vehicles.max_turn_rate_deg_s", "360"],
+    );
+    // Counts.
+    error_of(
+        &minimal().replace("[[vehicles.list]]", "[sensors.random]\ncount = 1000000\n\n[[vehicles.list]]"),
+        &["sensors", "10000", "at most"],
+    );
+    error_of(
+        &minimal().replace(
+            "[[vehicles.list]]",
+            "[vehicles.random]\ncount = 5000\ngoal_distance_km = [1.0, 2.0]\nmargin_km = 1.0\n\n[[vehicles.list]]",
+        ),
+        &["vehicles", "1000"],
+    );
+    // A tiny random square in a large region: refused, not a panic.
+    let big = minimal().replace("width_km = 40.0", "width_km = 9000.0").replace(
+        "[[vehicles.list]]",
+        "[obstacles.random]\ncount = 1\nsize_km = 1e-9\nclearance_km = 0.0\n\n[[vehicles.list]]",
+    );
+    error_of(&big, &["obstacles.random.size_km", "too small"]);
+}
+
+#[test]
+fn points_are_exactly_two_numbers_and_a_vehicle_has_a_goal_or_a_course() {
+    let three = minimal().replace("[14.0, 10.0], [14.0, 14.0]", "[14.0, 10.0, 3.0], [14.0, 14.0]");
+    error_of(&three, &["vertices_km", "expected 2 numbers [x, y], found 3"]);
+    error_of(&minimal().replace("start_km = [2.0, 2.0]", "start_km = [2.0]"), &["start_km", "found 1"]);
+    error_of(
+        &minimal().replace("goal_km = [6.0, 3.0]", "goal_km = [6.0, 3.0]\ncourse_deg = 90.0"),
+        &["vehicles.list[0]", "both a goal and a course", "not both"],
+    );
+}
+
+#[test]
+fn a_self_intersecting_obstacle_is_named_with_its_crossing_edges() {
+    let bow_tie = minimal().replace(
+        "[[10.0, 10.0], [14.0, 10.0], [14.0, 14.0], [10.0, 14.0]]",
+        "[[10.0, 10.0], [14.0, 14.0], [14.0, 10.0], [10.0, 14.0]]",
+    );
+    let err = error_of(&bow_tie, &["obstacles.list[0].vertices_km", "self-intersecting", "edge 0", "edge 2"]);
+    assert!(!err.contains("collinear"), "{err}");
+}
+
+#[test]
+fn the_sub_step_is_checked_only_for_the_model_that_uses_it() {
+    let remus = |extra: &str| {
+        minimal()
+            .replace("[[vehicles.list]]", &format!("[vehicles]\nvehicle = \"remus100\"\n{extra}\n\n[[vehicles.list]]"))
+    };
+    let err =
+        error_of(&remus("sub_step_s = 0.5"), &["vehicles.sub_step_s", "stability limit", "give sub_step_s in (0, 0.2"]);
+    assert!(err.contains("diverge"), "{err}");
+    error_of(&remus("sub_step_s = 0.3"), &["vehicles.sub_step_s"]);
+    ScenarioSpec::from_toml_str(&remus("sub_step_s = 0.2"), FILE).expect("0.2 s is within the limit");
+    // A REMUS 100 cannot be commanded past its top speed through the water.
+    error_of(&remus("speed_mps = 3.0"), &["vehicles.speed_mps", "top speed", "2.5"]);
+    // The kinematic model has no sub-step: the setting is not blamed.
+    let kinematic = minimal().replace("[[vehicles.list]]", "[vehicles]\nsub_step_s = 0.5\n\n[[vehicles.list]]");
+    ScenarioSpec::from_toml_str(&kinematic, FILE).expect("the kinematic model ignores sub_step_s");
+}
+
+#[test]
+fn a_parse_error_on_a_huge_line_prints_a_short_excerpt() {
+    let long = format!("{}\nnote = \"{}\"\n", minimal(), "x".repeat(1_000_000));
+    let err = error_of(&long, &["note", "characters cut"]);
+    assert!(err.len() < 3_000, "{} characters", err.len());
+    let mut line = "width_km = 40.0".to_string();
+    line.push_str(&" ".repeat(500_000));
+    line.push_str("oops");
+    let err = error_of(&minimal().replace("width_km = 40.0", &line), &["line 3", "characters cut"]);
+    assert!(err.len() < 3_000, "{} characters", err.len());
+}
+
+#[test]
+fn a_failed_draw_names_the_rule_that_failed_and_its_fix() {
+    // Sixty loud sensors over a small region: no start is quiet.
+    let text = r#"
+[region]
+width_km = 20.0
+height_km = 20.0
+
+[time]
+end_s = 600.0
+
+[sensors.random]
+count = 60
+k = 1e6
+speed_mps = [0.0, 0.0]
+
+[vehicles.random]
+count = 1
+goal_distance_km = [1.0, 1.1]
+margin_km = 1.0
+"#;
+    let spec = ScenarioSpec::from_toml_str(text, FILE).unwrap();
+    let err = resolve_named(&spec, 0, FILE).unwrap_err().to_string();
+    assert!(err.contains("vehicles.random") && err.contains("quiet start"), "{err}");
+    assert!(err.contains("detection.threshold") && !err.contains("margin_km"), "{err}");
+    // A margin that leaves the goals no room: the margin is named.
+    let text = text
+        .replace("count = 60\nk = 1e6", "count = 0")
+        .replace("end_s = 600.0", "end_s = 36000.0")
+        .replace("goal_distance_km = [1.0, 1.1]\nmargin_km = 1.0", "goal_distance_km = [26.0, 26.5]\nmargin_km = 1.0");
+    let spec = ScenarioSpec::from_toml_str(&text, FILE).unwrap();
+    let err = resolve_named(&spec, 0, FILE).unwrap_err().to_string();
+    assert!(err.contains("margin:") && err.contains("margin_km"), "{err}");
+}
+
+mod divergence {
+    use silentrun::currents::NoCurrent;
+    use silentrun::planner::potential_field::PotentialField;
+    use silentrun::registry::Registry;
+    use silentrun::scenario::{ScenarioSpec, resolve_named};
+    use silentrun::sim::{World, simulate};
+    use silentrun::vehicle::remus100::Remus100;
+    use silentrun::vehicle::{Vehicle, VehicleInit, VehicleModel};
+    use std::sync::Arc;
+
+    /// A REMUS 100 registered without its sub-step check: what a model with
+    /// a wrong limit, or a bug, would let through.
+    #[derive(Debug)]
+    struct Unchecked(Remus100);
+
+    impl VehicleModel for Unchecked {
+        fn name(&self) -> &str {
+            "unchecked-remus"
+        }
+        fn build(&self, init: &VehicleInit) -> Box<dyn Vehicle> {
+            self.0.build(init)
+        }
+    }
+
+    #[test]
+    fn a_diverging_integration_stops_the_run_with_the_setting_to_blame() {
+        let text = super::minimal().replace(
+            "[[vehicles.list]]",
+            "[vehicles]\nvehicle = \"unchecked-remus\"\nsub_step_s = 1.0\n\n[[vehicles.list]]",
+        );
+        let registry = Registry::builtin().with_vehicle_model(Arc::new(Unchecked(Remus100::default())));
+        let spec = ScenarioSpec::from_toml_str_in(&text, super::FILE, &registry).unwrap();
+        let explicit = resolve_named(&spec, 0, super::FILE).unwrap();
+        let world = World::build_in(&explicit, Arc::new(NoCurrent), &registry).unwrap();
+        let err = simulate(&world, &PotentialField, 0, &mut ()).expect_err("1 s diverges").to_string();
+        for needle in [super::FILE, "vehicles.sub_step_s", "diverged", "vehicle 0", "give a smaller sub_step_s"] {
+            assert!(err.contains(needle), "`{needle}` missing from: {err}");
+        }
+    }
+}

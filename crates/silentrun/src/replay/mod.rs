@@ -163,7 +163,11 @@ fn check(options: &ReplayOptions) -> Result<()> {
         return Err(invalid("heat_grid", format!("{} cells", options.heat_grid), "use at least 2 (e.g. 150)"));
     }
     if options.current_grid.iter().any(|&n| n < 1) {
-        return Err(invalid("current_grid", format!("{:?} arrows", options.current_grid), "use at least 1 × 1"));
+        return Err(invalid(
+            "current_grid",
+            format!("{} × {} arrows", options.current_grid[0], options.current_grid[1]),
+            "use at least 1 × 1",
+        ));
     }
     if options.current_times < 1 {
         return Err(invalid("current_times", "0 times".to_string(), "use at least 1"));

@@ -285,6 +285,53 @@ fn default_margin() -> f64 {
     6.0
 }
 
+/// Longest line of a parse error kept whole, characters.
+const MAX_MESSAGE_LINE: usize = 240;
+
+/// Characters of a long source line kept around the error column.
+const EXCERPT_CHARS: usize = 200;
+
+/// The parser's message with every over-long line cut: the source line and
+/// its caret line to [`EXCERPT_CHARS`] around the error column, any other
+/// line (a quoted value) to its start. A 20 MB line must not print 40 MB.
+fn parse_message(e: &toml::de::Error, text: &str) -> String {
+    // The error's column within its source line, in characters.
+    let column = e.span().map_or(0, |span| {
+        let start = span.start.min(text.len());
+        let line_start = text.get(..start).and_then(|t| t.rfind('\n')).map_or(0, |i| i + 1);
+        text.get(line_start..start).map_or(0, |t| t.chars().count())
+    });
+    let message = e.to_string();
+    let lines: Vec<String> = message
+        .lines()
+        .map(|line| {
+            let n = line.chars().count();
+            if n <= MAX_MESSAGE_LINE {
+                return line.to_string();
+            }
+            // "12 | source" and "   |   ^^^": the gutter, then the source columns.
+            match line.find("| ") {
+                Some(bar) if bar < 16 => {
+                    let gutter = &line[..bar + 2];
+                    let body: Vec<char> = line[bar + 2..].chars().collect();
+                    let from = column.saturating_sub(EXCERPT_CHARS / 2).min(body.len());
+                    let to = (from + EXCERPT_CHARS).min(body.len());
+                    let cut: String = body.get(from..to).map_or_else(String::new, |c| c.iter().collect());
+                    let before = if from > 0 { format!("[{from} characters cut] ") } else { String::new() };
+                    let after =
+                        if to < body.len() { format!(" [{} characters cut]", body.len() - to) } else { String::new() };
+                    format!("{gutter}{before}{cut}{after}")
+                }
+                _ => {
+                    let head: String = line.chars().take(EXCERPT_CHARS).collect();
+                    format!("{head} [{} characters cut]", n - EXCERPT_CHARS)
+                }
+            }
+        })
+        .collect();
+    lines.join("\n")
+}
+
 impl ScenarioSpec {
     /// Parses and validates a scenario from TOML text with the built-in
     /// strategies and vehicle models; `file` names it in errors.
@@ -295,8 +342,8 @@ impl ScenarioSpec {
     /// As [`ScenarioSpec::from_toml_str`], the strategy and vehicle model
     /// names checked against `registry`.
     pub fn from_toml_str_in(text: &str, file: &str, registry: &Registry) -> Result<Self> {
-        let spec: ScenarioSpec =
-            toml::from_str(text).map_err(|e| Error::Parse { file: file.to_string(), message: e.to_string() })?;
+        let spec: ScenarioSpec = toml::from_str(text)
+            .map_err(|e| Error::Parse { file: file.to_string(), message: parse_message(&e, text) })?;
         validate(&spec)
             .and_then(|()| spec.check_names(registry))
             .map_err(|error| Error::Invalid { file: file.to_string(), error })?;

@@ -159,7 +159,8 @@ pub struct Remus100Params {
     pub heading_kd: f64,
 
     /// RK4 and autopilot sub-step, s. Default 0.05 s (the stiffest sway-yaw
-    /// mode at top speed decays at about 10 s⁻¹; RK4 stays stable to about 0.25 s).
+    /// mode at top speed, damped by the heading loop, decays at about 12.6 s⁻¹;
+    /// RK4 stays stable to 0.221 s: [`Remus100::max_stable_sub_step_s`]).
     pub sub_step_s: f64,
 }
 
@@ -766,7 +767,7 @@ impl Remus100 {
     /// about a straight run at top speed (with the autopilot gains and any
     /// actuator lags). For the REMUS 100 table the fastest mode is the
     /// sway-yaw mode damped by the heading loop's derivative term, about
-    /// 13 s⁻¹, giving about 0.21 s.
+    /// 12.6 s⁻¹, giving 0.221 s.
     pub fn max_stable_sub_step_s(&self) -> f64 {
         let rate = self.fastest_rate();
         if rate.is_finite() && rate > 0.0 { RK4_STABILITY_LIMIT / rate } else { 0.0 }

@@ -100,6 +100,7 @@ pub fn write_run(
     let mut progress = RunProgress::new(&world, verbose);
     let outcome = simulate(&world, strategy.as_ref(), run_index, &mut (&mut log, &mut progress));
     progress.finish();
+    let outcome = outcome?;
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
     run.write(out)?;
     if verbose {

@@ -31,7 +31,8 @@ fn repo() -> PathBuf {
 }
 
 const INTERESTING: &[u8] = b"\0\xff0 9-.e\n\r\t[]{}\",=:%#";
-const NUMBERS: &[&str] = &["1e308", "-1e308", "nan", "inf", "-0", "0", "99999999999999999999", "1e-320", "-1", "4294967296"];
+const NUMBERS: &[&str] =
+    &["1e308", "-1e308", "nan", "inf", "-0", "0", "99999999999999999999", "1e-320", "-1", "4294967296"];
 
 /// One mutated copy of a seed (or of two spliced seeds).
 fn mutate(rng: &mut ChaCha8Rng, seeds: &[Vec<u8>]) -> Vec<u8> {
@@ -67,7 +68,8 @@ fn mutate(rng: &mut ChaCha8Rng, seeds: &[Vec<u8>]) -> Vec<u8> {
             5 if n > 0 => x.truncate(rng.random_range(0..n)),
             6 => {
                 // An extreme number where a digit was.
-                let digits: Vec<usize> = x.iter().enumerate().filter(|(_, b)| b.is_ascii_digit()).map(|(i, _)| i).collect();
+                let digits: Vec<usize> =
+                    x.iter().enumerate().filter(|(_, b)| b.is_ascii_digit()).map(|(i, _)| i).collect();
                 if let Some(&i) = digits.get(rng.random_range(0..digits.len().max(1))) {
                     let end = (i..x.len()).find(|&j| !(x[j].is_ascii_digit() || x[j] == b'.')).unwrap_or(x.len());
                     let num = NUMBERS[rng.random_range(0..NUMBERS.len())].as_bytes().to_vec();
@@ -138,7 +140,8 @@ fn netcdf() {
         None,
         Some(vec![0.1, -0.2, 0.3, f64::NAN, 0.0, 0.5, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]),
     );
-    let hdf5 = std::fs::read(repo().join("data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc")).unwrap();
+    let hdf5 =
+        std::fs::read(repo().join("data/codar/totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc")).unwrap();
     // The classic file is small (fast executions); the HDF5 one is the real format.
     let seeds = vec![classic.clone(), classic, hdf5];
     campaign("netcdf", &seeds, &|b| {
@@ -158,7 +161,9 @@ fn codar_lluv() {
     let keep = 12.min(end - start - 1);
     let data_rows = lines[start + 1..end].iter().filter(|l| !l.starts_with('%')).count();
     lines.drain(start + 1 + keep..end);
-    let short = lines.join("\n").replace(&format!("%TableRows: {data_rows}"), &format!("%TableRows: {}", keep.saturating_sub(2)));
+    let short = lines
+        .join("\n")
+        .replace(&format!("%TableRows: {data_rows}"), &format!("%TableRows: {}", keep.saturating_sub(2)));
     let seeds = vec![short.into_bytes(), text.into_bytes()];
     campaign("codar", &seeds, &|b| {
         if let Ok(f) = CtfFile::parse(&String::from_utf8_lossy(b), "fuzz.ruv") {
@@ -210,7 +215,11 @@ fn model_json() {
                 let frame = silentrun::frames::LocalFrame::new(m.origin);
                 let region = silentrun::geometry::Region { width: 10_000.0, height: 10_000.0 };
                 let field = silentrun::currents::network_field::NetworkField::new(m, &frame, region, 1.546e9);
-                let _ = silentrun::currents::CurrentField::velocity(&field, silentrun::geometry::Vec2::new(100.0, 100.0), 10.0);
+                let _ = silentrun::currents::CurrentField::velocity(
+                    &field,
+                    silentrun::geometry::Vec2::new(100.0, 100.0),
+                    10.0,
+                );
             }
         }
     });
@@ -226,7 +235,7 @@ fn run_folders() {
     let world = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let strategy = world.strategy_in(&Registry::builtin()).unwrap();
     let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, strategy.as_ref(), 0, &mut log);
+    let outcome = simulate(&world, strategy.as_ref(), 0, &mut log).unwrap();
     let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, "small.toml", 0).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("good");

@@ -236,7 +236,7 @@ pub fn compare_resumable(
                 progress();
                 return Ok(done);
             }
-            let out = simulate(&worlds[r], s.as_ref(), r as u64, &mut ());
+            let out = simulate(&worlds[r], s.as_ref(), r as u64, &mut ())?;
             store.keep(r, s.name(), &out)?;
             progress();
             Ok(out)

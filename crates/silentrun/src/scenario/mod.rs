@@ -18,6 +18,7 @@ use crate::planner::PlannerSpec;
 use crate::registry::Registry;
 use crate::sensors::{DetectionSpec, SensorSpec};
 use crate::units::km_to_m;
+use crate::vehicle::VehicleInit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -116,7 +117,7 @@ pub struct RandomSensorsSpec {
     #[serde(default = "default_noise")]
     pub noise_sigma: f64,
     /// [min, max] speed, m/s.
-    #[serde(default = "default_sensor_speed")]
+    #[serde(default = "default_sensor_speed", deserialize_with = "crate::checks::pair::one")]
     pub speed_mps: [f64; 2],
 }
 
@@ -146,6 +147,7 @@ impl Default for ObstaclesSpec {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Vertices in order (either orientation), km.
+    #[serde(deserialize_with = "crate::checks::pair::list")]
     pub vertices_km: Vec<[f64; 2]>,
 }
 
@@ -198,9 +200,10 @@ pub struct VehiclesSpec {
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Start, km.
+    #[serde(deserialize_with = "crate::checks::pair::one")]
     pub start_km: [f64; 2],
     /// Goal, km; without one the vehicle keeps `course_deg`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "crate::checks::pair::optional")]
     pub goal_km: Option<[f64; 2]>,
     /// Course to keep when there is no goal, degrees clockwise from north.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -225,6 +228,7 @@ pub struct RandomVehiclesSpec {
     /// How many.
     pub count: usize,
     /// [min, max] straight-line distance from start to goal, km.
+    #[serde(deserialize_with = "crate::checks::pair::one")]
     pub goal_distance_km: [f64; 2],
     /// Starts and goals keep this distance from the sides of S, km.
     #[serde(default = "default_margin")]
@@ -281,6 +285,53 @@ fn default_margin() -> f64 {
     6.0
 }
 
+/// Longest line of a parse error kept whole, characters.
+const MAX_MESSAGE_LINE: usize = 240;
+
+/// Characters of a long source line kept around the error column.
+const EXCERPT_CHARS: usize = 200;
+
+/// The parser's message with every over-long line cut: the source line and
+/// its caret line to [`EXCERPT_CHARS`] around the error column, any other
+/// line (a quoted value) to its start. A 20 MB line must not print 40 MB.
+fn parse_message(e: &toml::de::Error, text: &str) -> String {
+    // The error's column within its source line, in characters.
+    let column = e.span().map_or(0, |span| {
+        let start = span.start.min(text.len());
+        let line_start = text.get(..start).and_then(|t| t.rfind('\n')).map_or(0, |i| i + 1);
+        text.get(line_start..start).map_or(0, |t| t.chars().count())
+    });
+    let message = e.to_string();
+    let lines: Vec<String> = message
+        .lines()
+        .map(|line| {
+            let n = line.chars().count();
+            if n <= MAX_MESSAGE_LINE {
+                return line.to_string();
+            }
+            // "12 | source" and "   |   ^^^": the gutter, then the source columns.
+            match line.find("| ") {
+                Some(bar) if bar < 16 => {
+                    let gutter = &line[..bar + 2];
+                    let body: Vec<char> = line[bar + 2..].chars().collect();
+                    let from = column.saturating_sub(EXCERPT_CHARS / 2).min(body.len());
+                    let to = (from + EXCERPT_CHARS).min(body.len());
+                    let cut: String = body.get(from..to).map_or_else(String::new, |c| c.iter().collect());
+                    let before = if from > 0 { format!("[{from} characters cut] ") } else { String::new() };
+                    let after =
+                        if to < body.len() { format!(" [{} characters cut]", body.len() - to) } else { String::new() };
+                    format!("{gutter}{before}{cut}{after}")
+                }
+                _ => {
+                    let head: String = line.chars().take(EXCERPT_CHARS).collect();
+                    format!("{head} [{} characters cut]", n - EXCERPT_CHARS)
+                }
+            }
+        })
+        .collect();
+    lines.join("\n")
+}
+
 impl ScenarioSpec {
     /// Parses and validates a scenario from TOML text with the built-in
     /// strategies and vehicle models; `file` names it in errors.
@@ -291,8 +342,8 @@ impl ScenarioSpec {
     /// As [`ScenarioSpec::from_toml_str`], the strategy and vehicle model
     /// names checked against `registry`.
     pub fn from_toml_str_in(text: &str, file: &str, registry: &Registry) -> Result<Self> {
-        let spec: ScenarioSpec =
-            toml::from_str(text).map_err(|e| Error::Parse { file: file.to_string(), message: e.to_string() })?;
+        let spec: ScenarioSpec = toml::from_str(text)
+            .map_err(|e| Error::Parse { file: file.to_string(), message: parse_message(&e, text) })?;
         validate(&spec)
             .and_then(|()| spec.check_names(registry))
             .map_err(|error| Error::Invalid { file: file.to_string(), error })?;
@@ -302,7 +353,29 @@ impl ScenarioSpec {
     /// The strategy and the vehicle model it names are registered in `registry`.
     pub fn check_names(&self, registry: &Registry) -> std::result::Result<(), crate::error::FieldError> {
         registry.strategy(&self.planner.strategy, "planner.strategy")?;
-        registry.vehicle_model(&self.vehicles.vehicle, "vehicles.vehicle").map(|_| ())
+        let model = registry.vehicle_model(&self.vehicles.vehicle, "vehicles.vehicle")?;
+        // The model checks the settings it uses (a REMUS 100 its sub-step and
+        // top speed; the kinematic model none): with the fleet's speed, then
+        // with every vehicle's own, blaming the field that set it.
+        let init = |speed: f64| VehicleInit {
+            position: crate::geometry::Vec2::zeros(),
+            heading: 0.0,
+            speed,
+            max_turn_rate: self.vehicles.max_turn_rate_deg_s.to_radians(),
+            sub_step_s: self.vehicles.sub_step_s,
+        };
+        model.validate(&init(self.vehicles.speed_mps))?;
+        for (i, v) in self.vehicles.list.iter().enumerate() {
+            if let Some(speed) = v.speed_mps {
+                model.validate(&init(speed)).map_err(|mut e| {
+                    if e.field == "vehicles.speed_mps" {
+                        e.field = format!("vehicles.list[{i}].speed_mps");
+                    }
+                    e
+                })?;
+            }
+        }
+        Ok(())
     }
 
     /// Reads, parses and validates a scenario file (built-in strategies and

@@ -1,11 +1,10 @@
 //! The `silentrun` command as a user runs it.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{short_scenario, silentrun};
 
-fn silentrun(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
-}
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 fn ok(args: &[&str]) -> String {
     let out = silentrun(args);
@@ -25,16 +24,6 @@ fn verify(dir: &Path) -> (bool, String) {
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A short version of the default scenario (1 h, goals 5–6 km away).
-fn short_scenario(dir: &Path) -> PathBuf {
-    let text = silentrun::scenario::DEFAULT_SCENARIO_TOML
-        .replace("end_s = 21600.0", "end_s = 3600.0")
-        .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]");
-    let p = dir.join("short.toml");
-    std::fs::write(&p, text).unwrap();
-    p
 }
 
 #[test]

@@ -1,13 +1,12 @@
 //! Output folders that cannot lie: written whole, locked, resumable after SIGKILL,
 //! refused by every reader when incomplete.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
+use common::{short_scenario, silentrun};
 
-fn silentrun(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
-}
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 fn ok(args: &[&str]) {
     let out = silentrun(args);
@@ -18,16 +17,6 @@ fn fails(args: &[&str]) -> String {
     let out = silentrun(args);
     assert!(!out.status.success(), "silentrun {args:?} should have failed");
     String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// A short version of the default scenario (1 h, goals 5–6 km away).
-fn short_scenario(dir: &Path) -> PathBuf {
-    let text = silentrun::scenario::DEFAULT_SCENARIO_TOML
-        .replace("end_s = 21600.0", "end_s = 3600.0")
-        .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]");
-    let p = dir.join("short.toml");
-    std::fs::write(&p, text).unwrap();
-    p
 }
 
 /// Every file under `dir` with its bytes, relative paths sorted.

@@ -104,6 +104,26 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Shell completions (bash, zsh, fish, elvish, powershell), printed to standard output.
+    #[command(
+        after_help = "Examples:\n  silentrun completions bash > ~/.local/share/bash-completion/completions/silentrun\n  silentrun completions zsh > ~/.zfunc/_silentrun\n  silentrun completions fish > ~/.config/fish/completions/silentrun.fish"
+    )]
+    Completions {
+        /// The shell to complete for.
+        shell: clap_complete::Shell,
+    },
+    /// Manual pages (roff): silentrun(1) to standard output, or one page per command into a folder.
+    #[command(
+        after_help = "Examples:\n  silentrun man | man -l -\n  silentrun man --out ~/.local/share/man/man1   # then: man silentrun-compare"
+    )]
+    Man {
+        /// Write silentrun.1 and silentrun-COMMAND.1 for every command into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace existing pages.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 /// A registered strategy's name (the error lists them).

@@ -13,6 +13,7 @@ mod breach_cmd;
 mod currents_cmd;
 mod feedback;
 mod interrupt;
+mod manual_cmd;
 mod optimal_cmd;
 mod plot_cmd;
 mod run_cmd;
@@ -72,6 +73,8 @@ fn main() -> ExitCode {
         Command::Vehicle(m) => vehicle_cmd::run(m),
         Command::Bench(a) => bench::bench(a),
         Command::Schema { name, out, force } => schema_cmd::schema(name.as_deref(), out.as_deref(), *force),
+        Command::Completions { shell } => manual_cmd::completions(*shell),
+        Command::Man { out, force } => manual_cmd::man(out.as_deref(), *force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

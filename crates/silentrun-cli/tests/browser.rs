@@ -22,8 +22,12 @@ fn browser_available() -> bool {
         std::env::var("SILENTRUN_REQUIRE_BROWSER").as_deref() != Ok("1"),
         "{CHROMIUM} is missing and SILENTRUN_REQUIRE_BROWSER=1 (install it: apt-get install chromium)"
     );
-    eprintln!(
-        "SKIPPED the browser test: {CHROMIUM} not found (apt-get install chromium; \
+    // Written to the process's stderr directly, not by eprintln!: the test harness captures
+    // the print macros of a passing test, and a skip must be seen in `cargo test`'s output.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: Chromium not found ({CHROMIUM}; apt-get install chromium; \
          SILENTRUN_REQUIRE_BROWSER=1 turns this skip into a failure)"
     );
     false

@@ -260,3 +260,42 @@ fn a_network_with_tidal_inputs_runs_and_the_independent_check_agrees() {
     let (agree, text) = verify(&out);
     assert!(agree && text.contains("all metrics agree"), "{text}");
 }
+
+#[test]
+fn completions_cover_every_command_for_every_shell() {
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let script = ok(&["completions", shell]);
+        for command in ["compare", "optimal", "breach", "sweep", "merge", "currents", "schema", "man"] {
+            assert!(script.contains(command), "{shell} completions lack `{command}`");
+        }
+        // fish spells options `-l runs`, the others `--runs`.
+        assert!(script.contains("runs") && script.contains("seed"), "{shell} completions lack compare's options");
+    }
+    let refused = silentrun(&["completions", "tcsh"]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("bash"), "the error lists the shells");
+}
+
+#[test]
+fn man_pages_describe_every_command_and_keep_existing_pages() {
+    let page = ok(&["man"]);
+    assert!(page.contains(".TH silentrun 1"), "{page}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("man1");
+    let o = out.to_str().unwrap();
+    ok(&["man", "--out", o]);
+    for name in ["silentrun", "silentrun-run", "silentrun-compare", "silentrun-currents-fit", "silentrun-schema"] {
+        let text =
+            std::fs::read_to_string(out.join(format!("{name}.1"))).unwrap_or_else(|_| panic!("{name}.1 missing"));
+        assert!(text.contains(&format!(".TH {name} 1")), "{name}.1 is not its page");
+    }
+    let compare = std::fs::read_to_string(out.join("silentrun-compare.1")).unwrap();
+    assert!(compare.contains("runs") && compare.contains("optimal"), "compare's options are documented");
+    std::fs::write(out.join("silentrun-run.1"), "mine").unwrap();
+    let again = silentrun(&["man", "--out", o]);
+    assert!(!again.status.success(), "an existing page is replaced only with --force");
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(out.join("silentrun-run.1")).unwrap(), "mine");
+    ok(&["man", "--out", o, "--force"]);
+    assert!(std::fs::read_to_string(out.join("silentrun-run.1")).unwrap().contains(".TH silentrun-run 1"));
+}

@@ -97,6 +97,7 @@ fn field<'py>(
                 others: &[],
                 goal: vehicle.and_then(|j| world.vehicles[j].goal),
                 current: Vec2::zeros(),
+                reading: None,
             };
             for &y in &ys {
                 for &x in &xs {

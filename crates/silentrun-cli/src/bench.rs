@@ -150,6 +150,7 @@ fn compare_of(
     spec.vehicles.vehicle = vehicle.to_string();
     let mut times = Vec::new();
     let mut steps = 0;
+    let mut report_of_last = None;
     // One unit per repeat (the timed compares themselves show no progress of their own).
     let phase = crate::feedback::Phase::new(&format!("bench ({what}, {vehicle})"), repeat.max(1) as u64, "repeats");
     for _ in 0..repeat.max(1) {
@@ -157,6 +158,7 @@ fn compare_of(
         let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false, &())?;
         times.push(start.elapsed().as_secs_f64());
         steps = report.vehicle_steps;
+        report_of_last = Some(report);
         phase.inc(1);
     }
     phase.finish();
@@ -164,6 +166,10 @@ fn compare_of(
     let best = times[0];
     let median = times[times.len() / 2];
     let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    // The vehicle-steps actually simulated (a vehicle at its goal stops), and the same
+    // runs' potential-field steps as the bare loop does them, on one thread.
+    let done: u64 = executed_steps(&report_of_last, spec.time.step_s);
+    let bare = bare_reference(&spec, runs)?;
     let label =
         Registry::builtin().vehicle_model(vehicle, "--vehicle").map_or(vehicle.to_string(), |m| m.label().to_string());
     println!(
@@ -177,5 +183,43 @@ fn compare_of(
         steps as f64 / best,
         steps as f64 / median
     );
+    // Per vehicle-step done, per thread: the whole compare (current field, worlds,
+    // simulations, summary) over the steps it simulated.
+    let per_step_ns = best * threads as f64 * 1e9 / done.max(1) as f64;
+    println!(
+        "  per vehicle-step simulated ({done} done; arrived vehicles stop): {per_step_ns:.0} ns × {threads} threads"
+    );
+    match bare {
+        Some((bare_ns, bare_steps)) => println!(
+            "  bare-loop reference (the potential-field step as a plain scalar loop, 1 thread, {bare_steps} vehicle-steps): \
+             {bare_ns:.0} ns per vehicle-step; this compare: {:.2}× the bare loop",
+            per_step_ns / bare_ns
+        ),
+        None => println!("  bare-loop reference: not available for this scenario (sensors the loop does not model)"),
+    }
     Ok(())
+}
+
+/// Vehicle-steps the runs of `report` simulated: each vehicle's time under way over ts.
+fn executed_steps(report: &Option<silentrun::experiment::CompareReport>, dt: f64) -> u64 {
+    let Some(report) = report else { return 0 };
+    report
+        .per_run
+        .iter()
+        .flat_map(|r| &r.outcomes)
+        .flat_map(|o| &o.vehicles)
+        .map(|v| (v.time_under_way_s / dt).round() as u64)
+        .sum()
+}
+
+/// The bare loop over the worlds of runs 0..`runs` of `spec` (best of 5).
+fn bare_reference(spec: &ScenarioSpec, runs: usize) -> Result<Option<(f64, u64)>> {
+    let current = build_current(&spec.currents, &spec.current_domain(), DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    let worlds = (0..runs as u64)
+        .map(|r| {
+            silentrun::scenario::resolve_named(spec, r, DEFAULT_SCENARIO_NAME)
+                .and_then(|e| silentrun::sim::World::build_with(&e, current.field.clone()))
+        })
+        .collect::<silentrun::Result<Vec<_>>>()?;
+    Ok(crate::bare_loop::ns_per_vehicle_step(&worlds, 5))
 }

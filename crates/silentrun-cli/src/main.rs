@@ -8,6 +8,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 mod args;
+mod bare_loop;
 mod bench;
 mod breach_cmd;
 mod currents_cmd;

@@ -116,7 +116,7 @@ fn geojson_puts_every_point_where_the_frame_says_within_a_centimetre() {
     let (x, y) = independent_xy(&world, lat0, lon0, lon, lat);
     assert!(x.hypot(y) < 0.01, "the ring starts at S's south-west corner: ({x}, {y})");
     assert_eq!(of_kind("obstacle").len(), world.obstacles.len());
-    assert_eq!(of_kind("sensor_track").len(), world.network.sensors.len());
+    assert_eq!(of_kind("sensor_track").len(), world.network.sensors().len());
     // The manifest lists the file, so a folder missing it reads as incomplete.
     let manifest = std::fs::read_to_string(dir.path().join("manifest.json")).unwrap();
     assert!(manifest.contains(GEOJSON_FILE), "{manifest}");

@@ -65,6 +65,7 @@ fn figure_force(run: &RunOutput, t: f64, q: Vec2) -> (Vec2, Vec<TermKind>) {
         others: &others,
         goal: w.vehicles[0].goal,
         current: Vec2::zeros(),
+        reading: None,
     };
     (u.force(q, &s, false), u.terms().iter().map(|t| t.kind()).collect())
 }

@@ -84,7 +84,7 @@ where
 {
     let w = &run.world;
     if let Some(colour) = tracks {
-        for s in &w.network.sensors {
+        for s in w.network.sensors() {
             let pts: Vec<(i32, i32)> = s
                 .trajectory
                 .waypoints_over(w.t0, t.max(w.t0))
@@ -94,7 +94,7 @@ where
             root.draw(&PathElement::new(pts, colour.stroke_width(ctx.px(2.0).max(1) as u32)))?;
         }
     }
-    for s in &w.network.sensors {
+    for s in w.network.sensors() {
         sensor_marker(root, ctx, chart.backend_coord(&km(s.trajectory.position(t))))?;
     }
     Ok(())
@@ -355,6 +355,7 @@ pub(crate) fn potential_grid(
         others: &others,
         goal: w.vehicles[j].goal,
         current: Vec2::zeros(),
+        reading: None,
     };
     let u = if boundary { potential.clone() } else { potential.without(TermKind::BoundaryRepulsion) };
     Ok(sample(w.region, nx, ny, |q| u.value(q, &situation)))
@@ -522,7 +523,7 @@ impl Plot for EnergyMap<'_> {
             &format!("Received sensor energy {E_TOT} at t = {}", hours(self.t)),
             &format!(
                 "noise-free {E_TOT} (eq. 2) of {} sensors, log scale; paths of {} vehicles so far",
-                run.world.network.sensors.len(),
+                run.world.network.sensors().len(),
                 run.vehicles().len()
             ),
         )?;

@@ -99,7 +99,7 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
     let (t0, tf) = (world.t0, world.t_final());
     let steps = ((tf - t0) / SENSOR_TRACK_STEP_S).ceil().max(1.0) as usize;
     let times: Vec<f64> = (0..=steps).map(|k| (t0 + k as f64 * SENSOR_TRACK_STEP_S).min(tf)).collect();
-    for (i, sensor) in world.network.sensors.iter().enumerate() {
+    for (i, sensor) in world.network.sensors().iter().enumerate() {
         let line = times.iter().map(|&t| position(&frame, sensor.trajectory.position(t))).collect();
         features.push(feature(
             Value::LineString(line),

@@ -238,7 +238,7 @@ fn sensor_records(world: &World) -> Vec<SensorRecord> {
     let tf = world.t_final();
     let frame = world.geo_frame();
     let mut out = Vec::new();
-    for (i, sensor) in world.network.sensors.iter().enumerate() {
+    for (i, sensor) in world.network.sensors().iter().enumerate() {
         let model = &world.spec.sensors.list[i];
         for (t, p) in sensor.trajectory.waypoints_over(world.t0, tf) {
             out.push(SensorRecord {
@@ -274,13 +274,13 @@ fn check_sensors(world: &World, text: &str, path: &Path) -> Result<()> {
     let file = path.display().to_string();
     for (k, r) in from_csv::<SensorRecord>(text, SENSOR_HEADER, &file)?.iter().enumerate() {
         let line = k + 2;
-        let Some(sensor) = world.network.sensors.get(r.sensor) else {
+        let Some(sensor) = world.network.sensors().get(r.sensor) else {
             return Err(data(
                 path,
                 format!(
                     "line {line}: sensor {}, but scenario.resolved.toml has {}",
                     r.sensor,
-                    world.network.sensors.len()
+                    world.network.sensors().len()
                 ),
             ));
         };

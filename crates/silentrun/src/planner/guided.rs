@@ -181,8 +181,8 @@ impl Steering for GuidedSteering<'_> {
         let force = force + self.escape.pull(q);
         let command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
         let towards = match self.goal {
-            Some(_) => (self.carrot.point - q).y.atan2((self.carrot.point - q).x),
-            None => self.course.direction.y.atan2(self.course.direction.x),
+            Some(_) => self.carrot.point - q,
+            None => self.course.direction,
         };
         let escape_started = self.escape.judge(q, s, left, command, towards);
         Steer { force, heading: command, escaping, escape_started }
@@ -320,6 +320,7 @@ mod tests {
             others: &[],
             goal: None,
             current: Vec2::zeros(),
+            reading: None,
         };
         let carrot = CarrotAttraction { gain: 20.0, point: Vec2::new(3000.0, -2000.0) };
         crate::potential::gradient_check::check(&carrot, Vec2::new(100.0, 700.0), &s);

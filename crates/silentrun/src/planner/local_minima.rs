@@ -208,7 +208,7 @@ impl LocalMinima {
     /// and, when the vehicle is stuck, starts an escape across `towards` (or,
     /// for a wavefront escape, along the least-cost path to the goal);
     /// returns whether it started one.
-    pub fn judge(&mut self, q: Vec2, s: &Situation<'_>, left: Option<f64>, command: f64, towards: f64) -> bool {
+    pub fn judge(&mut self, q: Vec2, s: &Situation<'_>, left: Option<f64>, command: f64, towards: Vec2) -> bool {
         let verdict = self.monitor.observe(s.t, q, left, command);
         let started = self.monitor.react(verdict, Some(towards), &mut self.rng);
         if started && self.monitor.spec.escape == EscapeMode::Wavefront {
@@ -345,9 +345,11 @@ impl LocalMinimumMonitor {
 
     /// Reacts to a verdict: starts an escape if one is left. Returns whether
     /// it started one. The walk sets off across `towards` (the direction of
-    /// the goal or course, radians), to a random side: a trap in front of
-    /// the vehicle is left sideways; without `towards` it sets off anywhere.
-    pub fn react(&mut self, verdict: MonitorVerdict, towards: Option<f64>, rng: &mut ChaCha8Rng) -> bool {
+    /// the goal or course, a vector of any length), to a random side: a trap
+    /// in front of the vehicle is left sideways; without `towards` it sets
+    /// off anywhere. (A vector, not an angle: the angle is needed only when
+    /// an escape starts, and its `atan2` would cost every step.)
+    pub fn react(&mut self, verdict: MonitorVerdict, towards: Option<Vec2>, rng: &mut ChaCha8Rng) -> bool {
         if verdict == MonitorVerdict::Fine || self.escape.is_some() {
             return false;
         }
@@ -360,7 +362,8 @@ impl LocalMinimumMonitor {
         // Each escape lasts twice as long as the one before: a wider basin
         // needs a longer walk, and doubling reaches any width in few tries.
         let direction = match towards {
-            Some(a) => {
+            Some(v) => {
+                let a = v.y.atan2(v.x);
                 let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
                 let z: f64 = rng.sample(StandardNormal);
                 a + side * std::f64::consts::FRAC_PI_2 + z * 20f64.to_radians()
@@ -442,7 +445,7 @@ mod tests {
         s.escape_duration_s = 3.0;
         let mut m = LocalMinimumMonitor::new(s, 2.0);
         let mut rng = ChaCha8Rng::seed_from_u64(0);
-        assert!(m.react(MonitorVerdict::Stalled, Some(0.0), &mut rng));
+        assert!(m.react(MonitorVerdict::Stalled, Some(Vec2::new(1.0, 0.0)), &mut rng));
         for _ in 0..3 {
             assert!(m.escape_force(1.0, &mut rng).norm() > 0.0);
         }
@@ -450,7 +453,7 @@ mod tests {
         assert!(m.react(MonitorVerdict::Oscillating, None, &mut rng));
         assert_eq!(m.escape.unwrap().remaining_s, 6.0, "the second escape lasts twice as long");
         m.escape = None;
-        assert!(!m.react(MonitorVerdict::Stalled, Some(0.0), &mut rng));
+        assert!(!m.react(MonitorVerdict::Stalled, Some(Vec2::new(1.0, 0.0)), &mut rng));
         assert!(m.gave_up);
         assert_eq!(m.escapes, 2);
     }

@@ -117,8 +117,8 @@ impl Steering for TermSteering {
         let command = if force.norm_squared() > 0.0 { force.y.atan2(force.x) } else { heading };
         let left = self.goal.map(|g| (g - q).norm());
         let towards = match self.goal {
-            Some(g) => (g - q).y.atan2((g - q).x),
-            None => self.course.y.atan2(self.course.x),
+            Some(g) => g - q,
+            None => self.course,
         };
         let escape_started = self.escape.judge(q, s, left, command, towards);
         Steer { force, heading: command, escaping, escape_started }

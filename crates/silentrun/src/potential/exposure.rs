@@ -13,12 +13,12 @@ pub struct ExposureTerm {
 
 impl PotentialTerm for ExposureTerm {
     fn value(&self, q: Vec2, s: &Situation<'_>) -> f64 {
-        self.weight * s.sensors.total_energy(q)
+        self.weight * s.energy(q)
     }
     fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         // The network's gradient is per metre; ×1000 gives the per-km slope
         // that every term uses.
-        self.weight * s.sensors.total_energy_and_gradient(q).1 * crate::units::M_PER_KM
+        self.weight * s.energy_and_gradient(q).1 * crate::units::M_PER_KM
     }
     fn kind(&self) -> TermKind {
         TermKind::Exposure { weight: self.weight }
@@ -69,7 +69,7 @@ impl ShapedExposure {
 
     /// E (anticipated) and its gradient per metre.
     fn energy(&self, q: Vec2, s: &Situation<'_>) -> (f64, Vec2) {
-        let (mut e, mut g) = s.sensors.total_energy_and_gradient(q);
+        let (mut e, mut g) = s.energy_and_gradient(q);
         if self.lookahead_s > 0.0 && self.lookahead_samples > 0 {
             let n = self.lookahead_samples;
             for k in 1..=n {

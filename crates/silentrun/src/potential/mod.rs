@@ -38,6 +38,42 @@ pub struct Situation<'a> {
     pub goal: Option<Vec2>,
     /// The current velocity at the vehicle's position, m/s.
     pub current: Vec2,
+    /// E_tot and its gradient at the vehicle's position, if already summed
+    /// (the simulator sums them once per step: the same sum is the network's
+    /// measurement and the exposure term's slope).
+    pub reading: Option<SensorReading>,
+}
+
+/// The noise-free E_tot (eq. 2) and its gradient at one point, summed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorReading {
+    /// Where, metres.
+    pub at: Vec2,
+    /// E_tot(at) without noise.
+    pub e_tot: f64,
+    /// ∇E_tot(at), per metre.
+    pub gradient_per_m: Vec2,
+}
+
+impl Situation<'_> {
+    /// E_tot(q) and its gradient per metre at the situation's time: the
+    /// reading when it is at `q`, else summed over the sensors.
+    #[inline]
+    pub fn energy_and_gradient(&self, q: Vec2) -> (f64, Vec2) {
+        match self.reading {
+            Some(r) if r.at == q => (r.e_tot, r.gradient_per_m),
+            _ => self.sensors.total_energy_and_gradient(q),
+        }
+    }
+
+    /// E_tot(q) at the situation's time (the reading when it is at `q`).
+    #[inline]
+    pub fn energy(&self, q: Vec2) -> f64 {
+        match self.reading {
+            Some(r) if r.at == q => r.e_tot,
+            _ => self.sensors.total_energy(q),
+        }
+    }
 }
 
 /// What a term of U stands for: figures describe and filter terms by it,

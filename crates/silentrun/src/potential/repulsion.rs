@@ -56,8 +56,17 @@ impl PotentialTerm for ObstacleRepulsion {
 pub struct VehicleRepulsion(pub RepulsionParams);
 
 impl VehicleRepulsion {
+    /// The offset from the nearest other vehicle and its length (one square root, not one per vehicle).
     fn nearest(q: Vec2, others: &[Vec2]) -> Option<(Vec2, f64)> {
-        others.iter().map(|p| (q - p, (q - p).norm())).min_by(|a, b| a.1.total_cmp(&b.1))
+        let mut best: Option<(Vec2, f64)> = None;
+        for p in others {
+            let away = q - p;
+            let d2 = away.norm_squared();
+            if best.is_none_or(|(_, b)| d2 < b) {
+                best = Some((away, d2));
+            }
+        }
+        best.map(|(away, d2)| (away, d2.sqrt()))
     }
 }
 
@@ -119,7 +128,7 @@ mod tests {
             model: Arc::new(PowerLawSensor { k: 10.0, alpha, noise_sigma: 0.0 }),
             trajectory: SensorTrajectory::Fixed(vec2(x, y)),
         };
-        SensorNetwork { sensors: vec![mk(10_000.0, 12_000.0, 2.0), mk(17_000.0, 9_000.0, 1.5)] }
+        SensorNetwork::new(vec![mk(10_000.0, 12_000.0, 2.0), mk(17_000.0, 9_000.0, 1.5)])
     }
 
     #[test]
@@ -138,6 +147,7 @@ mod tests {
             others: &others,
             goal: Some(vec2(40_000.0, 30_000.0)),
             current: Vec2::zeros(),
+            reading: None,
         };
         let p = RepulsionParams { eta: 200.0, rho0_km: 5.0 };
         let region = Region { width: 50_000.0, height: 40_000.0 };

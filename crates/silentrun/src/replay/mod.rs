@@ -281,7 +281,7 @@ pub fn replay_html(
 
     let sensors = world
         .network
-        .sensors
+        .sensors()
         .iter()
         .zip(&world.spec.sensors.list)
         .map(|(s, spec)| {

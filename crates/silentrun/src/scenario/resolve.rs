@@ -119,7 +119,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         let free = |p: [f64; 2]| explicit_obstacles.iter().all(|o| m_to_km(o.distance(km(p))) >= clearance.max(1e-3));
         // A vehicle must enter the network undetected: its start sees less
         // than half the threshold at t0 (noise-free).
-        let network = SensorNetwork { sensors: out.sensors.list.iter().map(SensorSpec::to_sensor).collect() };
+        let network = SensorNetwork::new(out.sensors.list.iter().map(SensorSpec::to_sensor).collect());
         let at_start = network.snapshot(spec.time.start_s);
         let quiet = |p: [f64; 2]| at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold;
         // ... and it can arrive undetected: its goal stays below θ/2 from the

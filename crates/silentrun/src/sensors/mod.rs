@@ -1,6 +1,7 @@
 //! The sensor network: each sensor is a received-energy model (eq. 1) moving on
 //! a known trajectory s_i(t). Models are a trait, so heterogeneous sensors mix.
 
+mod kernel;
 mod network;
 mod settings;
 mod trajectory;
@@ -22,6 +23,11 @@ pub trait SensorModel: Send + Sync + std::fmt::Debug {
     fn energy_and_gradient(&self, r: Vec2) -> (f64, Vec2);
     /// Standard deviation of the additive white Gaussian noise N_i (energy units).
     fn noise_sigma(&self) -> f64;
+    /// The model as the paper's law K / d^α, if it is that law: the network then
+    /// sums it in its fused kernel instead of calling this trait per sensor.
+    fn power_law(&self) -> Option<PowerLawSensor> {
+        None
+    }
 }
 
 /// The paper's model, eq. 1: `E = K / d^α` with `d` in **kilometres**, plus
@@ -78,6 +84,10 @@ impl SensorModel for PowerLawSensor {
 
     fn noise_sigma(&self) -> f64 {
         self.noise_sigma
+    }
+
+    fn power_law(&self) -> Option<PowerLawSensor> {
+        Some(*self)
     }
 }
 

@@ -1,31 +1,62 @@
 //! The network as a whole: E_tot (eq. 2), its gradient, and snapshots of the
 //! sensors' positions at one time step (computed once, used by every vehicle).
+//! Every sum goes through the fused kernel ([`super::kernel`]) for the sensors
+//! it fuses, and through the sensors' trait objects for the rest.
 
-use super::{Sensor, SensorModel};
+use super::Sensor;
+use super::kernel::{KernelPositions, SensorKernel};
 use crate::geometry::Vec2;
 
 /// The n sensors of the network.
 #[derive(Debug, Clone, Default)]
 pub struct SensorNetwork {
     /// The sensors, in scenario order.
-    pub sensors: Vec<Sensor>,
+    sensors: Vec<Sensor>,
+    /// The same sensors as the fused kernel evaluates them (built once here,
+    /// so the sensors cannot change under it).
+    kernel: SensorKernel,
 }
 
 /// The network frozen at one time: positions s_i(t) beside the models.
 #[derive(Debug, Clone)]
 pub struct SensorSnapshot<'a> {
     network: &'a SensorNetwork,
+    t: f64,
     positions: Vec<Vec2>,
+    kernel_positions: KernelPositions,
     /// Standard deviation of the summed noise Σ N_i (independent AWGN).
     pub total_noise_sigma: f64,
 }
 
 impl SensorNetwork {
+    /// The network of `sensors` (scenario order kept).
+    pub fn new(sensors: Vec<Sensor>) -> SensorNetwork {
+        let kernel = SensorKernel::new(&sensors);
+        SensorNetwork { sensors, kernel }
+    }
+
+    /// The sensors, in scenario order.
+    pub fn sensors(&self) -> &[Sensor] {
+        &self.sensors
+    }
+
+    /// Number of sensors n.
+    pub fn len(&self) -> usize {
+        self.sensors.len()
+    }
+
+    /// Whether the network has no sensor.
+    pub fn is_empty(&self) -> bool {
+        self.sensors.is_empty()
+    }
+
     /// Positions of all sensors at `t`.
     pub fn snapshot(&self, t: f64) -> SensorSnapshot<'_> {
         let mut snap = SensorSnapshot {
             network: self,
+            t,
             positions: Vec::with_capacity(self.sensors.len()),
+            kernel_positions: KernelPositions::default(),
             total_noise_sigma: self.total_noise_sigma(),
         };
         self.snapshot_into(t, &mut snap);
@@ -34,8 +65,11 @@ impl SensorNetwork {
 
     /// Refreshes `snap` to time `t`, reusing its storage.
     pub fn snapshot_into<'a>(&'a self, t: f64, snap: &mut SensorSnapshot<'a>) {
+        snap.network = self;
+        snap.t = t;
         snap.positions.clear();
         snap.positions.extend(self.sensors.iter().map(|s| s.trajectory.position(t)));
+        self.kernel.positions_into(t, &mut snap.kernel_positions);
     }
 }
 
@@ -46,10 +80,11 @@ impl SensorNetwork {
     }
 
     /// Noise-free E_tot(q, t) and its gradient (per metre) without building a snapshot.
+    #[inline]
     pub fn total_energy_and_gradient_at(&self, q: Vec2, t: f64) -> (f64, Vec2) {
-        let mut e = 0.0;
-        let mut g = Vec2::zeros();
-        for s in &self.sensors {
+        let (mut e, mut g) = self.kernel.energy_and_gradient_at(q, t);
+        for &i in self.kernel.general() {
+            let s = &self.sensors[i];
             let (ei, gi) = s.model.energy_and_gradient(q - s.trajectory.position(t));
             e += ei;
             g += gi;
@@ -59,8 +94,14 @@ impl SensorNetwork {
 
     /// Noise-free E_tot(q, t) without building a snapshot (for solvers that
     /// evaluate the field at arbitrary times).
+    #[inline]
     pub fn total_energy_at(&self, q: Vec2, t: f64) -> f64 {
-        self.sensors.iter().map(|s| s.model.energy(q - s.trajectory.position(t))).sum()
+        let mut e = self.kernel.energy_at(q, t);
+        for &i in self.kernel.general() {
+            let s = &self.sensors[i];
+            e += s.model.energy(q - s.trajectory.position(t));
+        }
+        e
     }
 }
 
@@ -70,19 +111,29 @@ impl SensorSnapshot<'_> {
         &self.positions
     }
 
+    /// The snapshot's time, seconds.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
     /// Noise-free E_tot(q) (eq. 2 without N_i).
     #[inline]
     pub fn total_energy(&self, q: Vec2) -> f64 {
-        self.network.sensors.iter().zip(&self.positions).map(|(s, p)| s.model.energy(q - p)).sum()
+        let net = self.network;
+        let mut e = net.kernel.energy(q, &self.kernel_positions);
+        for &i in net.kernel.general() {
+            e += net.sensors[i].model.energy(q - self.positions[i]);
+        }
+        e
     }
 
     /// Noise-free E_tot(q) and its gradient, per metre.
     #[inline]
     pub fn total_energy_and_gradient(&self, q: Vec2) -> (f64, Vec2) {
-        let mut e = 0.0;
-        let mut g = Vec2::zeros();
-        for (s, p) in self.network.sensors.iter().zip(&self.positions) {
-            let (ei, gi) = s.model.energy_and_gradient(q - p);
+        let net = self.network;
+        let (mut e, mut g) = net.kernel.energy_and_gradient(q, &self.kernel_positions);
+        for &i in net.kernel.general() {
+            let (ei, gi) = net.sensors[i].model.energy_and_gradient(q - self.positions[i]);
             e += ei;
             g += gi;
         }
@@ -90,7 +141,7 @@ impl SensorSnapshot<'_> {
     }
 
     /// The models, in the order of [`Self::positions`].
-    pub fn models(&self) -> impl Iterator<Item = &dyn SensorModel> {
+    pub fn models(&self) -> impl Iterator<Item = &dyn super::SensorModel> {
         self.network.sensors.iter().map(|s| s.model.as_ref())
     }
 

@@ -7,7 +7,7 @@ use crate::error::{Error, FieldError, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::metrics::{FleetMetrics, VehicleMetrics};
 use crate::planner::{Steer, Steering, Strategy};
-use crate::potential::Situation;
+use crate::potential::{SensorReading, Situation};
 use crate::rng::Purpose;
 use crate::sensors::SensorSnapshot;
 use crate::vehicle::{Command, Vehicle};
@@ -129,7 +129,11 @@ fn sense_and_steer(
 ) {
     let q = craft.vehicle.position();
     for (i, o) in world.obstacles.iter().enumerate() {
-        if !craft.known_ids[i] && o.distance(q) <= world.sensing_range {
+        // The bounding box's distance first: the exact one only for obstacles that may be in range.
+        if !craft.known_ids[i]
+            && o.distance_lower_bound(q) <= world.sensing_range
+            && o.distance(q) <= world.sensing_range
+        {
             craft.known_ids[i] = true;
             craft.known.push(o.clone());
             obs.sensed(&Sensed { t, vehicle: j, obstacle: i });
@@ -141,6 +145,8 @@ fn sense_and_steer(
         Some(belief) => belief.velocity(q, t),
         None => craft.current,
     };
+    // One sum over the network: the exposure term's slope and the network's measurement.
+    let (e_tot, gradient_per_m) = snapshot.total_energy_and_gradient(q);
     let situation = Situation {
         t,
         sensors: snapshot,
@@ -148,6 +154,7 @@ fn sense_and_steer(
         others,
         goal: world.vehicles[j].goal,
         current: craft.believed,
+        reading: Some(SensorReading { at: q, e_tot, gradient_per_m }),
     };
     craft.steer = craft.steering.steer(q, craft.vehicle.heading(), &situation);
     let steering: &dyn Steering = craft.steering.as_ref();
@@ -155,7 +162,7 @@ fn sense_and_steer(
     if craft.steer.escape_started {
         obs.escaped(&Escaped { t, vehicle: j });
     }
-    craft.e_tot = snapshot.total_energy(q);
+    craft.e_tot = e_tot;
     let z: f64 = craft.noise.sample(StandardNormal);
     craft.e_noisy = craft.e_tot + snapshot.total_noise_sigma * z;
     craft.detected_now = !craft.detected && craft.e_noisy >= world.threshold;

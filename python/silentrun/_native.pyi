@@ -29,7 +29,17 @@ class NativeRun:
     def geojson(self) -> Optional[str]: ...
     def scenario_toml(self) -> str: ...
     def notes(self) -> List[str]: ...
-    def write(self, path: str, force: bool = False) -> None: ...
+    def write(self, path: str, force: bool = False, plots: bool = False) -> None: ...
+    def figures(
+        self,
+        kinds: Optional[str] = None,
+        times: Optional[str] = None,
+        vehicle: int = 0,
+        formats: Optional[str] = None,
+        width_px: int = 1200,
+        out: Optional[str] = None,
+        force: bool = False,
+    ) -> List[Tuple[str, bytes]]: ...
 
 def run(
     kind: str,
@@ -41,6 +51,7 @@ def run(
     paper_terms: bool = False,
     out: Optional[str] = None,
     force: bool = False,
+    plots: bool = False,
 ) -> NativeRun: ...
 def load_run(path: str) -> NativeRun: ...
 
@@ -51,7 +62,14 @@ class NativeCompare:
     def optimal_json(self) -> Optional[str]: ...
     def markdown(self) -> str: ...
     def run_scenarios_toml(self) -> List[str]: ...
-    def write(self, path: str, force: bool = False) -> None: ...
+    def write(self, path: str, force: bool = False, plots: bool = False) -> None: ...
+    def figures(
+        self,
+        formats: Optional[str] = None,
+        width_px: int = 1200,
+        out: Optional[str] = None,
+        force: bool = False,
+    ) -> List[Tuple[str, bytes]]: ...
 
 def compare(
     kind: str,
@@ -65,6 +83,7 @@ def compare(
     jobs: Optional[int] = None,
     out: Optional[str] = None,
     force: bool = False,
+    plots: bool = False,
 ) -> NativeCompare: ...
 def sweep(
     kind: str,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from functools import cached_property
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import pandas as pd
 
@@ -25,6 +25,25 @@ TRAJECTORY_INTS = ("vehicle", "detection", "escaping", "known_obstacles", "movin
 
 #: The per-vehicle columns shown first (the rest follow in the report's order).
 _FIRST = ("vehicle", "arrived", "exposure_e_m", "power_m2_per_s", "detected", "detection_time_s", "path_length_m")
+
+
+#: Figures as drawn by the library: file name (``paths.png``, ``compare.svg``, …) -> the encoded
+#: image, in the order the library draws them.
+Figures = Dict[str, bytes]
+
+
+def _listed(value: Union[None, str, Iterable[Any]]) -> Optional[str]:
+    """A comma-separated list as the command line's flags take it (None: the flag's default)."""
+    if value is None or isinstance(value, str):
+        return value
+    return ",".join(str(v) for v in value)
+
+
+def _times_text(times: Union[None, str, Iterable[Any]]) -> Optional[str]:
+    """``--times``: numbers are seconds; strings as the flag takes them (``2.5h``, ``30min``, ``900s``)."""
+    if times is None or isinstance(times, str):
+        return times
+    return ",".join(t if isinstance(t, str) else repr(float(t)) for t in times)
 
 
 def _vehicle_rows(vehicles: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
@@ -111,13 +130,60 @@ class RunResult:
         """What building the current field reported (data used, fit)."""
         return list(self._native.notes())
 
-    def write(self, path: "str | os.PathLike[str]", force: bool = False) -> None:
-        """Writes the run folder ``silentrun run --out PATH`` writes (same bytes, manifest last).
+    def write(self, path: "str | os.PathLike[str]", force: bool = False, *, plots: bool = False) -> None:
+        """Writes the run folder ``silentrun run --out PATH`` writes (same bytes, manifest last);
+        with `plots`, also every figure into PATH/figures/, as ``--plots`` (same bytes).
 
         Refused when `path` exists and is not empty, unless `force` (then
         replaced whole once the new folder is complete).
         """
-        self._native.write(os.fspath(path), force)
+        self._native.write(os.fspath(path), force, plots)
+
+    def figures(
+        self,
+        out_dir: "str | os.PathLike[str] | None" = None,
+        *,
+        kinds: Union[None, str, Sequence[str]] = None,
+        times: Union[None, str, Sequence[Union[float, str]]] = None,
+        vehicle: int = 0,
+        formats: Union[str, Sequence[str]] = ("png", "svg"),
+        width_px: int = 1200,
+        force: bool = False,
+    ) -> Figures:
+        """The run's figures, drawn by the library as ``silentrun plot RUN`` draws them (the same
+        functions and options, the same bytes), after the paper's Figs. 1–4.
+
+        Args:
+            out_dir: also write them into this folder (created if missing), e.g. ``out/run/figures``.
+                Refused before anything is written when a file of the same name is there, unless
+                `force` (those are overwritten; other files are left alone).
+            kinds: currents, potential, energy, paths, surface, timeseries (a list or a
+                comma-separated text; default all). ``compare`` is a compare's figure.
+            times: times of the time-dependent figures: seconds, or texts such as ``"2.5h"``,
+                ``"30min"`` (default: 0.1, 2.5 and 4 h for potential and energy, 4 h for
+                currents and surface), snapped to the planner step and clipped to the run.
+            vehicle: the vehicle whose potential U is drawn.
+            formats: ``png`` and/or ``svg``.
+            width_px: image width, 400 to 6000 px (text is sized for 1200).
+            force: overwrite figures of the same names in `out_dir`.
+
+        Returns:
+            {file name: bytes}, e.g. ``paths.png``, ``energy_t2.50h.svg``, ``potential_v0_t0.10h.png``
+            (show one with ``IPython.display.Image(data=...)``).
+
+        Drawn with the GIL released. Raises SilentrunError for an unknown kind or format, a
+        time that is not one, a vehicle the run lacks, or files in the way.
+        """
+        drawn = self._native.figures(
+            _listed(kinds),
+            _times_text(times),
+            vehicle,
+            _listed(formats),
+            width_px,
+            None if out_dir is None else os.fspath(out_dir),
+            force,
+        )
+        return dict(drawn)
 
     def __repr__(self) -> str:
         f = self.fleet
@@ -137,6 +203,7 @@ def run(
     *,
     paper_terms: bool = False,
     force: bool = False,
+    plots: bool = False,
 ) -> RunResult:
     """Simulates one scenario with one strategy, as ``silentrun run``.
 
@@ -151,14 +218,19 @@ def run(
             exists and is not empty, or another command is writing it).
         paper_terms: the potential field as the paper publishes it (``--paper-terms``).
         force: replace an existing, non-empty `out` whole.
+        plots: also draw every figure into `out`/figures/ (``--plots``; see :meth:`RunResult.figures`).
 
     The simulation runs with the GIL released.
 
     Raises:
         SilentrunError: the scenario or an argument is refused (the library's message).
     """
+    if plots and out is None:
+        raise SilentrunError("plots=True draws into out/figures/: give out (or call .figures(out_dir))")
     target = None if out is None else os.fspath(out)
-    return RunResult(_native.run(*source(scenario), strategy, seed, run_index, vehicle, paper_terms, target, force))
+    return RunResult(
+        _native.run(*source(scenario), strategy, seed, run_index, vehicle, paper_terms, target, force, plots)
+    )
 
 
 def load_run(path: "str | os.PathLike[str]") -> RunResult:
@@ -314,9 +386,40 @@ class CompareResult:
         """Each run's explicit scenario as TOML (scenarios/run-NNN.resolved.toml)."""
         return list(self._native.run_scenarios_toml())
 
-    def write(self, path: "str | os.PathLike[str]", force: bool = False) -> None:
-        """Writes the compare folder ``silentrun compare --out PATH`` writes (no figures, no replays)."""
-        self._native.write(os.fspath(path), force)
+    def write(self, path: "str | os.PathLike[str]", force: bool = False, *, plots: bool = False) -> None:
+        """Writes the compare folder ``silentrun compare --out PATH`` writes (no replays).
+
+        With `plots`, as ``--plots``: also the comparison figure into PATH/figures/ and run 0 of
+        every strategy (simulated again, with its trajectories) as the run folder
+        PATH/runs/STRATEGY/ with all its figures. Refused when `path` exists and is not empty,
+        unless `force` (then replaced whole once the new folder is complete).
+        """
+        self._native.write(os.fspath(path), force, plots)
+
+    def figures(
+        self,
+        out_dir: "str | os.PathLike[str] | None" = None,
+        *,
+        formats: Union[str, Sequence[str]] = ("png", "svg"),
+        width_px: int = 1200,
+        force: bool = False,
+    ) -> Figures:
+        """The comparison figure (Table I: each strategy's mean ± std beside the paper's values),
+        drawn by the library as ``silentrun plot COMPARE`` draws it (the same bytes).
+
+        Args:
+            out_dir: also write it into this folder (created if missing); refused when a file of
+                the same name is there, unless `force`.
+            formats: ``png`` and/or ``svg``.
+            width_px: image width, 400 to 6000 px.
+
+        Returns:
+            {file name: bytes}: ``compare.png``, ``compare.svg``.
+        """
+        drawn = self._native.figures(
+            _listed(formats), width_px, None if out_dir is None else os.fspath(out_dir), force
+        )
+        return dict(drawn)
 
     def __repr__(self) -> str:
         r = self.report
@@ -335,6 +438,7 @@ def compare(
     jobs: Optional[int] = None,
     out: "str | os.PathLike[str] | None" = None,
     force: bool = False,
+    plots: bool = False,
 ) -> CompareResult:
     """The Table I experiment, as ``silentrun compare``: `runs` random draws × every strategy.
 
@@ -352,14 +456,18 @@ def compare(
         jobs: worker threads (default: all cores).
         out: also write the compare folder here (refused before the simulations when it exists
             and is not empty); `force` replaces an existing one whole.
+        plots: with `out`, as ``--plots``: the comparison figure into `out`/figures/ and run 0 of
+            every strategy as `out`/runs/STRATEGY/ with all its figures (see :meth:`CompareResult.write`).
 
     The simulations run with the GIL released.
     """
     if runs < 1:
         raise SilentrunError(f"runs must be at least 1, got {runs}")
+    if plots and out is None:
+        raise SilentrunError("plots=True draws into out/: give out (or call .figures(out_dir) on the result)")
     target = None if out is None else os.fspath(out)
     native = _native.compare(
-        *source(scenario), runs, seed, names(strategies), vehicle, paper_terms, optimal, jobs, target, force
+        *source(scenario), runs, seed, names(strategies), vehicle, paper_terms, optimal, jobs, target, force, plots
     )
     return CompareResult(native)
 

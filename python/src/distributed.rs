@@ -150,7 +150,7 @@ fn compare_from_work(
         } else {
             None
         };
-        Ok(NativeCompare::from_output(CompareOutput::new(spec.clone(), report, optimal)))
+        Ok(NativeCompare::from_output(CompareOutput::new(spec.clone(), report, optimal), file.clone()))
     })
     .map_err(err)
 }

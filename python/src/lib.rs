@@ -24,6 +24,7 @@ mod currents;
 mod distributed;
 mod experiments;
 mod field;
+mod figures;
 mod references;
 mod runs;
 

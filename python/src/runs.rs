@@ -1,15 +1,18 @@
 //! One simulation (`silentrun run`): the run in memory, its files as text,
 //! and its folder written as the command line writes it.
 
+use crate::figures::{options, to_python, write_into, write_plots};
 use crate::{check_strategy, err, json_declared, json_sorted, scenario_of, with_overrides};
 use pyo3::prelude::*;
-use silentrun::currents::build::build_current;
+use pyo3::types::PyBytes;
+use silentrun::currents::build::{BuiltCurrent, build_current};
+use silentrun::figures::{FigureOptions, render_run};
 use silentrun::output::csv_rows::to_csv;
 use silentrun::output::{Existing, RunOutput, StagedFolder, geo};
 use silentrun::registry::Registry;
-use silentrun::scenario::resolve_named;
-use silentrun::sim::{TrajectoryLog, World, simulate};
-use std::path::PathBuf;
+use silentrun::scenario::{ScenarioSpec, resolve_named};
+use silentrun::sim::{RunOutcome, TrajectoryLog, World, simulate};
+use std::path::{Path, PathBuf};
 
 /// Writes a folder as every command does: staged beside `path`, locked, refused when it
 /// exists and is not empty unless `force` (then replaced whole), renamed into place at the end.
@@ -41,6 +44,33 @@ pub(crate) fn finish(
         }
         None => Ok(()),
     }
+}
+
+/// Simulates run `run_index` of `spec` (with its strategy) in the built `current`, as
+/// `silentrun run` does (and `compare --plots` for run 0 of every strategy).
+pub(crate) fn simulate_run(
+    spec: &ScenarioSpec,
+    file: &str,
+    current: &BuiltCurrent,
+    run_index: u64,
+) -> silentrun::Result<(RunOutput, RunOutcome)> {
+    let explicit = resolve_named(spec, run_index, file)?;
+    let world = World::build_with(&explicit, current.field.clone())?;
+    let strategy = world.strategy_in(&Registry::builtin())?;
+    let mut log = TrajectoryLog::default();
+    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log)?;
+    let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
+    Ok((run, outcome))
+}
+
+/// Writes the run folder `dir` as `silentrun run` does: the data files, then with `plots`
+/// every figure into `dir`/figures/ (`--plots`).
+pub(crate) fn write_run(run: &RunOutput, dir: &Path, plots: bool) -> silentrun::Result<()> {
+    run.write(dir)?;
+    if plots {
+        write_plots(dir, &render_run(run, &FigureOptions::default())?)?;
+    }
+    Ok(())
 }
 
 /// A simulated run: what `silentrun run` writes, held in memory.
@@ -92,18 +122,48 @@ impl NativeRun {
         self.notes.clone()
     }
 
-    /// Writes the run folder at `path`, the files `silentrun run --out PATH` writes.
-    #[pyo3(signature = (path, force=false))]
-    fn write(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
-        py.detach(|| write_staged(&path, force, |dir| self.run.write(dir))).map_err(err)
+    /// Writes the run folder at `path`, the files `silentrun run --out PATH` writes (with
+    /// `plots`, its figures/ as `--plots`).
+    #[pyo3(signature = (path, force=false, plots=false))]
+    fn write(&self, py: Python<'_>, path: PathBuf, force: bool, plots: bool) -> PyResult<()> {
+        py.detach(|| write_staged(&path, force, |dir| write_run(&self.run, dir, plots))).map_err(err)
+    }
+
+    /// The run's figures as `silentrun plot RUN` draws them (options as its flags; None: the
+    /// default), as (file name, bytes); with `out`, also written into that folder.
+    #[pyo3(signature = (kinds=None, times=None, vehicle=0, formats=None, width_px=1200, out=None, force=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn figures<'py>(
+        &self,
+        py: Python<'py>,
+        kinds: Option<String>,
+        times: Option<String>,
+        vehicle: usize,
+        formats: Option<String>,
+        width_px: u32,
+        out: Option<PathBuf>,
+        force: bool,
+    ) -> PyResult<Vec<(String, Bound<'py, PyBytes>)>> {
+        let opts = options(kinds.as_deref(), times.as_deref(), vehicle, formats.as_deref(), width_px)?;
+        let figures = py
+            .detach(|| -> silentrun::Result<_> {
+                let figures = render_run(&self.run, &opts)?;
+                if let Some(dir) = &out {
+                    write_into(dir, &figures, force)?;
+                }
+                Ok(figures)
+            })
+            .map_err(err)?;
+        Ok(to_python(py, figures))
     }
 }
 
 /// Simulates run `run_index` of a scenario with its (or `strategy`'s) strategy, as `silentrun run`;
 /// with `out`, writes the run folder there (staged before the simulation, as `--out`, so that a
-/// folder that cannot be written is refused before the work).
+/// folder that cannot be written is refused before the work; `plots` adds its figures/, as
+/// `--plots`).
 #[pyfunction]
-#[pyo3(signature = (kind, value, strategy=None, seed=None, run_index=0, vehicle=None, paper_terms=false, out=None, force=false))]
+#[pyo3(signature = (kind, value, strategy=None, seed=None, run_index=0, vehicle=None, paper_terms=false, out=None, force=false, plots=false))]
 #[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
@@ -116,6 +176,7 @@ fn run(
     paper_terms: bool,
     out: Option<PathBuf>,
     force: bool,
+    plots: bool,
 ) -> PyResult<NativeRun> {
     let (mut spec, file) = with_overrides(scenario_of(kind, value)?, seed, vehicle.as_deref(), paper_terms)?;
     if let Some(s) = strategy {
@@ -125,13 +186,8 @@ fn run(
     let staged = out.map(|p| stage(&p, force)).transpose().map_err(err)?;
     py.detach(|| -> silentrun::Result<NativeRun> {
         let current = build_current(&spec.currents, &spec.current_domain(), &file, &mut |_| {})?;
-        let explicit = resolve_named(&spec, run_index, &file)?;
-        let world = World::build_with(&explicit, current.field.clone())?;
-        let strategy = world.strategy_in(&Registry::builtin())?;
-        let mut log = TrajectoryLog::default();
-        let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log)?;
-        let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, &file, run_index)?;
-        finish(staged, |dir| run.write(dir))?;
+        let (run, _) = simulate_run(&spec, &file, &current, run_index)?;
+        finish(staged, |dir| write_run(&run, dir, plots))?;
         Ok(NativeRun { run, notes: current.notes })
     })
     .map_err(err)

@@ -10,7 +10,7 @@ import silentrun as sr
 
 distributed = pytest.importorskip("dask.distributed")
 import silentrun.dask as srd  # noqa: E402
-from conftest import RANDOM, run_cli  # noqa: E402
+from conftest import RANDOM, SMALL, folder_bytes, run_cli  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=[1, 3], ids=["1-worker", "3-workers"])
@@ -112,3 +112,11 @@ def test_the_table_is_compare_md_s_numbers():
         assert t.loc["arrival rate", s["strategy"]] == s["arrival_rate"]
         assert t.loc["sensor detections per run", s["strategy"]] == s["detections"]["mean"]
     assert t.loc["paper: exposure per vehicle (E·m)", "potential-field"] == 3400
+
+
+def test_a_dask_compare_writes_the_figures_of_compare_plots(client, cli, tmp_path):
+    args = ["--runs", "2", "--seed", "6", "--strategies", "minimum-energy"]
+    run_cli(cli, "compare", str(SMALL), *args, "--plots", "--out", str(tmp_path / "cli"))
+    c = srd.compare(client, SMALL, runs=2, seed=6, strategies="minimum-energy")
+    c.write(tmp_path / "dask", plots=True)
+    assert folder_bytes(tmp_path / "dask") == folder_bytes(tmp_path / "cli")

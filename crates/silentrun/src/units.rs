@@ -38,6 +38,11 @@ pub fn math_rad_to_course_deg(angle: f64) -> f64 {
 /// Wraps an angle in radians to (-π, π].
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    // Already wrapped (nearly always: headings and their differences): returned as is,
+    // without the floating-point remainder (a library call) or its rounding.
+    if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        return a;
+    }
     let two_pi = std::f64::consts::TAU;
     let mut w = a.rem_euclid(two_pi);
     if w > std::f64::consts::PI {

@@ -32,6 +32,9 @@ pub struct GridField {
     u: Vec<Grid>,
     /// Northward velocity per slice, m/s.
     v: Vec<Grid>,
+    /// The same values as (u, v) pairs, node after node, slice after slice:
+    /// a lookup reads two adjacent pairs per lattice row from one array.
+    uv: Vec<[f64; 2]>,
 }
 
 /// What building the field found.
@@ -104,7 +107,12 @@ impl GridField {
             ));
         }
         let report = GridFieldReport { coverage, nodes: lattice.len(), slices, warnings };
-        Ok((Self { lattice, times, u, v }, report))
+        let uv = u
+            .iter()
+            .zip(&v)
+            .flat_map(|(uk, vk)| uk.as_slice().iter().zip(vk.as_slice()).map(|(a, b)| [*a, *b]))
+            .collect();
+        Ok((Self { lattice, times, u, v, uv }, report))
     }
 
     /// The cell of the lattice holding `q` (clamped onto the lattice): the
@@ -125,9 +133,14 @@ impl GridField {
     #[inline]
     fn slice_value(&self, k: usize, (n, fx, fy): (usize, f64, f64)) -> Vec2 {
         let nx = self.lattice.nx();
-        let (u, v) = (self.u[k].as_slice(), self.v[k].as_slice());
-        let at = |m: usize| Vec2::new(u[m], v[m]);
-        (at(n) * (1.0 - fx) + at(n + 1) * fx) * (1.0 - fy) + (at(n + nx) * (1.0 - fx) + at(n + nx + 1) * fx) * fy
+        let base = k * self.lattice.len() + n;
+        // The cell's two rows, two nodes each (one bounds check per row).
+        let (south, north) = (&self.uv[base..base + 2], &self.uv[base + nx..base + nx + 2]);
+        let blend = |c: usize| {
+            (south[0][c] * (1.0 - fx) + south[1][c] * fx) * (1.0 - fy)
+                + (north[0][c] * (1.0 - fx) + north[1][c] * fx) * fy
+        };
+        Vec2::new(blend(0), blend(1))
     }
 }
 

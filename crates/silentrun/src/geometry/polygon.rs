@@ -160,7 +160,18 @@ impl ConvexPolygon {
 
     /// Distance from `p` to the polygon (0 inside), metres: the ρ of eq. 9.
     pub fn distance(&self, p: Vec2) -> f64 {
-        if self.contains(p) { 0.0 } else { (p - self.closest_boundary_point(p)).norm() }
+        // One pass over the edges for both the inside test and the nearest edge
+        // (the same value as `contains` then `closest_boundary_point`, at half the work:
+        // metrics and sensing call this every step).
+        let mut inside = true;
+        let mut best_d2 = f64::INFINITY;
+        let mut a = self.vertices[self.vertices.len() - 1];
+        for &b in &self.vertices {
+            inside &= cross(b - a, p - a) >= 0.0;
+            best_d2 = best_d2.min((p - closest_on_segment(p, a, b)).norm_squared());
+            a = b;
+        }
+        if inside { 0.0 } else { best_d2.sqrt() }
     }
 
     /// A lower bound of [`Self::distance`] from the bounding box, cheap.

@@ -13,8 +13,8 @@
 //! - distances stay squared: E = K_m / (d²)^(α/2) with K_m = K·1000^α (the
 //!   paper's K is per km^α), so even α needs neither a square root nor `powf`;
 //!   the gradient is −α·E·r / d²;
-//! - four independent partial sums, so the loop's body vectorises and its
-//!   additions do not wait on each other.
+//! - two independent partial sums, so the loop's body fills an SSE2 register
+//!   and its additions do not wait on each other.
 //!
 //! The other sensors (other models, waypoint trajectories) are summed through
 //! their trait objects after the fused groups. The kernel is built once with
@@ -294,49 +294,41 @@ fn energy_gradient_sum_at(law: impl Shape, q: Vec2, t: f64, g: &LawGroup) -> (f6
     })
 }
 
-/// Σ_{i<n} f(i) in four interleaved partial sums (lane i mod 4), then the
-/// lanes in a fixed order: the same result whatever the machine, and a body
-/// the compiler can run four at a time.
+/// Σ_{i<n} f(i) in two interleaved partial sums (lane i mod 2, the width
+/// of an SSE2 register of f64), then the lanes in a fixed order: the same
+/// result whatever the machine, and a body the compiler runs two at a time.
 #[inline(always)]
 fn sum_lanes(n: usize, f: impl Fn(usize) -> f64) -> f64 {
-    let mut lanes = [0.0; 4];
-    let whole = n - n % 4;
+    let (mut a, mut b) = (0.0, 0.0);
     let mut i = 0;
-    while i < whole {
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            *lane += f(i + l);
-        }
-        i += 4;
+    while i + 1 < n {
+        a += f(i);
+        b += f(i + 1);
+        i += 2;
     }
-    for (l, lane) in lanes.iter_mut().enumerate().take(n - whole) {
-        *lane += f(whole + l);
+    if i < n {
+        a += f(i);
     }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+    a + b
 }
 
 /// [`sum_lanes`] for three sums at once (E and the gradient's components).
 #[inline(always)]
 fn sum_lanes3(n: usize, f: impl Fn(usize) -> (f64, f64, f64)) -> (f64, f64, f64) {
-    let (mut a, mut b, mut c) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-    let whole = n - n % 4;
+    let (mut a, mut b) = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0));
     let mut i = 0;
-    while i < whole {
-        for l in 0..4 {
-            let (x, y, z) = f(i + l);
-            a[l] += x;
-            b[l] += y;
-            c[l] += z;
-        }
-        i += 4;
+    while i + 1 < n {
+        let (x, y, z) = f(i);
+        a = (a.0 + x, a.1 + y, a.2 + z);
+        let (x, y, z) = f(i + 1);
+        b = (b.0 + x, b.1 + y, b.2 + z);
+        i += 2;
     }
-    for l in 0..n - whole {
-        let (x, y, z) = f(whole + l);
-        a[l] += x;
-        b[l] += y;
-        c[l] += z;
+    if i < n {
+        let (x, y, z) = f(i);
+        a = (a.0 + x, a.1 + y, a.2 + z);
     }
-    let fold = |v: [f64; 4]| (v[0] + v[1]) + (v[2] + v[3]);
-    (fold(a), fold(b), fold(c))
+    (a.0 + b.0, a.1 + b.1, a.2 + b.2)
 }
 
 #[cfg(test)]

@@ -409,6 +409,35 @@ struct Actuation {
 
 /// Sub-step lengths covering `dt`: whole sub-steps of `h`, then a last
 /// partial one for the remainder (if any).
+/// Guidance over a planner step, from the command and the current the
+/// vehicle believes (both held over the step): the commanded course over
+/// ground as a unit vector (east, north), the commanded ground speed (m/s,
+/// ≥ 0), and the feed-forward — the heading through the water that makes
+/// good that course (None without water speed: hold the heading) and the rpm
+/// for the water speed it needs.
+#[derive(Debug, Clone, Copy)]
+struct Guidance {
+    along: Vec2,
+    vc: f64,
+    psi_d: Option<f64>,
+    n_ff: f64,
+}
+
+impl Guidance {
+    fn of(model: &Remus100, cmd: Command, believed: Vec2) -> Guidance {
+        let chi = math_to_compass(cmd.heading);
+        let along = Vec2::new(chi.sin(), chi.cos());
+        let vc = cmd.ground_speed.max(0.0);
+        // The feed-forward (crab angle, water speed) uses the current the vehicle believes;
+        // the speed over ground it measures (water track plus the true current, as a DVL
+        // sees it) uses the truth, so the PI loop corrects a wrong belief along the course.
+        let w = along * vc - believed;
+        let water_speed = w.norm();
+        let psi_d = (water_speed > 1e-9).then(|| w.x.atan2(w.y));
+        Guidance { along, vc, psi_d, n_ff: model.rpm_for_speed(water_speed) }
+    }
+}
+
 fn sub_steps(dt: f64, h: f64) -> impl Iterator<Item = f64> {
     let (n_full, rem) = if dt > 0.0 && h > 0.0 && h.is_finite() {
         let n = (dt / h + 1e-9).floor();
@@ -483,9 +512,13 @@ impl Remus100 {
 
     /// Time derivative of the integrated state.
     fn derivative(&self, x: &X, act: Actuation, c: Vec2) -> X {
+        self.derivative_turned(x, act, c, x[PSI].sin_cos())
+    }
+
+    /// [`Self::derivative`] given (sin ψ, cos ψ) of the state's heading.
+    fn derivative_turned(&self, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
         let p = &self.params;
         let (u_dot, v_dot, r_dot) = self.accelerations(x[U], x[V], x[R], x[RPM], x[RUD]);
-        let (s, co) = x[PSI].sin_cos();
         let lag = |cmd: f64, now: f64, tau: f64| if tau > 0.0 { (cmd - now) / tau } else { 0.0 };
         X::from([
             x[U] * co - x[V] * s + c.y,
@@ -500,18 +533,23 @@ impl Remus100 {
     }
 
     /// One classical RK4 step of length `h` with the actuator commands and the
-    /// current `c` held (the current is looked up once per sub-step, at the
-    /// vehicle's position: over 0.05 s the vehicle moves 0.1 m, far below the
-    /// scale on which any current field varies). Actuators without a lag take
-    /// their command at once.
-    fn rk4(&self, mut x: X, act: Actuation, c: Vec2, h: f64) -> X {
+    /// current `c` held (in a simulation the current is looked up once per
+    /// planner step, where it starts: over ts = 1 s the vehicle moves about
+    /// 2 m, far below the scale on which any current field varies). Actuators
+    /// without a lag take their command at once.
+    fn rk4(&self, x: X, act: Actuation, c: Vec2, h: f64) -> X {
+        self.rk4_turned(x, act, c, h, x[PSI].sin_cos())
+    }
+
+    /// [`Self::rk4`] given (sin ψ, cos ψ) of `x`'s heading (the autopilot has them already).
+    fn rk4_turned(&self, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> X {
         if self.params.rpm_time_constant_s <= 0.0 {
             x[RPM] = act.rpm;
         }
         if self.params.rudder_time_constant_s <= 0.0 {
             x[RUD] = act.rudder_rad;
         }
-        let k1 = self.derivative(&x, act, c);
+        let k1 = self.derivative_turned(&x, act, c, sc);
         let k2 = self.derivative(&(x + k1 * (0.5 * h)), act, c);
         let k3 = self.derivative(&(x + k2 * (0.5 * h)), act, c);
         let k4 = self.derivative(&(x + k3 * h), act, c);
@@ -527,27 +565,24 @@ impl Remus100 {
     /// The autopilots for one sub-step of length `h`: returns the actuator
     /// commands and whether the propeller command is at its limit, and updates
     /// the integrators.
-    fn autopilot(&self, st: &mut Remus100State, cmd: Command, cur: Vec2, believed: Vec2, h: f64) -> (Actuation, bool) {
+    fn autopilot(
+        &self,
+        st: &mut Remus100State,
+        guide: &Guidance,
+        cur: Vec2,
+        h: f64,
+        (s, co): (f64, f64),
+    ) -> (Actuation, bool) {
         let p = &self.params;
-        // Guidance: commanded course over ground as a compass angle and unit vector (east, north).
-        let chi = math_to_compass(cmd.heading);
-        let along = Vec2::new(chi.sin(), chi.cos());
-        let vc = cmd.ground_speed.max(0.0);
-        // The feed-forward (crab angle, water speed) uses the current the vehicle believes;
-        // the speed over ground it measures (water track plus the true current, as a DVL
-        // sees it) uses the truth, so the PI loop corrects a wrong belief along the course.
-        let w = along * vc - believed;
-        let water_speed = w.norm();
-        let psi_d = if water_speed > 1e-9 { w.x.atan2(w.y) } else { st.psi_rad };
+        let Guidance { along, vc, n_ff, .. } = *guide;
+        let psi_d = guide.psi_d.unwrap_or(st.psi_rad);
 
-        // Speed over ground along the commanded course.
-        let (s, co) = st.psi_rad.sin_cos();
+        // Speed over ground along the commanded course ((s, co): sin and cos of ψ).
         let ground = Vec2::new(st.u * s + st.v * co + cur.x, st.u * co - st.v * s + cur.y);
         let measured = ground.dot(&along);
         let e_speed = vc - measured;
         let d_meas = st.last_speed_along_course.map_or(0.0, |prev| (measured - prev) / h);
         st.last_speed_along_course = Some(measured);
-        let n_ff = self.rpm_for_speed(water_speed);
         let n_raw = n_ff + p.speed_kp * e_speed + p.speed_ki * st.speed_integral - p.speed_kd * d_meas;
         let n_max = p.max_rpm;
         let rpm = n_raw.clamp(0.0, n_max);
@@ -731,16 +766,27 @@ impl Remus100 {
             return;
         }
         let mut tk = t;
+        // The current is looked up once per planner step, where the step starts, and held
+        // over its sub-steps: over ts = 1 s the vehicle moves about 2 m, against the
+        // kilometres over which any current field varies. So the command, the current and
+        // the feed-forward they give are computed once, not at every sub-step.
+        let at = Vec2::new(st.east_m, st.north_m);
+        let c = current.velocity(at, t);
+        let c_believed = if same { c } else { believed.velocity(at, t) };
+        let guide = Guidance::of(self, command, c_believed);
+        let mut last = None;
         for h in sub_steps(dt, self.params.sub_step_s) {
-            let at = Vec2::new(st.east_m, st.north_m);
-            let c = current.velocity(at, tk);
-            let c_believed = if same { c } else { believed.velocity(at, tk) };
-            let (act, saturated) = self.autopilot(st, command, c, c_believed, h);
-            let x = self.rk4(Self::to_x(st), act, c, h);
+            // sin and cos of the heading, shared by the autopilot and RK4's first stage.
+            let turned = st.psi_rad.sin_cos();
+            let (act, saturated) = self.autopilot(st, &guide, c, h, turned);
+            let x = self.rk4_turned(Self::to_x(st), act, c, h, turned);
             tk += h;
             if let Some(why) = self.unsound(&x) {
                 // Keep the last sound state: no NaN leaves the vehicle.
                 st.diverged = Some(format!("at t = {tk:.2} s {why}"));
+                if let Some((x, c)) = last {
+                    st.ground_velocity = self.ground_velocity_of(&x, c);
+                }
                 return;
             }
             st.north_m = x[N];
@@ -751,10 +797,14 @@ impl Remus100 {
             st.r = x[R];
             st.rpm = x[RPM];
             st.rudder_rad = x[RUD];
-            st.ground_velocity = self.ground_velocity_of(&x, c);
+            // The ground velocity is read after the step only: its trigonometry once, at the end.
+            last = Some((x, c));
             if saturated {
                 st.saturated_s += h;
             }
+        }
+        if let Some((x, c)) = last {
+            st.ground_velocity = self.ground_velocity_of(&x, c);
         }
     }
 

@@ -194,8 +194,11 @@ pub fn free_end_with_bound(
     h: f64,
 ) -> Vec<Option<(f64, f64)>> {
     use super::free_end::{FreeEndProblem, solve_free_end};
+    use rayon::prelude::*;
     let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
     let table = |h: f64, speed: f64| {
+        // Only the vehicles of this speed read the table: it is computed where they can reach.
+        let starts: Vec<Vec2> = vehicles.iter().filter(|v| v.speed == speed).map(|v| v.start).collect();
         solve_free_end(&FreeEndProblem {
             lattice: Lattice::covering(scene.region, h),
             blocked: &blocked,
@@ -204,12 +207,20 @@ pub fn free_end_with_bound(
             t0: scene.t0,
             t_end: scene.t_final,
             time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
+            reach_from: Some(&starts),
         })
     };
     let mut speeds: Vec<f64> = vehicles.iter().map(|v| v.speed).collect();
     speeds.sort_by(f64::total_cmp);
     speeds.dedup();
-    let tables: Vec<_> = speeds.iter().map(|&s| (s, table(h, s), table(2.0 * h, s))).collect();
+    // The tables are independent: solved side by side (each is parallel inside too).
+    let tables: Vec<_> = speeds
+        .par_iter()
+        .map(|&s| {
+            let (fine, coarse) = rayon::join(|| table(h, s), || table(2.0 * h, s));
+            (s, fine, coarse)
+        })
+        .collect();
     vehicles
         .iter()
         .map(|v| {

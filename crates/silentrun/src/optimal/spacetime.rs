@@ -299,6 +299,74 @@ struct Label {
     parent: u32,
     time: f64,
     cost: f64,
+    /// The field sampled at `node` and `time` when `sampled`: the end sample
+    /// of the move that made the label, which is the start sample of every
+    /// move out of it (the same point at the same exact time, so it is not
+    /// evaluated again).
+    sample: (f64, Vec2),
+    /// Whether `sample` holds: the move's end point is the node's position
+    /// bit for bit (always so when the nodes' coordinates are exact, as on
+    /// S's grids at whole-metre spacings; otherwise the node is sampled when
+    /// the label is expanded, as if nothing were kept).
+    sampled: bool,
+}
+
+/// The cheapest candidate made so far for each (slot, node) key (`w·N + node`)
+/// within one chunk of expansions: a small open-addressing table, reset per
+/// chunk.
+#[derive(Default)]
+struct ChunkBest {
+    keys: Vec<usize>,
+    costs: Vec<f64>,
+    used: Vec<usize>,
+}
+
+impl ChunkBest {
+    const EMPTY: usize = usize::MAX;
+
+    /// Empties the table and makes room for `n` keys (at most half full).
+    fn reset(&mut self, n: usize) {
+        for &i in &self.used {
+            self.keys[i] = Self::EMPTY;
+        }
+        self.used.clear();
+        let cap = (2 * n).next_power_of_two().max(16);
+        if self.keys.len() < cap {
+            self.keys = vec![Self::EMPTY; cap];
+            self.costs = vec![f64::INFINITY; cap];
+        }
+    }
+
+    /// The table's slot of `key`: where it is, or the empty slot where it would go.
+    #[inline]
+    fn slot(&self, key: usize) -> usize {
+        let mask = self.keys.len() - 1;
+        let mut i = ((key as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        while self.keys[i] != key && self.keys[i] != Self::EMPTY {
+            i = (i + 1) & mask;
+        }
+        i
+    }
+
+    /// The cheapest cost kept under `key` (∞ if none).
+    #[inline]
+    fn get(&self, key: usize) -> f64 {
+        let i = self.slot(key);
+        if self.keys[i] == key { self.costs[i] } else { f64::INFINITY }
+    }
+
+    /// Keeps `cost` under `key` if it is cheaper than what is kept there.
+    #[inline]
+    fn lower(&mut self, key: usize, cost: f64) {
+        let i = self.slot(key);
+        if self.keys[i] == Self::EMPTY {
+            self.keys[i] = key;
+            self.costs[i] = cost;
+            self.used.push(i);
+        } else if cost < self.costs[i] {
+            self.costs[i] = cost;
+        }
+    }
 }
 
 /// A settled label, kept for path reconstruction.
@@ -389,6 +457,13 @@ fn nearest_free(grid: &Lattice, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool +
 /// discretisation (see the module documentation for the scheme and its
 /// error). The arrival time is free within `[t0, t_max]`.
 pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
+    solve_sharing::<true>(problem)
+}
+
+/// [`solve`]; with `SHARE = false` (the tests' reference) every sample is
+/// evaluated where the scheme needs it and every candidate is merged, as if
+/// nothing were shared or skipped: the result must be the same, bit for bit.
+fn solve_sharing<const SHARE: bool>(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
     validate(problem)?;
     let p = problem;
     let grid = p.lattice;
@@ -491,12 +566,21 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
     let c_start = field.segment(p.start, p.t0, q_start);
     if t_start + remaining(q_start) <= t_max && c_start.is_finite() {
         let s = slot_of(t_start);
-        ring[s % width].push(Label { node: start_node as u32, parent: NONE, time: t_start, cost: c_start });
+        let label = Label {
+            node: start_node as u32,
+            parent: NONE,
+            time: t_start,
+            cost: c_start,
+            sample: (0.0, Vec2::zeros()),
+            sampled: false,
+        };
+        ring[s % width].push(label);
         slot_pos[(s % width) * n_nodes + start_node] = 0;
         pending = 1;
     }
     let mut k = slot_of(t_start);
     let mut to_expand: Vec<(Label, u32)> = Vec::new();
+    let mut chunk_best = ChunkBest::default();
 
     while pending > 0 {
         let w = k % width;
@@ -538,10 +622,22 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
         expanded += to_expand.len();
 
         let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
-        let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>| {
+        // What a candidate must cost less than to be kept: the best goal cost, the label already
+        // waiting at its node and slot, and the cheapest candidate for them made earlier in the
+        // same chunk (the merge below takes candidates in order and only ever lowers what waits
+        // there). Costs are non-negative and floating-point sums are monotone, so a partial
+        // Simpson sum at or above this bound means the full one is too: the candidate would be
+        // dropped, and its remaining samples are not evaluated. The labels kept are exactly
+        // those kept without the test, however the labels are split into chunks.
+        let (ring_now, slot_pos_now) = (&ring, &slot_pos);
+        let waiting = |key: usize| match slot_pos_now[key] {
+            NONE => best_cost,
+            pos => best_cost.min(ring_now[key / n_nodes][pos as usize].cost),
+        };
+        let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>, made: &mut ChunkBest| {
             let node = l.node as usize;
             let q0 = grid.node_at(node);
-            let s0 = field.sample(q0, l.time);
+            let s0 = if SHARE && l.sampled { l.sample } else { field.sample(q0, l.time) };
             let mask = moves[node];
             for (d, &(doff, off, len, tau)) in offsets.iter().enumerate() {
                 if mask & (1 << d) == 0 {
@@ -552,34 +648,43 @@ pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeE
                 if t1 > t_max || t1 + remaining(q1) > t_max {
                     continue;
                 }
-                let sm = field.sample(q0 + off * 0.5, l.time + 0.5 * len / v);
+                let node1 = (node as isize + doff) as usize;
+                let key = (slot_of(t1).clamp(k + 1, k + width - 1) % width) * n_nodes + node1;
+                let keep_below = if SHARE { waiting(key).min(made.get(key)) } else { f64::INFINITY };
+                let f0 = field.integrand(s0, tau);
+                if l.cost + len / 6.0 * f0 >= keep_below {
+                    continue;
+                }
+                let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + 0.5 * len / v), tau);
+                if l.cost + len / 6.0 * (f0 + 4.0 * fm) >= keep_below {
+                    continue;
+                }
                 let s1 = field.sample(q1, t1);
-                let e =
-                    len / 6.0 * (field.integrand(s0, tau) + 4.0 * field.integrand(sm, tau) + field.integrand(s1, tau));
+                let e = len / 6.0 * (f0 + 4.0 * fm + field.integrand(s1, tau));
                 let c = l.cost + e;
                 if c.is_nan() || c >= best_cost {
                     continue;
                 }
-                out.push(Label { node: (node as isize + doff) as u32, parent: *a, time: t1, cost: c });
+                made.lower(key, c);
+                let sampled = q1 == grid.node_at(node1);
+                out.push(Label { node: node1 as u32, parent: *a, time: t1, cost: c, sample: s1, sampled });
             }
         };
-        let cands: Vec<Vec<Label>> = if to_expand.len() >= 64 {
-            to_expand
-                .par_chunks(32)
-                .map(|chunk| {
-                    let mut out = Vec::with_capacity(chunk.len() * 16);
-                    for x in chunk {
-                        expand(x, &mut out);
-                    }
-                    out
-                })
-                .collect()
-        } else {
-            let mut out = Vec::with_capacity(to_expand.len() * 16);
-            for x in &to_expand {
-                expand(x, &mut out);
+        let expand_chunk = |chunk: &[(Label, u32)], made: &mut ChunkBest| {
+            made.reset(chunk.len() * MOVES.len());
+            let mut out = Vec::with_capacity(chunk.len() * MOVES.len());
+            for x in chunk {
+                expand(x, &mut out, made);
             }
-            vec![out]
+            out
+        };
+        let cands: Vec<Vec<Label>> = if to_expand.len() >= 64 {
+            // Large chunks let more candidates meet the cheaper ones of their chunk; a few per
+            // thread keep the threads busy.
+            let size = (to_expand.len() / (4 * rayon::current_num_threads())).max(32);
+            to_expand.par_chunks(size).map_init(ChunkBest::default, |made, chunk| expand_chunk(chunk, made)).collect()
+        } else {
+            vec![expand_chunk(&to_expand, &mut chunk_best)]
         };
         for c in cands.into_iter().flatten() {
             let s = slot_of(c.time).clamp(k + 1, k + width - 1);
@@ -1108,6 +1213,47 @@ mod tests {
         let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
         let d = four.install(|| solve(&pb)).unwrap();
         assert_eq!(a, d);
+    }
+
+    /// What the solver shares and skips changes nothing: the same path, cost,
+    /// times and label count as evaluating every sample and merging every
+    /// candidate, on 1 and 4 threads (different chunks), on grids whose nodes
+    /// are exact and on one whose are not, with obstacles and a power term.
+    #[test]
+    fn sharing_samples_changes_nothing() {
+        let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
+        let wavy = |q: Vec2, t: f64| 1.0 + 0.5 * (0.3 * q.x + 0.1 * t).sin() * (0.2 * q.y).cos();
+        let current = |q: Vec2, t: f64| vec2(0.8 * (0.1 * q.y).sin(), 0.3 * (0.05 * t).cos());
+        let obstacle = problem(
+            Lattice::new(51, 41, vec2(-5.0, -20.0), 1.0),
+            &square,
+            &wavy,
+            1.0,
+            60.0,
+            vec2(0.3, 0.2),
+            vec2(39.6, 0.1),
+        );
+        let powered = SpaceTimeProblem { power: Some(PowerTerm { weight: 0.7, current: &current }), ..obstacle };
+        // Nodes at multiples of 333.3 m from an odd origin are not exact sums (a node reached
+        // by a move lies an ulp away from the node itself), and this cost tells an ulp apart:
+        // the node samples must be taken again there.
+        let rough = |q: Vec2, t: f64| moving_cost(q, t) + 1e-4 * (1.0 + (1e9 * (q.x + q.y)).sin());
+        let inexact = SpaceTimeProblem {
+            lattice: Lattice::new(43, 37, vec2(-2000.123, -6000.7), 333.3),
+            cost: &rough,
+            goal_tolerance: 150.0,
+            ..moving_problem(500.0)
+        };
+        let problems = [moving_problem(250.0), moving_problem(1000.0), obstacle, powered, inexact];
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        for (i, pb) in problems.iter().enumerate() {
+            let reference = solve_sharing::<false>(pb).unwrap();
+            assert!(reference.nodes_expanded > 50, "problem {i}: {} labels", reference.nodes_expanded);
+            assert_eq!(solve(pb).unwrap(), reference, "problem {i}");
+            assert_eq!(one.install(|| solve(pb)).unwrap(), reference, "problem {i}, 1 thread");
+            assert_eq!(four.install(|| solve(pb)).unwrap(), reference, "problem {i}, 4 threads");
+        }
     }
 
     /// Timing of a default-like problem (run with `--release -- --ignored --nocapture`).

@@ -48,6 +48,26 @@ fn run_writes_every_output_and_an_independent_script_agrees() {
     }
 }
 
+/// `compare --optimal` solves its references in parallel over runs and
+/// vehicles (with the free-end tables and any re-solve at h/2 in the same
+/// sweep): the folder is the same bytes on 1 thread and on 2.
+#[test]
+fn compare_optimal_same_bytes_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path());
+    let s = scenario.to_str().unwrap();
+    let common = ["--runs", "3", "--seed", "4", "--strategies", "potential-field,guided", "--optimal", "--quiet"];
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for (jobs, out) in [("1", &a), ("2", &b)] {
+        let mut args = vec!["compare", s, "--jobs", jobs, "--out", out.to_str().unwrap()];
+        args.extend(common);
+        ok(&args);
+    }
+    for f in ["compare.json", "compare.md", "optimal.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    }
+}
+
 #[test]
 fn same_seed_same_bytes_whatever_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();

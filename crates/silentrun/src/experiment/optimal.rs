@@ -163,7 +163,9 @@ fn references(
     store: &dyn ReferenceStore,
 ) -> Result<References> {
     check_optimal_request(spec, options)?;
-    use crate::optimal::reference::{free_end_with_bound, vehicle_optimum_with_bound};
+    use crate::optimal::reference::{
+        ReferenceOptions, free_end_with_bound, lower_bound, vehicle_optimum, vehicle_optimum_with_bound,
+    };
     // Exposure does not depend on the currents: a still field keeps the worlds cheap.
     let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
     let registry = Registry::builtin();
@@ -174,68 +176,99 @@ fn references(
     // (position in `runs`, vehicle); the stored names use the run's own index.
     let pairs: Vec<(usize, usize)> =
         worlds.iter().enumerate().flat_map(|(p, w)| (0..w.vehicles.len()).map(move |j| (p, j))).collect();
-    let solve = |p: usize, j: usize, options: crate::optimal::reference::ReferenceOptions| {
-        let name = format!("optimal-run-{:03}-vehicle-{j:03}-h-{}", runs[p].run, options.h);
-        let v = solved_or(store, &name, || {
-            let (scene, vehicle) = (worlds[p].reference_scene(), worlds[p].reference_vehicles()[j]);
+    let name = |p: usize, j: usize, h: f64| format!("optimal-run-{:03}-vehicle-{j:03}-h-{h}", runs[p].run);
+    let one = |name: String, v: Vec<Option<(f64, f64)>>| match v.as_slice() {
+        [one] => Ok(*one),
+        _ => Err(crate::Error::Data { file: name, message: "a kept reference must hold one value".into() }),
+    };
+    let finer = ReferenceOptions { h: 0.5 * options.h, ..options };
+    // (exposure, lower bound) of one reference, or None: no path.
+    type Value = Option<(f64, f64)>;
+    // A vehicle of any strategy below its bound means the grid optimum is not converged there (a
+    // sharp field, a narrow passage): its reference is solved again at h/2, with the bound from
+    // h/2 and h (the optimum at h is the one just found, so it is not solved again). What is still
+    // below is reported as a violation. Each reference goes on to its re-solve at once, so no
+    // phase waits for the slowest of another.
+    let reference = |p: usize, j: usize| -> Result<(Value, Option<Value>)> {
+        let (scene, vehicle) = (worlds[p].reference_scene(), worlds[p].reference_vehicles()[j]);
+        let first = name(p, j, options.h);
+        let v = solved_or(store, &first, || {
             vec![vehicle_optimum_with_bound(&scene, &vehicle, options).ok().map(|(o, low)| (o.exposure_e_m, low))]
         })?;
-        match v.as_slice() {
-            [one] => Ok(*one),
-            _ => Err(crate::Error::Data { file: name, message: "a kept reference must hold one value".into() }),
-        }
+        let v = one(first, v)?;
+        let below = |low: f64| {
+            runs[p]
+                .outcomes
+                .iter()
+                .any(|o| o.vehicles.iter().any(|v| v.vehicle == j && v.arrived && v.exposure_e_m < low))
+        };
+        let again = match v {
+            Some((at_h, low)) if below(low) => {
+                let second = name(p, j, finer.h);
+                let w = solved_or(store, &second, || {
+                    vec![
+                        vehicle_optimum(&scene, &vehicle, finer)
+                            .ok()
+                            .map(|o| (o.exposure_e_m, lower_bound(o.exposure_e_m, Some(at_h)))),
+                    ]
+                })?;
+                Some(one(second, w)?)
+            }
+            _ => None,
+        };
+        Ok((v, again))
     };
-    let values: Vec<Option<(f64, f64)>> = pairs
+    let free_end_of = |p: usize| {
+        let name = format!("free-end-run-{:03}-h-{FREE_END_H_M}", runs[p].run);
+        solved_or(store, &name, || {
+            free_end_with_bound(&worlds[p].reference_scene(), &worlds[p].reference_vehicles(), FREE_END_H_M)
+        })
+    };
+    // Every goal-reaching reference and every run's free-end tables, in one parallel sweep
+    // (results gathered in order, so nothing depends on the threads).
+    enum Job {
+        Optimum(usize, usize),
+        FreeEnd(usize),
+    }
+    enum Done {
+        /// At h, and at h/2 when it was solved again.
+        Optimum(Value, Option<Value>),
+        FreeEnd(Vec<Value>),
+    }
+    let jobs: Vec<Job> =
+        pairs.iter().map(|&(p, j)| Job::Optimum(p, j)).chain((0..worlds.len()).map(Job::FreeEnd)).collect();
+    let done: Vec<Done> = jobs
         .par_iter()
-        .map(|&(p, j)| {
-            let v = solve(p, j, options);
+        .map(|job| {
+            let d = match *job {
+                Job::Optimum(p, j) => reference(p, j).map(|(v, again)| Done::Optimum(v, again)),
+                Job::FreeEnd(p) => free_end_of(p).map(Done::FreeEnd),
+            };
             tick();
-            v
+            d
         })
         .collect::<Result<_>>()?;
     let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
     let mut lower = optimum.clone();
-    for (&(p, j), v) in pairs.iter().zip(values) {
-        optimum[p][j] = v.map(|v| v.0);
-        lower[p][j] = v.map(|v| v.1);
-    }
-    // A vehicle of any strategy below its bound means the grid optimum is
-    // not converged there (a sharp field, a narrow passage): its reference is
-    // solved again at h/2, with the bound from h/2 and h. What is still below
-    // is reported as a violation.
-    let suspect: Vec<(usize, usize)> = pairs
-        .iter()
-        .copied()
-        .filter(|&(p, j)| {
-            lower[p][j].is_some_and(|low| {
-                runs[p]
-                    .outcomes
-                    .iter()
-                    .any(|o| o.vehicles.iter().any(|v| v.vehicle == j && v.arrived && v.exposure_e_m < low))
-            })
-        })
-        .collect();
-    let finer = crate::optimal::reference::ReferenceOptions { h: 0.5 * options.h, ..options };
-    let resolved: Vec<Option<(f64, f64)>> =
-        suspect.par_iter().map(|&(p, j)| solve(p, j, finer)).collect::<Result<_>>()?;
-    for (&(p, j), v) in suspect.iter().zip(resolved) {
-        if let Some((o, low)) = v {
-            optimum[p][j] = Some(o.min(optimum[p][j].unwrap_or(f64::INFINITY)));
-            lower[p][j] = Some(low);
+    let mut free_end: Vec<Vec<Value>> = Vec::with_capacity(worlds.len());
+    let mut suspect: Vec<(usize, usize)> = Vec::new();
+    for (job, d) in jobs.iter().zip(done) {
+        match (job, d) {
+            (&Job::Optimum(p, j), Done::Optimum(v, again)) => {
+                optimum[p][j] = v.map(|v| v.0);
+                lower[p][j] = v.map(|v| v.1);
+                if let Some(again) = again {
+                    suspect.push((p, j));
+                    if let Some((o, low)) = again {
+                        optimum[p][j] = Some(o.min(optimum[p][j].unwrap_or(f64::INFINITY)));
+                        lower[p][j] = Some(low);
+                    }
+                }
+            }
+            (Job::FreeEnd(_), Done::FreeEnd(v)) => free_end.push(v),
+            _ => unreachable!("each job gives its own kind of result"),
         }
     }
-    let free_end: Vec<Vec<Option<(f64, f64)>>> = worlds
-        .par_iter()
-        .enumerate()
-        .map(|(p, w)| {
-            let name = format!("free-end-run-{:03}-h-{FREE_END_H_M}", runs[p].run);
-            let v = solved_or(store, &name, || {
-                free_end_with_bound(&w.reference_scene(), &w.reference_vehicles(), FREE_END_H_M)
-            });
-            tick();
-            v
-        })
-        .collect::<Result<_>>()?;
     let refined = suspect.iter().map(|&(p, j)| [runs[p].run as usize, j]).collect();
     Ok(References { optimum, lower, free_end, refined })
 }

@@ -107,27 +107,40 @@ pub fn vehicle_optimum(
         goal_tolerance: scene.goal_tolerance,
         time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
     };
-    let mut path = solve(&problem)?;
-    if o.refine_sweeps > 0 {
-        path = refine_path(&problem, &path, o.refine_sweeps);
-    }
-    let mut exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
+    // The grid's optimum and the straight run are independent candidates: solved and polished
+    // side by side (polishing is sequential inside).
+    let (graph, line) = rayon::join(
+        || -> Result<_, SpaceTimeError> {
+            let mut path = solve(&problem)?;
+            if o.refine_sweeps > 0 {
+                path = refine_path(&problem, &path, o.refine_sweeps);
+            }
+            let exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
+            Ok((path, exposure))
+        },
+        || {
+            straight_run(scene, v.start, goal, v.speed, o.h).map(|mut line| {
+                if o.refine_sweeps > 0 {
+                    line = refine_path(&problem, &line, o.refine_sweeps);
+                }
+                let exposure = timed_path_cost(&line.points, o.h / 8.0, &cost);
+                (line, exposure)
+            })
+        },
+    );
+    let (mut path, mut exposure) = graph?;
     // The grid's best path can sit in a worse basin than the straight run
     // (where E_tot is near zero, many paths cost nearly the same and the
     // label merging of the time slots picks one): the straight run, refined
     // on the continuous field, is a second feasible candidate, and the
     // optimum is the better of the two.
-    if let Some(mut line) = straight_run(scene, v.start, goal, v.speed, o.h) {
-        if o.refine_sweeps > 0 {
-            line = refine_path(&problem, &line, o.refine_sweeps);
+    if let Some((mut line, line_exposure)) = line
+        && line_exposure < exposure
+    {
+        if line.cost.is_nan() {
+            line.cost = line_exposure;
         }
-        let line_exposure = timed_path_cost(&line.points, o.h / 8.0, &cost);
-        if line_exposure < exposure {
-            if line.cost.is_nan() {
-                line.cost = line_exposure;
-            }
-            (path, exposure) = (line, line_exposure);
-        }
+        (path, exposure) = (line, line_exposure);
     }
     Ok(VehicleOptimum {
         vehicle: j,
@@ -175,11 +188,22 @@ pub fn vehicle_optimum_with_bound(
     v: &ReferenceVehicle,
     o: ReferenceOptions,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
-    let fine = vehicle_optimum(scene, v, o)?;
-    let coarse = vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o });
-    let error = coarse.map_or(0.0, |c| (c.exposure_e_m - fine.exposure_e_m).max(0.0));
-    let lower = (fine.exposure_e_m - error).max(0.0) / super::spacetime::MAX_LENGTH_RATIO;
+    // Independent solves: side by side.
+    let (fine, coarse) = rayon::join(
+        || vehicle_optimum(scene, v, o),
+        || vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }),
+    );
+    let fine = fine?;
+    let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|c| c.exposure_e_m));
     Ok((fine, lower))
+}
+
+/// The lower bound of [`vehicle_optimum_with_bound`] from the optimum at `h`
+/// (`fine`) and at `2h` (`coarse`, `None` when that solve found no path), for
+/// a caller that has both already (a re-solve at h/2 has the optimum at h).
+pub fn lower_bound(fine: f64, coarse: Option<f64>) -> f64 {
+    let error = coarse.map_or(0.0, |c| (c - fine).max(0.0));
+    (fine - error).max(0.0) / super::spacetime::MAX_LENGTH_RATIO
 }
 
 /// The free-end reference of every vehicle of `vehicles`: the least exposure of

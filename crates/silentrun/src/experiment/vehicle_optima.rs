@@ -69,7 +69,8 @@ pub struct VehicleOptima {
 
 /// Each of the vehicles `chosen` of `world` (draw `run_index`): its optimum
 /// (alone, every obstacle known, grid `options.h`) and free-end optimum
-/// beside every strategy of `registry`, which are simulated first. `tick`
+/// beside every strategy of `registry`, simulated alongside (on the current
+/// rayon pool; the result does not depend on its threads). `tick`
 /// is called once per strategy, once for the free-end table and once per
 /// vehicle (`registry.strategies().len() + 1 + chosen.len()` in all).
 pub fn vehicle_optima(
@@ -80,23 +81,46 @@ pub fn vehicle_optima(
     registry: &Registry,
     tick: &(dyn Fn() + Sync),
 ) -> Result<VehicleOptima> {
-    let outcomes = registry
-        .strategies()
-        .iter()
-        .map(|s| {
-            let o = simulate(world, s.as_ref(), run_index, &mut ());
-            tick();
-            o
-        })
-        .collect::<Result<Vec<_>>>()?;
+    use rayon::prelude::*;
     let (scene, vehicles) = (world.reference_scene(), world.reference_vehicles());
-    // The reference of a vehicle that runs out of time: moving for all of tf, ending anywhere.
-    let free_end = free_end_with_bound(&scene, &vehicles, FREE_END_H_M);
-    tick();
+    // The simulations, the free-end table and the optima do not depend on one another: all
+    // side by side, each gathered in its own order.
+    let (outcomes, (free_end, optima)) = rayon::join(
+        || {
+            registry
+                .strategies()
+                .par_iter()
+                .map(|s| {
+                    let o = simulate(world, s.as_ref(), run_index, &mut ());
+                    tick();
+                    o
+                })
+                .collect::<Result<Vec<_>>>()
+        },
+        || {
+            rayon::join(
+                || {
+                    // The reference of a vehicle that runs out of time: moving for all of tf, ending anywhere.
+                    let free_end = free_end_with_bound(&scene, &vehicles, FREE_END_H_M);
+                    tick();
+                    free_end
+                },
+                || {
+                    chosen
+                        .par_iter()
+                        .map(|&j| {
+                            let optimum = vehicle_optimum(&scene, &vehicles[j], options);
+                            tick();
+                            optimum
+                        })
+                        .collect::<Vec<_>>()
+                },
+            )
+        },
+    );
+    let outcomes = outcomes?;
     let mut entries = Vec::with_capacity(chosen.len());
-    for &j in chosen {
-        let optimum = vehicle_optimum(&scene, &vehicles[j], options);
-        tick();
+    for (&j, optimum) in chosen.iter().zip(optima) {
         let free = free_end[j].map(|f| f.0);
         entries.push(match optimum {
             Ok(o) => {

@@ -33,8 +33,9 @@ fn remus_fleet_meets_the_table_one_requirements() {
         assert!(by(name).arrival_rate >= 0.95, "{name}: {:?}", by(name));
     }
     let pf = report.paired.iter().find(|p| p.strategy == potential_field::NAME).unwrap();
-    assert!(pf.exposure_ratio.unwrap() < 1.0 && pf.power_ratio.unwrap() <= 1.15, "{pf:?}");
-    assert!(pf.detections_per_run[0] < pf.detections_per_run[1], "{pf:?}");
+    assert!(pf.exposure_ratio.unwrap() <= 0.6, "{pf:?}");
+    assert!(pf.detection_ratio.unwrap() <= 0.25, "{pf:?}");
+    assert!(pf.power_ratio.unwrap() <= 1.15, "{pf:?}");
     for s in &report.summary {
         assert_eq!((s.collisions_total, s.obstacle_entries_total, s.boundary_exits_total), (0, 0, 0), "{}", s.strategy);
     }

@@ -90,7 +90,7 @@ fn the_guided_map_shows_the_carrot_it_follows_and_its_force() {
 fn the_potential_field_map_is_its_force_less_the_current_term() {
     let (run, Seen { t, position: q, force, current }) = run_with(Arc::new(PotentialField), 900.0);
     let (figure, kinds) = figure_force(&run, t, q);
-    assert!(kinds.contains(&TermKind::Exposure { weight: 1000.0 }), "{kinds:?}");
+    assert!(kinds.contains(&TermKind::Exposure { weight: run.world.planner.w_exposure }), "{kinds:?}");
     // The current-following force w_E'·υ is not a gradient: the map leaves it out.
     let w_current = run.world.planner.w_current;
     assert!(close(figure + w_current * current, force), "figure {figure:?} + current vs simulator {force:?}");

@@ -30,11 +30,12 @@ fn the_potential_field_arrives_and_beats_minimum_energy_on_three_seeds() {
             assert!(s.arrival_rate >= 0.95 && !s.low_arrivals, "seed {seed} {name}: {} arrived", s.arrival_rate);
         }
         // Over the vehicles that reached their goal with both: at most 0.6 of minimum energy's exposure
-        // (the paper: 0.52), fewer detections, at most 15 % more power (the paper: 8 %).
+        // (the paper: 0.52), at most 0.25 of its detections (the paper: 0.15), at most 15 % more power
+        // (the paper: 8 %).
         let pf = r.paired.iter().find(|p| p.strategy == potential_field::NAME).unwrap();
         assert!(pf.vehicles >= 95, "seed {seed}: {} vehicles compared", pf.vehicles);
         assert!(pf.exposure_ratio.unwrap() <= 0.6, "seed {seed}: {pf:?}");
-        assert!(pf.detections_per_run[0] < pf.detections_per_run[1], "seed {seed}: {pf:?}");
+        assert!(pf.detection_ratio.unwrap() <= 0.25, "seed {seed}: {pf:?}");
         assert!(pf.power_ratio.unwrap() <= 1.15, "seed {seed}: {pf:?}");
         // No collision, obstacle entry or exit from S, for any strategy; every vehicle says how it ended.
         for run in &r.per_run {

@@ -177,7 +177,7 @@ fn default_goal_pull_floor() -> f64 {
     40.0
 }
 fn default_deadline_slack() -> f64 {
-    5.0
+    30.0
 }
 fn default_sensor_lookahead() -> f64 {
     0.0
@@ -189,7 +189,7 @@ fn default_detection_margin() -> f64 {
     5.0
 }
 fn default_detection_weight() -> f64 {
-    0.0
+    2000.0
 }
 
 impl Strategy for PotentialField {

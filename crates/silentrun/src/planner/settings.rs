@@ -88,7 +88,7 @@ fn default_strategy() -> String {
     super::potential_field::NAME.to_string()
 }
 fn default_w_exposure() -> f64 {
-    1000.0
+    5000.0
 }
 fn default_w_current() -> f64 {
     1.0

@@ -164,7 +164,8 @@ fn references(
 ) -> Result<References> {
     check_optimal_request(spec, options)?;
     use crate::optimal::reference::{
-        ReferenceOptions, free_end_with_bound, lower_bound, vehicle_optimum, vehicle_optimum_with_bound,
+        BOUND_MARGIN, ReferenceOptions, free_end_with_bound, lower_bound, vehicle_optimum_below,
+        vehicle_optimum_with_bound,
     };
     // Exposure does not depend on the currents: a still field keeps the worlds cheap.
     let still: std::sync::Arc<dyn crate::currents::CurrentField> = std::sync::Arc::new(crate::currents::NoCurrent);
@@ -207,7 +208,8 @@ fn references(
                 let second = name(p, j, finer.h);
                 let w = solved_or(store, &second, || {
                     vec![
-                        vehicle_optimum(&scene, &vehicle, finer)
+                        // The optimum at h bounds the labels of the one at h/2 (same result).
+                        vehicle_optimum_below(&scene, &vehicle, finer, at_h * BOUND_MARGIN)
                             .ok()
                             .map(|o| (o.exposure_e_m, lower_bound(o.exposure_e_m, Some(at_h)))),
                     ]

@@ -4,7 +4,7 @@
 //! recomputed on the continuous field with the simulator's metric (E_tot
 //! capped, noise-free, arc length in metres).
 
-use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve, timed_path_cost};
+use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve_below, timed_path_cost};
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::sensors::SensorNetwork;
 
@@ -91,6 +91,24 @@ pub fn vehicle_optimum(
     v: &ReferenceVehicle,
     o: ReferenceOptions,
 ) -> Result<VehicleOptimum, SpaceTimeError> {
+    vehicle_optimum_below(scene, v, o, f64::INFINITY)
+}
+
+/// How far above a coarser solution's cost the bound of a finer solve is
+/// set. The finer grid holds every path of the coarser one (its nodes are
+/// every other node), so its optimum is rarely above the coarse one; 5 %
+/// covers the quadrature's difference, and a bound that is too low only
+/// costs a second, unbounded solve (see [`solve_below`]).
+pub const BOUND_MARGIN: f64 = 1.05;
+
+/// [`vehicle_optimum`], told a discrete cost the optimum is expected to lie
+/// below (see [`solve_below`]): the same result, faster when the bound holds.
+pub fn vehicle_optimum_below(
+    scene: &ReferenceScene<'_>,
+    v: &ReferenceVehicle,
+    o: ReferenceOptions,
+    bound: f64,
+) -> Result<VehicleOptimum, SpaceTimeError> {
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
@@ -111,7 +129,7 @@ pub fn vehicle_optimum(
     // side by side (polishing is sequential inside).
     let (graph, line) = rayon::join(
         || -> Result<_, SpaceTimeError> {
-            let mut path = solve(&problem)?;
+            let mut path = solve_below(&problem, bound)?;
             if o.refine_sweeps > 0 {
                 path = refine_path(&problem, &path, o.refine_sweeps);
             }
@@ -189,11 +207,11 @@ pub fn vehicle_optimum_with_bound(
     o: ReferenceOptions,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
     // Independent solves: side by side.
-    let (fine, coarse) = rayon::join(
-        || vehicle_optimum(scene, v, o),
-        || vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }),
-    );
-    let fine = fine?;
+    // The coarse solve first: its cost bounds the fine one's labels (the fine
+    // solve's result is the same, see [`vehicle_optimum_below`]).
+    let coarse = vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o });
+    let bound = coarse.as_ref().map_or(f64::INFINITY, |c| c.discrete_cost_e_m * BOUND_MARGIN);
+    let fine = vehicle_optimum_below(scene, v, o, bound)?;
     let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|c| c.exposure_e_m));
     Ok((fine, lower))
 }

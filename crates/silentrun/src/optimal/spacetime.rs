@@ -457,13 +457,37 @@ fn nearest_free(grid: &Lattice, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool +
 /// discretisation (see the module documentation for the scheme and its
 /// error). The arrival time is free within `[t0, t_max]`.
 pub fn solve(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
-    solve_sharing::<true>(problem)
+    solve_sharing::<true>(problem, f64::INFINITY)
+}
+
+/// [`solve`], told a cost the optimum is expected to lie below (e.g. a
+/// coarser grid's optimum with a margin): labels at or above `bound` are
+/// dropped from the first slot on instead of only once a goal is reached.
+/// Costs are non-negative, so nothing dropped could have led below the
+/// bound, and the labels below it are the same as without it: whenever the
+/// optimum lies below `bound` the path is [`solve`]'s, bit for bit. When no
+/// path is found below it, [`solve`] runs unbounded and its result is
+/// returned, so a poor bound costs time, never the answer. Only
+/// [`SpaceTimePath::nodes_expanded`] differs: it counts the labels that the
+/// run which found the path expanded.
+pub fn solve_below(problem: &SpaceTimeProblem<'_>, bound: f64) -> Result<SpaceTimePath, SpaceTimeError> {
+    if !(bound.is_finite() && bound >= 0.0) {
+        return solve(problem);
+    }
+    match solve_sharing::<true>(problem, bound) {
+        Err(SpaceTimeError::NoPathWithinHorizon { .. }) => solve(problem),
+        found => found,
+    }
 }
 
 /// [`solve`]; with `SHARE = false` (the tests' reference) every sample is
 /// evaluated where the scheme needs it and every candidate is merged, as if
 /// nothing were shared or skipped: the result must be the same, bit for bit.
-fn solve_sharing<const SHARE: bool>(problem: &SpaceTimeProblem<'_>) -> Result<SpaceTimePath, SpaceTimeError> {
+/// Labels at or above `bound` are dropped (`f64::INFINITY`: none before a goal is reached).
+fn solve_sharing<const SHARE: bool>(
+    problem: &SpaceTimeProblem<'_>,
+    bound: f64,
+) -> Result<SpaceTimePath, SpaceTimeError> {
     validate(problem)?;
     let p = problem;
     let grid = p.lattice;
@@ -592,7 +616,7 @@ fn solve_sharing<const SHARE: bool>(problem: &SpaceTimeProblem<'_>) -> Result<Sp
         list.sort_unstable_by_key(|l| l.node);
         to_expand.clear();
         for l in &list {
-            let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
+            let best_cost = best.map_or(bound, |b| b.cost);
             if l.cost >= best_cost {
                 continue;
             }
@@ -621,7 +645,7 @@ fn solve_sharing<const SHARE: bool>(problem: &SpaceTimeProblem<'_>) -> Result<Sp
         ring[w] = list;
         expanded += to_expand.len();
 
-        let best_cost = best.map_or(f64::INFINITY, |b| b.cost);
+        let best_cost = best.map_or(bound, |b| b.cost);
         // What a candidate must cost less than to be kept: the best goal cost, the label already
         // waiting at its node and slot, and the cheapest candidate for them made earlier in the
         // same chunk (the merge below takes candidates in order and only ever lowers what waits
@@ -1248,11 +1272,40 @@ mod tests {
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
         for (i, pb) in problems.iter().enumerate() {
-            let reference = solve_sharing::<false>(pb).unwrap();
+            let reference = solve_sharing::<false>(pb, f64::INFINITY).unwrap();
             assert!(reference.nodes_expanded > 50, "problem {i}: {} labels", reference.nodes_expanded);
             assert_eq!(solve(pb).unwrap(), reference, "problem {i}");
             assert_eq!(one.install(|| solve(pb)).unwrap(), reference, "problem {i}, 1 thread");
             assert_eq!(four.install(|| solve(pb)).unwrap(), reference, "problem {i}, 4 threads");
+        }
+    }
+
+    /// A bound changes nothing but the labels expanded: above the optimum the
+    /// same path from no more labels; at or under it, the unbounded run's
+    /// path after the fallback.
+    #[test]
+    fn a_bound_changes_only_the_labels_expanded() {
+        let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
+        let wavy = |q: Vec2, t: f64| 1.0 + 0.5 * (0.3 * q.x + 0.1 * t).sin() * (0.2 * q.y).cos();
+        let obstacle = problem(
+            Lattice::new(51, 41, vec2(-5.0, -20.0), 1.0),
+            &square,
+            &wavy,
+            1.0,
+            60.0,
+            vec2(0.3, 0.2),
+            vec2(39.6, 0.1),
+        );
+        for (i, pb) in [moving_problem(500.0), moving_problem(250.0), obstacle].iter().enumerate() {
+            let free = solve(pb).unwrap();
+            let counted_as_free = |p: SpaceTimePath| SpaceTimePath { nodes_expanded: free.nodes_expanded, ..p };
+            let above = solve_below(pb, 1.05 * free.cost).unwrap();
+            assert!(above.nodes_expanded <= free.nodes_expanded, "problem {i}");
+            assert_eq!(counted_as_free(above), free, "problem {i}, bound above the optimum");
+            for under in [free.cost, 0.5 * free.cost, 0.0] {
+                assert_eq!(solve_below(pb, under).unwrap(), free, "problem {i}, bound {under}");
+            }
+            assert_eq!(solve_below(pb, f64::NAN).unwrap(), free, "problem {i}, no bound");
         }
     }
 

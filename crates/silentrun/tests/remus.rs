@@ -53,7 +53,8 @@ fn default_sub_step_is_converged() {
         let w = World::build(&resolve(&s, 0).unwrap()).unwrap();
         simulate(&w, &PotentialField, 0, &mut ()).unwrap().fleet
     };
-    let (a, b) = (metrics(0.05), metrics(0.025));
+    let default = ScenarioSpec::paper_default().vehicles.sub_step_s;
+    let (a, b) = (metrics(default), metrics(0.5 * default));
     for (name, x, y) in [
         ("exposure", a.exposure_total_e_m, b.exposure_total_e_m),
         ("power", a.power_total_m2_per_s, b.power_total_m2_per_s),

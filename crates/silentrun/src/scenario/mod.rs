@@ -264,7 +264,9 @@ fn default_noise() -> f64 {
     crate::sensors::default_noise()
 }
 fn default_sub_step() -> f64 {
-    0.05
+    // Half the model's own 0.05 s (kept for `silentrun vehicle`'s manoeuvres): a fleet's metrics
+    // move by less than 2e-4 of their value, at half the cost (BENCHMARKS.md).
+    0.1
 }
 fn default_sensor_speed() -> [f64; 2] {
     [0.1, 0.5]

@@ -158,7 +158,8 @@ pub struct Remus100Params {
     /// Heading autopilot derivative gain (on the measured yaw rate), rad of rudder per rad/s. Default 3.0.
     pub heading_kd: f64,
 
-    /// RK4 and autopilot sub-step, s. Default 0.05 s (the stiffest sway-yaw
+    /// RK4 and autopilot sub-step, s. Default 0.05 s here, for the
+    /// manoeuvres; scenarios default to 0.1 s (`vehicles.sub_step_s`). The stiffest sway-yaw
     /// mode at top speed, damped by the heading loop, decays at about 12.6 s⁻¹;
     /// RK4 stays stable to 0.221 s: [`Remus100::max_stable_sub_step_s`]).
     pub sub_step_s: f64,
@@ -928,7 +929,7 @@ impl VehicleModel for Remus100 {
                     "{h} s exceeds the RK4 stability limit of this model, {limit:.3} s (2.785 / the fastest closed-loop rate, {:.2} 1/s): the integration would diverge",
                     RK4_STABILITY_LIMIT / limit.max(f64::MIN_POSITIVE)
                 ),
-                format!("give sub_step_s in (0, {:.3}] s (default 0.05 s)", (limit * 1000.0).floor() / 1000.0),
+                format!("give sub_step_s in (0, {:.3}] s (default 0.1 s)", (limit * 1000.0).floor() / 1000.0),
             ));
         }
         let top = self.steady_speed(self.params.max_rpm);
@@ -996,7 +997,7 @@ impl Vehicle for Remus100Vehicle {
         Some(FieldError::new(
             "vehicles.sub_step_s",
             format!("the REMUS 100 integration diverged {why} (sub-step {} s)", self.dynamics.params.sub_step_s),
-            format!("give a smaller sub_step_s, at most {:.3} s (default 0.05 s)", (limit * 1000.0).floor() / 1000.0),
+            format!("give a smaller sub_step_s, at most {:.3} s (default 0.1 s)", (limit * 1000.0).floor() / 1000.0),
         ))
     }
 }

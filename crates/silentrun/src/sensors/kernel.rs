@@ -29,7 +29,7 @@ const MIN_D2_M2: f64 = (MIN_DISTANCE_KM * M_PER_KM) * (MIN_DISTANCE_KM * M_PER_K
 
 /// How E falls with the squared distance d² (m²), per group of equal α.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Law {
+pub(super) enum Law {
     /// α = 2: K_m / d².
     InverseSquare,
     /// α = 4: K_m / (d²)² (the default scenario's).
@@ -51,16 +51,16 @@ impl Law {
 /// One law as code: E / K_m and α·E / (K_m·d²) at squared distance `d2`
 /// (already clamped). Each law is its own type so that every loop over a
 /// group is compiled for its law, with no branch inside.
-trait Shape: Copy {
+pub(super) trait Shape: Copy {
     fn shape(self, d2: f64) -> (f64, f64);
 }
 
 #[derive(Clone, Copy)]
-struct InverseSquare;
+pub(super) struct InverseSquare;
 #[derive(Clone, Copy)]
-struct InverseFourth;
+pub(super) struct InverseFourth;
 #[derive(Clone, Copy)]
-struct Power(f64);
+pub(super) struct Power(pub(super) f64);
 
 impl Shape for InverseSquare {
     #[inline(always)]
@@ -106,19 +106,22 @@ macro_rules! with_shape {
         }
     };
 }
+pub(super) use with_shape;
 
 /// Sensors of one law, as columns. Positions at time t are `x0 + vx·t`.
 #[derive(Debug, Clone)]
-struct LawGroup {
-    law: Law,
+pub(super) struct LawGroup {
+    pub(super) law: Law,
+    /// The group's exponent α.
+    pub(super) alpha: f64,
     /// Position at t = 0, m.
-    x0: Vec<f64>,
-    y0: Vec<f64>,
+    pub(super) x0: Vec<f64>,
+    pub(super) y0: Vec<f64>,
     /// Velocity, m/s (zero for a fixed sensor).
-    vx: Vec<f64>,
-    vy: Vec<f64>,
+    pub(super) vx: Vec<f64>,
+    pub(super) vy: Vec<f64>,
     /// K·1000^α: the gain for distances in metres.
-    k_m: Vec<f64>,
+    pub(super) k_m: Vec<f64>,
 }
 
 /// The network as the kernel evaluates it: fused groups and the rest.
@@ -137,6 +140,13 @@ pub(crate) struct SensorKernel {
 pub(crate) struct KernelPositions {
     x: Vec<f64>,
     y: Vec<f64>,
+}
+
+impl KernelPositions {
+    /// Bytes held on the heap.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        (self.x.capacity() + self.y.capacity()) * std::mem::size_of::<f64>()
+    }
 }
 
 impl SensorKernel {
@@ -168,6 +178,7 @@ impl SensorKernel {
             kernel.fused.extend(list.iter().map(|m| m.0));
             kernel.groups.push(LawGroup {
                 law: Law::of(alpha),
+                alpha,
                 x0: list.iter().map(|m| m.2.x).collect(),
                 y0: list.iter().map(|m| m.2.y).collect(),
                 vx: list.iter().map(|m| m.3.x).collect(),
@@ -176,6 +187,16 @@ impl SensorKernel {
             });
         }
         kernel
+    }
+
+    /// The fused groups, one per exponent α.
+    pub(super) fn groups(&self) -> &[LawGroup] {
+        &self.groups
+    }
+
+    /// Number of fused sensors.
+    pub(super) fn fused_len(&self) -> usize {
+        self.fused.len()
     }
 
     /// Indices of the sensors the kernel does not fuse.
@@ -250,7 +271,7 @@ impl SensorKernel {
 
 /// Σ K_m·E over sensors at (`x`, `y`).
 #[inline(always)]
-fn energy_sum(law: impl Shape, q: Vec2, x: &[f64], y: &[f64], k: &[f64]) -> f64 {
+pub(super) fn energy_sum(law: impl Shape, q: Vec2, x: &[f64], y: &[f64], k: &[f64]) -> f64 {
     let (x, y) = (&x[..k.len()], &y[..k.len()]);
     sum_lanes(k.len(), |i| {
         let (dx, dy) = (q.x - x[i], q.y - y[i]);
@@ -260,7 +281,7 @@ fn energy_sum(law: impl Shape, q: Vec2, x: &[f64], y: &[f64], k: &[f64]) -> f64 
 
 /// Σ K_m·E and its gradient over sensors at (`x`, `y`).
 #[inline(always)]
-fn energy_gradient_sum(law: impl Shape, q: Vec2, x: &[f64], y: &[f64], k: &[f64]) -> (f64, f64, f64) {
+pub(super) fn energy_gradient_sum(law: impl Shape, q: Vec2, x: &[f64], y: &[f64], k: &[f64]) -> (f64, f64, f64) {
     let (x, y) = (&x[..k.len()], &y[..k.len()]);
     sum_lanes3(k.len(), |i| {
         let (dx, dy) = (q.x - x[i], q.y - y[i]);

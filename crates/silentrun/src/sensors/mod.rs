@@ -1,12 +1,14 @@
 //! The sensor network: each sensor is a received-energy model (eq. 1) moving on
 //! a known trajectory s_i(t). Models are a trait, so heterogeneous sensors mix.
 
+mod index;
 mod kernel;
 mod network;
 mod settings;
 mod trajectory;
 
-pub use network::{SensorNetwork, SensorSnapshot};
+pub use index::ErrorBound;
+pub use network::{MIN_INDEXED_SENSORS, SensorNetwork, SensorSnapshot};
 pub use settings::{DetectionSpec, SensorPathSpec, SensorSpec, WaypointSpec};
 pub(crate) use settings::{check_constants, default_alpha, default_k, default_noise};
 pub use trajectory::SensorTrajectory;

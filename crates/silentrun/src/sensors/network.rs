@@ -4,6 +4,7 @@
 //! it fuses, and through the sensors' trait objects for the rest.
 
 use super::Sensor;
+use super::index::{ErrorBound, SensorIndex};
 use super::kernel::{KernelPositions, SensorKernel};
 use crate::geometry::Vec2;
 
@@ -15,7 +16,15 @@ pub struct SensorNetwork {
     /// The same sensors as the fused kernel evaluates them (built once here,
     /// so the sensors cannot change under it).
     kernel: SensorKernel,
+    /// `detection.energy_tolerance`: the absolute error allowed in a
+    /// snapshot's E_tot (and in ∇E_tot, per km); 0 sums every sensor.
+    energy_tolerance: f64,
 }
+
+/// Fused sensors below this count are always summed whole: a cell list only
+/// pays when a query's block holds a small part of the network, and small
+/// networks (the paper's, the default's) keep their exact, byte-identical sums.
+pub const MIN_INDEXED_SENSORS: usize = 2048;
 
 /// The network frozen at one time: positions s_i(t) beside the models.
 #[derive(Debug, Clone)]
@@ -24,6 +33,10 @@ pub struct SensorSnapshot<'a> {
     t: f64,
     positions: Vec<Vec2>,
     kernel_positions: KernelPositions,
+    /// The fused sensors on a cell list, when the network has a tolerance
+    /// and enough sensors (then `kernel_positions` stays empty: the index
+    /// holds the same positions, sorted by cell).
+    index: Option<SensorIndex>,
     /// Standard deviation of the summed noise Σ N_i (independent AWGN).
     pub total_noise_sigma: f64,
 }
@@ -32,7 +45,27 @@ impl SensorNetwork {
     /// The network of `sensors` (scenario order kept).
     pub fn new(sensors: Vec<Sensor>) -> SensorNetwork {
         let kernel = SensorKernel::new(&sensors);
-        SensorNetwork { sensors, kernel }
+        SensorNetwork { sensors, kernel, energy_tolerance: 0.0 }
+    }
+
+    /// The network with snapshots whose E_tot may err by up to `tolerance`
+    /// (energy units; ∇E_tot by as much per km), summing far sensors only
+    /// where their bound allows (see [`SensorSnapshot::error_bound`]). 0, the
+    /// default, is exact; a value that is not finite and ≥ 0 is taken as 0
+    /// (the scenario's check names `detection.energy_tolerance` first).
+    pub fn with_energy_tolerance(mut self, tolerance: f64) -> SensorNetwork {
+        self.energy_tolerance = if tolerance.is_finite() && tolerance > 0.0 { tolerance } else { 0.0 };
+        self
+    }
+
+    /// The tolerance of [`Self::with_energy_tolerance`] (0: exact).
+    pub fn energy_tolerance(&self) -> f64 {
+        self.energy_tolerance
+    }
+
+    /// Whether snapshots put the fused sensors on a cell list.
+    fn indexed(&self) -> bool {
+        self.energy_tolerance > 0.0 && self.kernel.fused_len() >= MIN_INDEXED_SENSORS
     }
 
     /// The sensors, in scenario order.
@@ -57,6 +90,7 @@ impl SensorNetwork {
             t,
             positions: Vec::with_capacity(self.sensors.len()),
             kernel_positions: KernelPositions::default(),
+            index: None,
             total_noise_sigma: self.total_noise_sigma(),
         };
         self.snapshot_into(t, &mut snap);
@@ -69,7 +103,12 @@ impl SensorNetwork {
         snap.t = t;
         snap.positions.clear();
         snap.positions.extend(self.sensors.iter().map(|s| s.trajectory.position(t)));
-        self.kernel.positions_into(t, &mut snap.kernel_positions);
+        if self.indexed() {
+            snap.index.get_or_insert_with(SensorIndex::default).rebuild(&self.kernel, t, self.energy_tolerance);
+        } else {
+            snap.index = None;
+            self.kernel.positions_into(t, &mut snap.kernel_positions);
+        }
     }
 }
 
@@ -120,7 +159,10 @@ impl SensorSnapshot<'_> {
     #[inline]
     pub fn total_energy(&self, q: Vec2) -> f64 {
         let net = self.network;
-        let mut e = net.kernel.energy(q, &self.kernel_positions);
+        let mut e = match &self.index {
+            Some(index) => index.energy(q),
+            None => net.kernel.energy(q, &self.kernel_positions),
+        };
         for &i in net.kernel.general() {
             e += net.sensors[i].model.energy(q - self.positions[i]);
         }
@@ -131,13 +173,31 @@ impl SensorSnapshot<'_> {
     #[inline]
     pub fn total_energy_and_gradient(&self, q: Vec2) -> (f64, Vec2) {
         let net = self.network;
-        let (mut e, mut g) = net.kernel.energy_and_gradient(q, &self.kernel_positions);
+        let (mut e, mut g) = match &self.index {
+            Some(index) => index.energy_and_gradient(q),
+            None => net.kernel.energy_and_gradient(q, &self.kernel_positions),
+        };
         for &i in net.kernel.general() {
             let (ei, gi) = net.sensors[i].model.energy_and_gradient(q - self.positions[i]);
             e += ei;
             g += gi;
         }
         (e, g)
+    }
+
+    /// What this snapshot's sums may leave out of E_tot and ∇E_tot at any
+    /// point (stated before any query, from the network's tolerance): zero
+    /// when every sensor is summed.
+    pub fn error_bound(&self) -> ErrorBound {
+        self.index.as_ref().map_or_else(ErrorBound::default, SensorIndex::bound)
+    }
+
+    /// Bytes the snapshot holds on the heap (positions, kernel columns, index).
+    pub fn heap_bytes(&self) -> usize {
+        let f = std::mem::size_of::<f64>();
+        self.positions.capacity() * 2 * f
+            + self.kernel_positions.heap_bytes()
+            + self.index.as_ref().map_or(0, SensorIndex::heap_bytes)
     }
 
     /// The models, in the order of [`Self::positions`].

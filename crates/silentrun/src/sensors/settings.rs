@@ -20,18 +20,36 @@ pub struct DetectionSpec {
     /// E_tot is capped at this value in the exposure metric (`inf`: no cap).
     #[serde(default = "default_cap")]
     pub exposure_cap: f64,
+    /// Absolute error allowed in E_tot (energy units) and in ∇E_tot (energy
+    /// units per km) as the simulator sums them: with a value > 0, networks
+    /// of 2048 fused sensors or more put them on a cell list and leave out
+    /// far cells within an a-priori bound of this size. 0 (the default): every
+    /// sensor summed (left out of written scenarios when 0, so outputs do not change).
+    #[serde(default, skip_serializing_if = "is_exact")]
+    pub energy_tolerance: f64,
+}
+
+/// Whether a tolerance is the default, exact 0 (not written out).
+fn is_exact(tolerance: &f64) -> bool {
+    *tolerance == 0.0
 }
 
 impl Default for DetectionSpec {
     fn default() -> Self {
-        Self { threshold: 1.0, exposure_cap: default_cap() }
+        Self { threshold: 1.0, exposure_cap: default_cap(), energy_tolerance: 0.0 }
     }
 }
 
 impl DetectionSpec {
-    /// Checks θ and the cap (`detection.*`).
+    /// Checks θ, the cap and the tolerance (`detection.*`).
     pub fn validate(&self) -> Check {
         positive("detection.threshold", self.threshold)?;
+        non_negative("detection.energy_tolerance", self.energy_tolerance).map_err(|mut e| {
+            e.fix = "give the absolute error allowed in E_tot (energy units), e.g. 1e-3 × detection.threshold, \
+                     or 0 to sum every sensor exactly"
+                .into();
+            e
+        })?;
         if self.exposure_cap.is_nan() || self.exposure_cap <= 0.0 {
             return Err(FieldError::new(
                 "detection.exposure_cap",

@@ -172,7 +172,8 @@ impl World {
             t0: s.time.start_s,
             dt: s.time.step_s,
             steps: (duration / s.time.step_s).round() as usize,
-            network: SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect()),
+            network: SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect())
+                .with_energy_tolerance(s.detection.energy_tolerance),
             obstacles,
             sensing_range: km_to_m(s.obstacles.sensing_range_km),
             current,

@@ -32,7 +32,10 @@ pub struct Situation<'a> {
     pub sensors: &'a SensorSnapshot<'a>,
     /// Obstacles this vehicle has sensed at or before `t` (eq. 13's B(t)).
     pub known_obstacles: &'a [ConvexPolygon],
-    /// Positions of the other vehicles still under way, metres.
+    /// Positions of other vehicles still under way, metres, in vehicle
+    /// order: the simulator lists every one within the vehicle repulsion's
+    /// range ρ0 (`planner.vehicle_repulsion.rho0_km`) and may list some
+    /// farther ones (it finds them through a grid, not by scanning the fleet).
     pub others: &'a [Vec2],
     /// The vehicle's goal, if it has one.
     pub goal: Option<Vec2>,

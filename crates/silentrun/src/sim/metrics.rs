@@ -3,6 +3,7 @@
 
 use super::World;
 use super::observer::{Detected, Moved, Observer, Stepped, Stopped};
+use super::vehicle_grid::VehicleGrid;
 use crate::geometry::Vec2;
 use crate::metrics::{Outcome, VehicleMetrics};
 use crate::planner::Escapes;
@@ -36,8 +37,14 @@ struct Tally {
 pub struct MetricsObserver<'w> {
     world: &'w World,
     tallies: Vec<Tally>,
-    /// Whether each pair (a < b) is within the collision distance now.
-    colliding: Vec<Vec<bool>>,
+    /// The pairs (a < b) of vehicles under way within the collision
+    /// distance now, in increasing order (a list, not an m × m table: fleets
+    /// of 10⁴ vehicles).
+    colliding: Vec<(u32, u32)>,
+    /// The pairs within the collision distance at the latest step.
+    close: Vec<(u32, u32)>,
+    /// The fleet at the latest step, for its separations in O(m).
+    grid: VehicleGrid,
 }
 
 impl<'w> MetricsObserver<'w> {
@@ -45,7 +52,7 @@ impl<'w> MetricsObserver<'w> {
     pub fn new(world: &'w World) -> Self {
         let n = world.vehicles.len();
         let tally = Tally { inside_obstacle: vec![false; world.obstacles.len()], ..Tally::default() };
-        Self { world, tallies: vec![tally; n], colliding: vec![vec![false; n]; n] }
+        Self { world, tallies: vec![tally; n], colliding: Vec::new(), close: Vec::new(), grid: VehicleGrid::default() }
     }
 
     /// Least distance from `q` to an obstacle, folded into the vehicle's minimum.
@@ -158,27 +165,28 @@ impl Observer for MetricsObserver<'_> {
         tally.last_position = q1;
     }
 
-    /// Separations at t_{k+1}, among vehicles still under way.
+    /// Separations at t_{k+1}, among vehicles still under way: each one's
+    /// nearest neighbour, and the pairs that came within the collision
+    /// distance since the last step (the same as over all pairs, through a grid).
     fn stepped(&mut self, e: &Stepped<'_>) {
-        let n = e.positions.len();
-        for a in 0..n {
-            for b in a + 1..n {
-                if !(e.under_way[a] && e.under_way[b]) {
-                    continue;
-                }
-                let d = (e.positions[a] - e.positions[b]).norm();
-                for j in [a, b] {
-                    let m = &mut self.tallies[j].min_separation;
-                    *m = Some(m.map_or(d, |x: f64| x.min(d)));
-                }
-                let now = d < self.world.collision_distance;
-                if now && !self.colliding[a][b] {
-                    self.tallies[a].collisions += 1;
-                    self.tallies[b].collisions += 1;
-                }
-                self.colliding[a][b] = now;
+        let distance = self.world.collision_distance;
+        self.grid.rebuild(e.positions, e.under_way, distance);
+        for j in (0..e.positions.len()).filter(|&j| e.under_way[j]) {
+            if let Some(d) = self.grid.nearest_distance(j, e.positions) {
+                let m = &mut self.tallies[j].min_separation;
+                *m = Some(m.map_or(d, |x: f64| x.min(d)));
             }
         }
+        self.grid.pairs_closer_than(e.positions, distance, &mut self.close);
+        for &(a, b) in &self.close {
+            if self.colliding.binary_search(&(a, b)).is_err() {
+                self.tallies[a as usize].collisions += 1;
+                self.tallies[b as usize].collisions += 1;
+            }
+        }
+        // Pairs no longer close, or with a vehicle stopped, leave the list
+        // (a stopped vehicle is never under way again).
+        std::mem::swap(&mut self.colliding, &mut self.close);
     }
 
     fn stopped(&mut self, e: &Stopped) {

@@ -8,6 +8,7 @@ mod observer;
 mod probe;
 mod run;
 mod trajectory;
+mod vehicle_grid;
 mod world;
 
 pub use metrics::MetricsObserver;

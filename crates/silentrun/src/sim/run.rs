@@ -3,6 +3,7 @@
 use super::World;
 use super::metrics::MetricsObserver;
 use super::observer::{Detected, Escaped, Moved, Observer, Sensed, Steered, Stepped, Stopped};
+use super::vehicle_grid::VehicleGrid;
 use crate::error::{Error, FieldError, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::metrics::{FleetMetrics, VehicleMetrics};
@@ -63,15 +64,21 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
     let mut obs = (&mut metrics, observer);
     obs.started(world, &positions);
     let mut snapshot = world.network.snapshot(world.t0);
-    let mut others = Vec::with_capacity(crafts.len());
+    let mut others = Vec::new();
     let mut under_way = vec![true; crafts.len()];
+    // The other vehicles a steering reads are those within the vehicle
+    // repulsion's range (the only term that reads them, and it is zero
+    // beyond): found through a grid, O(m) per step for the fleet.
+    let range = crate::units::km_to_m(world.planner.vehicle_repulsion.rho0_km);
+    let mut grid = VehicleGrid::default();
+    let mut scratch = Vec::new();
     for k in 0..world.steps {
         let t = world.t0 + k as f64 * world.dt;
         world.network.snapshot_into(t, &mut snapshot);
+        grid.rebuild(&positions, &under_way, range);
         // Sense, steer and measure at t_k (synchronously: every vehicle sees the others at t_k).
         for j in (0..crafts.len()).filter(|&j| under_way[j]) {
-            others.clear();
-            others.extend((0..crafts.len()).filter(|&i| i != j && under_way[i]).map(|i| positions[i]));
+            grid.neighbours_into(j, &positions, range, &mut others, &mut scratch);
             sense_and_steer(world, &mut crafts[j], j, t, &snapshot, &others, &mut obs);
         }
         for (j, craft) in crafts.iter_mut().enumerate().filter(|(_, c)| c.under_way) {

@@ -1,0 +1,272 @@
+//! The fleet on a uniform grid, so that what one vehicle needs of the others
+//! — the vehicles within the repulsion range, its nearest neighbour, the
+//! pairs closer than the collision distance — costs O(1) per vehicle on
+//! average instead of O(m), and a fleet's step O(m) instead of O(m²).
+//!
+//! Every answer equals the brute force's over all pairs: the grid only
+//! chooses which vehicles to look at, and a vehicle's neighbours come out in
+//! index order, so the first of equally near vehicles is the same one (the
+//! tie-break of [`crate::potential::VehicleRepulsion`]'s scan).
+
+use crate::geometry::Vec2;
+
+/// Most cells per vehicle: a range much shorter than the fleet's spread
+/// would otherwise make a grid of mostly empty cells (memory and time in the
+/// rebuild); wider cells only put more vehicles in a block.
+const CELLS_PER_VEHICLE: f64 = 4.0;
+
+/// The vehicles under way at one instant, bucketed by cell (row-major), in
+/// index order within each cell.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct VehicleGrid {
+    origin: Vec2,
+    /// Cell side, m (at least the range the grid was built for).
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Offsets into `members` of each cell's vehicles (nx·ny + 1 entries).
+    start: Vec<u32>,
+    /// Vehicle indices, cell by cell.
+    members: Vec<u32>,
+    /// Scratch: each listed vehicle's cell.
+    cells: Vec<u32>,
+}
+
+impl VehicleGrid {
+    /// Rebuilds the grid over the vehicles `j` with `active[j]` at
+    /// `positions[j]`, with cells of at least `range` metres.
+    pub(crate) fn rebuild(&mut self, positions: &[Vec2], active: &[bool], range: f64) {
+        let listed = || positions.iter().zip(active).enumerate().filter(|(_, (_, a))| **a).map(|(j, (p, _))| (j, *p));
+        let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+        let mut count = 0usize;
+        for (_, p) in listed() {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+            count += 1;
+        }
+        self.members.clear();
+        self.cells.clear();
+        if count == 0 || !(lo.x.is_finite() && lo.y.is_finite() && hi.x.is_finite() && hi.y.is_finite()) {
+            // An empty grid: every query then falls back to the scan (non-finite
+            // positions are the simulator's to report, not the grid's to hide).
+            self.nx = 0;
+            self.ny = 0;
+            self.start.clear();
+            return;
+        }
+        let extent = hi - lo;
+        let spread = (extent.x.max(1.0) * extent.y.max(1.0) / (CELLS_PER_VEHICLE * count as f64)).sqrt();
+        let cell = range.max(spread).max(1.0);
+        let nx = (extent.x / cell).floor() as usize + 1;
+        let ny = (extent.y / cell).floor() as usize + 1;
+        (self.origin, self.cell, self.nx, self.ny) = (lo, cell, nx, ny);
+        for (_, p) in listed() {
+            let (ci, cj) = self.cell_of(p);
+            self.cells.push((cj * nx + ci) as u32);
+        }
+        self.start.clear();
+        self.start.resize(nx * ny + 1, 0);
+        for &c in &self.cells {
+            self.start[c as usize + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            self.start[c + 1] += self.start[c];
+        }
+        self.members.resize(count, 0);
+        let mut cursor = self.start.clone();
+        // Vehicles in index order, so each cell lists them in index order.
+        for ((j, _), &c) in listed().zip(&self.cells) {
+            self.members[cursor[c as usize] as usize] = j as u32;
+            cursor[c as usize] += 1;
+        }
+    }
+
+    /// The cell of `p`, clamped to the grid (a point outside it is nearest the edge cells).
+    fn cell_of(&self, p: Vec2) -> (usize, usize) {
+        let f = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell).max(0.0) as usize).min(n - 1);
+        (f(p.x, self.origin.x, self.nx), f(p.y, self.origin.y, self.ny))
+    }
+
+    /// Whether the grid lists no vehicle.
+    fn is_empty(&self) -> bool {
+        self.nx == 0
+    }
+
+    /// Calls `f(i)` for every listed vehicle in the cells within `rings`
+    /// cells (Chebyshev) of `p`'s cell, cell row by cell row.
+    fn visit_block(&self, p: Vec2, rings: usize, mut f: impl FnMut(usize)) {
+        let (ci, cj) = self.cell_of(p);
+        let (i0, i1) = (ci.saturating_sub(rings), (ci + rings).min(self.nx - 1));
+        let (j0, j1) = (cj.saturating_sub(rings), (cj + rings).min(self.ny - 1));
+        for j in j0..=j1 {
+            let row = j * self.nx;
+            for &m in &self.members[self.start[row + i0] as usize..self.start[row + i1 + 1] as usize] {
+                f(m as usize);
+            }
+        }
+    }
+
+    /// Into `out` (cleared), in index order, the positions of the listed
+    /// vehicles other than `j` within `range` of `positions[j]` — and maybe a
+    /// few farther ones (those of the cells around it).
+    pub(crate) fn neighbours_into(
+        &self,
+        j: usize,
+        positions: &[Vec2],
+        range: f64,
+        out: &mut Vec<Vec2>,
+        scratch: &mut Vec<u32>,
+    ) {
+        out.clear();
+        if self.is_empty() {
+            return;
+        }
+        scratch.clear();
+        let rings = (range / self.cell).ceil() as usize;
+        self.visit_block(positions[j], rings, |i| {
+            if i != j {
+                scratch.push(i as u32);
+            }
+        });
+        // Cells come row by row: back to index order.
+        scratch.sort_unstable();
+        out.extend(scratch.iter().map(|&i| positions[i as usize]));
+    }
+
+    /// The distance from listed vehicle `j` to the nearest other listed
+    /// vehicle, as `(positions[j] − positions[i]).norm()`; `None` when `j` is alone.
+    pub(crate) fn nearest_distance(&self, j: usize, positions: &[Vec2]) -> Option<f64> {
+        if self.is_empty() {
+            return None;
+        }
+        let p = positions[j];
+        let (ci, cj) = self.cell_of(p);
+        let mut best: Option<f64> = None;
+        let max_rings = self.nx.max(self.ny);
+        for k in 0..=max_rings {
+            // A vehicle in ring k is at least (k − 1) cells away: stop once that exceeds the best.
+            if best.is_some_and(|b| (k as f64 - 1.0) * self.cell > b) {
+                break;
+            }
+            self.visit_ring(ci, cj, k, |i| {
+                if i != j {
+                    let d = (p - positions[i]).norm();
+                    best = Some(best.map_or(d, |b: f64| b.min(d)));
+                }
+            });
+        }
+        best
+    }
+
+    /// Calls `f(i)` for the listed vehicles in the cells at Chebyshev
+    /// offset exactly `k` from cell (ci, cj).
+    fn visit_ring(&self, ci: usize, cj: usize, k: usize, mut f: impl FnMut(usize)) {
+        let (ci, cj, k) = (ci as i64, cj as i64, k as i64);
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let mut cell = |i: i64, j: i64| {
+            if (0..nx).contains(&i) && (0..ny).contains(&j) {
+                let c = (j * nx + i) as usize;
+                for &m in &self.members[self.start[c] as usize..self.start[c + 1] as usize] {
+                    f(m as usize);
+                }
+            }
+        };
+        if k == 0 {
+            cell(ci, cj);
+            return;
+        }
+        for i in ci - k..=ci + k {
+            cell(i, cj - k);
+            cell(i, cj + k);
+        }
+        for j in cj - k + 1..cj + k {
+            cell(ci - k, j);
+            cell(ci + k, j);
+        }
+    }
+
+    /// Every pair (a < b) of listed vehicles closer than `distance`
+    /// (`(positions[a] − positions[b]).norm() < distance`), into `out`
+    /// (cleared) in increasing order.
+    pub(crate) fn pairs_closer_than(&self, positions: &[Vec2], distance: f64, out: &mut Vec<(u32, u32)>) {
+        out.clear();
+        if self.is_empty() || !(distance > 0.0) {
+            return;
+        }
+        let rings = (distance / self.cell).ceil() as usize;
+        for &a in &self.members {
+            let a = a as usize;
+            self.visit_block(positions[a], rings, |b| {
+                if b > a && (positions[a] - positions[b]).norm() < distance {
+                    out.push((a as u32, b as u32));
+                }
+            });
+        }
+        out.sort_unstable();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The brute force's nearest vehicle (first of the nearest, in index order).
+    fn nearest_by_scan(q: Vec2, others: &[Vec2]) -> Option<(Vec2, f64)> {
+        let mut best: Option<(Vec2, f64)> = None;
+        for p in others {
+            let d2 = (q - p).norm_squared();
+            if best.is_none_or(|(_, b)| d2 < b) {
+                best = Some((*p, d2));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_grid_answers_as_the_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut grid = VehicleGrid::default();
+        let (mut out, mut scratch, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
+        for m in [0, 1, 2, 7, 50, 400] {
+            for spread in [10.0, 3_000.0, 80_000.0] {
+                // Positions on a coarse lattice, so exact ties happen.
+                let positions: Vec<Vec2> = (0..m)
+                    .map(|_| {
+                        Vec2::new(
+                            (rng.random_range(0.0..spread) / 50.0f64).round() * 50.0,
+                            (rng.random_range(0.0..spread) / 50.0f64).round() * 50.0,
+                        )
+                    })
+                    .collect();
+                let active: Vec<bool> = (0..m).map(|_| rng.random_bool(0.8)).collect();
+                let range = 5_000.0;
+                grid.rebuild(&positions, &active, range);
+                let listed: Vec<usize> = (0..m).filter(|&j| active[j]).collect();
+                for &j in &listed {
+                    let all: Vec<Vec2> = listed.iter().filter(|&&i| i != j).map(|&i| positions[i]).collect();
+                    grid.neighbours_into(j, &positions, range, &mut out, &mut scratch);
+                    let q = positions[j];
+                    let brute = nearest_by_scan(q, &all).filter(|(_, d2)| d2.sqrt() <= range);
+                    let near = nearest_by_scan(q, &out).filter(|(_, d2)| d2.sqrt() <= range);
+                    assert_eq!(brute, near, "m = {m}, vehicle {j}");
+                    let scan = all
+                        .iter()
+                        .map(|p| (q - p).norm())
+                        .fold(None, |b: Option<f64>, d| Some(b.map_or(d, |b| b.min(d))));
+                    assert_eq!(grid.nearest_distance(j, &positions), scan, "m = {m}, vehicle {j}");
+                }
+                grid.pairs_closer_than(&positions, 400.0, &mut pairs);
+                let mut brute = Vec::new();
+                for (x, &a) in listed.iter().enumerate() {
+                    for &b in &listed[x + 1..] {
+                        if (positions[a] - positions[b]).norm() < 400.0 {
+                            brute.push((a as u32, b as u32));
+                        }
+                    }
+                }
+                assert_eq!(pairs, brute, "m = {m}, spread {spread}");
+            }
+        }
+    }
+}

@@ -349,9 +349,29 @@ pub struct PlotArgs {
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// What to time: compare, remus (compare with REMUS 100 vehicles), currents, eikonal or all.
+    /// What to time: compare, remus (compare with REMUS 100 vehicles), currents, eikonal,
+    /// scale (planner steps per second over a grid of network and fleet sizes) or all
+    /// (every suite but scale).
     #[arg(long, default_value = "all")]
     pub suite: String,
+    /// scale: network sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000,1000000")]
+    pub sensors: Vec<usize>,
+    /// scale: fleet sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "10,100,1000,10000")]
+    pub vehicles: Vec<usize>,
+    /// scale: planner steps per point (the first, with the launch, is not timed).
+    #[arg(long, default_value_t = 4)]
+    pub steps: usize,
+    /// scale: detection.energy_tolerance (energy units, θ = 1; 0 sums every sensor).
+    #[arg(long, default_value_t = 1e-3)]
+    pub tolerance: f64,
+    /// scale: the grid without its largest corners (sensors ≤ 10⁵, vehicles ≤ 10³).
+    #[arg(long)]
+    pub quick: bool,
+    /// scale: also write the results as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
     /// Runs per compare.
     #[arg(long, default_value_t = 5)]
     pub runs: usize,

@@ -1,5 +1,6 @@
 //! `silentrun bench`: speed of the default compare (kinematic and REMUS 100
-//! vehicles), of the current models and of the static eikonal solver.
+//! vehicles), of the current models and of the static eikonal solver; the
+//! scale suite is [`crate::scale_bench`]'s.
 
 use crate::args::BenchArgs;
 use crate::run_cmd::run_compare;
@@ -122,11 +123,18 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         "remus" => compare(runs, repeat, jobs, "remus100"),
         "currents" => currents(),
         "eikonal" => eikonal(2048),
+        "scale" => crate::scale_bench::scale(&crate::scale_bench::ScaleOptions {
+            sensors: a.sensors.iter().copied().filter(|&n| !a.quick || n <= 100_000).collect(),
+            vehicles: a.vehicles.iter().copied().filter(|&m| !a.quick || m <= 1_000).collect(),
+            steps: a.steps,
+            tolerance: a.tolerance,
+            json: a.json.clone(),
+        }),
         "all" => compare(runs, repeat, jobs, "kinematic")
             .and_then(|_| compare(runs, repeat, jobs, "remus100"))
             .and_then(|_| currents())
             .and_then(|_| eikonal(2048)),
-        other => anyhow::bail!("--suite {other}: use compare, remus, currents, eikonal or all"),
+        other => anyhow::bail!("--suite {other}: use compare, remus, currents, eikonal, scale or all"),
     }
 }
 

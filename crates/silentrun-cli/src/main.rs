@@ -18,6 +18,7 @@ mod manual_cmd;
 mod optimal_cmd;
 mod plot_cmd;
 mod run_cmd;
+mod scale_bench;
 mod schema_cmd;
 mod shard_cmd;
 mod sweep_cmd;

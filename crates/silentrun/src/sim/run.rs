@@ -91,8 +91,13 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
             break;
         }
     }
-    for (j, craft) in crafts.iter().enumerate().filter(|(_, c)| c.under_way) {
-        obs.stopped(&stop(world, craft, j, world.t_final(), false));
+    // One snapshot at tf for every vehicle still under way (not one each: a
+    // snapshot costs O(n)).
+    if crafts.iter().any(|c| c.under_way) {
+        let at_end = world.network.snapshot(world.t_final());
+        for (j, craft) in crafts.iter().enumerate().filter(|(_, c)| c.under_way) {
+            obs.stopped(&stop(world, craft, j, &at_end, false));
+        }
     }
     let escapes: Vec<_> = crafts.iter().map(|c| c.steering.escapes()).collect();
     let vehicles = metrics.finish(&escapes);
@@ -226,18 +231,22 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
 /// Vehicles within the goal tolerance at `t` (= t_{k+1}) stop and are
 /// recovered: they no longer repel or collide.
 fn arrivals(world: &World, crafts: &mut [Craft<'_>], t: f64, obs: &mut dyn Observer) {
+    // The sensors at t, taken once for all the vehicles arriving at t (if any).
+    let mut at_t = None;
     for (j, craft) in crafts.iter_mut().enumerate() {
         let Some(goal) = world.vehicles[j].goal else { continue };
         if craft.under_way && (craft.vehicle.position() - goal).norm() <= world.goal_tolerance {
             craft.under_way = false;
-            obs.stopped(&stop(world, craft, j, t, true));
+            let snapshot = at_t.get_or_insert_with(|| world.network.snapshot(t));
+            obs.stopped(&stop(world, craft, j, snapshot, true));
         }
     }
 }
 
-/// The stop of vehicle `j` at `t`: its final state and what it would measure there.
-fn stop(world: &World, craft: &Craft<'_>, j: usize, t: f64, arrived: bool) -> Stopped {
+/// The stop of vehicle `j` at the time of `snapshot`: its final state and what it would measure there.
+fn stop(world: &World, craft: &Craft<'_>, j: usize, snapshot: &SensorSnapshot<'_>, arrived: bool) -> Stopped {
     let q = craft.vehicle.position();
+    let t = snapshot.time();
     Stopped {
         t,
         vehicle: j,
@@ -245,7 +254,7 @@ fn stop(world: &World, craft: &Craft<'_>, j: usize, t: f64, arrived: bool) -> St
         position: q,
         heading: craft.vehicle.heading(),
         telemetry: craft.vehicle.telemetry(),
-        e_tot: world.network.snapshot(t).total_energy(q),
+        e_tot: snapshot.total_energy(q),
         current: world.current.velocity(q, t),
         known_obstacles: craft.known.len(),
     }

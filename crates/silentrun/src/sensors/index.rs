@@ -336,8 +336,11 @@ mod tests {
 
     #[test]
     fn the_radius_grows_as_the_tolerance_shrinks() {
-        let (r1, b1) = choose_radius(&[2.0, 4.0], &[1e9, 1e15], 1000.0, 200, 200, 400, 1e-2);
-        let (r2, b2) = choose_radius(&[2.0, 4.0], &[1e9, 1e15], 1000.0, 200, 200, 400, 1e-4);
-        assert!(r2 > r1 && b1.energy <= 1e-2 && b2.energy <= 1e-4 && b2.gradient_per_km <= 1e-4);
+        // Cells of 10 km holding at most K = 1 (α = 3) and K = 1000 (α = 4), K_m = K·1000^α.
+        let radius = |tol| choose_radius(&[3.0, 4.0], &[1e9, 1e15], 10_000.0, 200, 200, 400, tol);
+        let ((r1, b1), (r2, b2)) = (radius(1e-2), radius(1e-4));
+        assert!(1 <= r1 && r1 < r2 && r2 < 400, "{r1} {r2}");
+        assert!(b1.energy <= 1e-2 && b1.gradient_per_km <= 1e-2);
+        assert!(b2.energy <= 1e-4 && b2.gradient_per_km <= 1e-4);
     }
 }

@@ -4,7 +4,7 @@
 //! Every planner step of every vehicle, every sample of the optimal solvers
 //! and every pixel of the figures sums eq. 1 over the network, so this sum is
 //! the program's inner loop. The [`SensorModel`] trait keeps sensors open to
-//! other models; the sensors that are the paper's law (K / d^α, [`PowerLawSensor`])
+//! other models; the sensors that are the paper's law (K / d^α, [`PowerLawSensor`](super::PowerLawSensor))
 //! on fixed or straight trajectories — every sensor of the scenarios silentrun
 //! draws — are copied here, grouped by α, as columns (struct of arrays):
 //!
@@ -20,7 +20,7 @@
 //! their trait objects after the fused groups. The kernel is built once with
 //! the network and is immutable, so threads share it.
 
-use super::{MIN_DISTANCE_KM, PowerLawSensor, Sensor, SensorTrajectory};
+use super::{MIN_DISTANCE_KM, Sensor, SensorTrajectory};
 use crate::geometry::Vec2;
 use crate::units::M_PER_KM;
 
@@ -130,8 +130,8 @@ pub(crate) struct SensorKernel {
     groups: Vec<LawGroup>,
     /// Indices (in scenario order) of the sensors summed through their trait objects.
     general: Vec<usize>,
-    /// Indices of the fused sensors, in the kernel's order (groups one after the other).
-    fused: Vec<usize>,
+    /// How many sensors are fused (every sensor not in `general`).
+    fused_len: usize,
 }
 
 /// Sensor positions at one time in the kernel's order, for evaluating many
@@ -154,38 +154,53 @@ impl SensorKernel {
     /// straight trajectories) and the rest.
     pub(crate) fn new(sensors: &[Sensor]) -> SensorKernel {
         let mut kernel = SensorKernel::default();
-        // Per exponent α, its sensors: (index, law, position at t = 0, velocity).
-        type Member = (usize, PowerLawSensor, Vec2, Vec2);
-        let mut members: Vec<(f64, Vec<Member>)> = Vec::new();
-        for (i, s) in sensors.iter().enumerate() {
+        // The sensor's law and its position at t = 0 and velocity, if it is fused.
+        let fusable = |s: &Sensor| {
             let linear = match &s.trajectory {
                 SensorTrajectory::Fixed(p) => Some((*p, Vec2::zeros())),
                 SensorTrajectory::Linear { origin, velocity, t_ref } => Some((origin - velocity * *t_ref, *velocity)),
                 SensorTrajectory::Waypoints(_) => None,
             };
             match (s.model.power_law(), linear) {
-                (Some(law), Some((p0, v))) if law.k.is_finite() && law.alpha.is_finite() => {
-                    match members.iter_mut().find(|(a, _)| *a == law.alpha) {
-                        Some((_, list)) => list.push((i, law, p0, v)),
-                        None => members.push((law.alpha, vec![(i, law, p0, v)])),
-                    }
-                }
-                _ => kernel.general.push(i),
+                (Some(law), Some((p0, v))) if law.k.is_finite() && law.alpha.is_finite() => Some((law, p0, v)),
+                _ => None,
+            }
+        };
+        // Two passes, so that each group's columns are allocated once at their
+        // size (a million sensors: no temporary copy, no doubling slack).
+        let mut counts: Vec<(f64, usize)> = Vec::new();
+        for (i, s) in sensors.iter().enumerate() {
+            match fusable(s) {
+                Some((law, _, _)) => match counts.iter_mut().find(|(a, _)| *a == law.alpha) {
+                    Some((_, c)) => *c += 1,
+                    None => counts.push((law.alpha, 1)),
+                },
+                None => kernel.general.push(i),
             }
         }
-        for (alpha, list) in members {
-            let k_scale = M_PER_KM.powf(alpha);
-            kernel.fused.extend(list.iter().map(|m| m.0));
-            kernel.groups.push(LawGroup {
+        kernel.groups = counts
+            .iter()
+            .map(|&(alpha, n)| LawGroup {
                 law: Law::of(alpha),
                 alpha,
-                x0: list.iter().map(|m| m.2.x).collect(),
-                y0: list.iter().map(|m| m.2.y).collect(),
-                vx: list.iter().map(|m| m.3.x).collect(),
-                vy: list.iter().map(|m| m.3.y).collect(),
-                k_m: list.iter().map(|m| m.1.k * k_scale).collect(),
-            });
+                x0: Vec::with_capacity(n),
+                y0: Vec::with_capacity(n),
+                vx: Vec::with_capacity(n),
+                vy: Vec::with_capacity(n),
+                k_m: Vec::with_capacity(n),
+            })
+            .collect();
+        let k_scales: Vec<f64> = counts.iter().map(|&(alpha, _)| M_PER_KM.powf(alpha)).collect();
+        for (law, p0, v) in sensors.iter().filter_map(fusable) {
+            let g = counts.iter().position(|(a, _)| *a == law.alpha).expect("counted in the first pass");
+            let group = &mut kernel.groups[g];
+            group.x0.push(p0.x);
+            group.y0.push(p0.y);
+            group.vx.push(v.x);
+            group.vy.push(v.y);
+            group.k_m.push(law.k * k_scales[g]);
         }
+        kernel.fused_len = sensors.len() - kernel.general.len();
         kernel
     }
 
@@ -196,7 +211,7 @@ impl SensorKernel {
 
     /// Number of fused sensors.
     pub(super) fn fused_len(&self) -> usize {
-        self.fused.len()
+        self.fused_len
     }
 
     /// Indices of the sensors the kernel does not fuse.
@@ -354,7 +369,7 @@ fn sum_lanes3(n: usize, f: impl Fn(usize) -> (f64, f64, f64)) -> (f64, f64, f64)
 
 #[cfg(test)]
 mod tests {
-    use super::super::{SensorModel, SensorNetwork};
+    use super::super::{PowerLawSensor, SensorModel, SensorNetwork};
     use super::*;
     use rand::{Rng, SeedableRng};
     use std::sync::Arc;
@@ -440,8 +455,9 @@ mod tests {
         for (i, s) in net.sensors().iter().enumerate() {
             let fusable = s.model.power_law().is_some() && !matches!(s.trajectory, SensorTrajectory::Waypoints(_));
             assert_eq!(kernel.general().contains(&i), !fusable, "sensor {i}");
-            assert_eq!(kernel.fused.contains(&i), fusable, "sensor {i}");
         }
+        assert_eq!(kernel.fused_len, net.len() - kernel.general().len());
+        assert_eq!(kernel.groups.iter().map(|g| g.k_m.len()).sum::<usize>(), kernel.fused_len);
         assert_eq!(kernel.groups.len(), 3, "one group per exponent");
     }
 

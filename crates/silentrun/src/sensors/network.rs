@@ -19,6 +19,9 @@ pub struct SensorNetwork {
     /// `detection.energy_tolerance`: the absolute error allowed in a
     /// snapshot's E_tot (and in ∇E_tot, per km); 0 sums every sensor.
     energy_tolerance: f64,
+    /// σ of Σ N_i, summed once here: every steering setup reads it, and
+    /// summing it per vehicle costs O(n·m).
+    total_noise_sigma: f64,
 }
 
 /// Fused sensors below this count are always summed whole: a cell list only
@@ -45,7 +48,8 @@ impl SensorNetwork {
     /// The network of `sensors` (scenario order kept).
     pub fn new(sensors: Vec<Sensor>) -> SensorNetwork {
         let kernel = SensorKernel::new(&sensors);
-        SensorNetwork { sensors, kernel, energy_tolerance: 0.0 }
+        let total_noise_sigma = sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt();
+        SensorNetwork { sensors, kernel, energy_tolerance: 0.0, total_noise_sigma }
     }
 
     /// The network with snapshots whose E_tot may err by up to `tolerance`
@@ -115,7 +119,7 @@ impl SensorNetwork {
 impl SensorNetwork {
     /// Standard deviation of the summed noise Σ N_i (independent AWGN).
     pub fn total_noise_sigma(&self) -> f64 {
-        self.sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt()
+        self.total_noise_sigma
     }
 
     /// Noise-free E_tot(q, t) and its gradient (per metre) without building a snapshot.

@@ -85,18 +85,19 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
             positions[j] = move_craft(world, craft, j, t, &mut obs)?;
         }
         obs.stepped(&Stepped { t: t + world.dt, positions: &positions, under_way: &under_way });
-        arrivals(world, &mut crafts, t + world.dt, &mut obs);
+        arrivals(world, &mut crafts, t + world.dt, &mut snapshot, &mut obs);
         under_way.iter_mut().zip(&crafts).for_each(|(u, c)| *u = c.under_way);
         if obs.done() {
             break;
         }
     }
-    // One snapshot at tf for every vehicle still under way (not one each: a
-    // snapshot costs O(n)).
+    // The step's snapshot, taken again at tf, for every vehicle still under
+    // way (not a snapshot each, nor a second one: a snapshot costs O(n) in
+    // time and memory).
     if crafts.iter().any(|c| c.under_way) {
-        let at_end = world.network.snapshot(world.t_final());
+        world.network.snapshot_into(world.t_final(), &mut snapshot);
         for (j, craft) in crafts.iter().enumerate().filter(|(_, c)| c.under_way) {
-            obs.stopped(&stop(world, craft, j, &at_end, false));
+            obs.stopped(&stop(world, craft, j, &snapshot, false));
         }
     }
     let escapes: Vec<_> = crafts.iter().map(|c| c.steering.escapes()).collect();
@@ -229,15 +230,24 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
 }
 
 /// Vehicles within the goal tolerance at `t` (= t_{k+1}) stop and are
-/// recovered: they no longer repel or collide.
-fn arrivals(world: &World, crafts: &mut [Craft<'_>], t: f64, obs: &mut dyn Observer) {
-    // The sensors at t, taken once for all the vehicles arriving at t (if any).
-    let mut at_t = None;
+/// recovered: they no longer repel or collide. `snapshot` (the step's, no
+/// longer needed) is taken again at `t` for them, once, if any arrives.
+fn arrivals<'w>(
+    world: &'w World,
+    crafts: &mut [Craft<'_>],
+    t: f64,
+    snapshot: &mut SensorSnapshot<'w>,
+    obs: &mut dyn Observer,
+) {
+    let mut refreshed = false;
     for (j, craft) in crafts.iter_mut().enumerate() {
         let Some(goal) = world.vehicles[j].goal else { continue };
         if craft.under_way && (craft.vehicle.position() - goal).norm() <= world.goal_tolerance {
             craft.under_way = false;
-            let snapshot = at_t.get_or_insert_with(|| world.network.snapshot(t));
+            if !refreshed {
+                world.network.snapshot_into(t, snapshot);
+                refreshed = true;
+            }
             obs.stopped(&stop(world, craft, j, snapshot, true));
         }
     }

@@ -223,3 +223,21 @@ pub(crate) fn default_alpha() -> f64 {
 pub(crate) fn default_noise() -> f64 {
     0.03
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_energy_tolerance_is_finite_and_not_negative() {
+        for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+            let spec = DetectionSpec { energy_tolerance: bad, ..DetectionSpec::default() };
+            let e = spec.validate().expect_err("refused");
+            assert_eq!(e.field, "detection.energy_tolerance", "{bad}");
+            assert!(e.fix.contains("1e-3"), "{}", e.fix);
+        }
+        for good in [0.0, 1e-3, 10.0] {
+            assert!(DetectionSpec { energy_tolerance: good, ..DetectionSpec::default() }.validate().is_ok());
+        }
+    }
+}

@@ -200,6 +200,12 @@ impl SensorIndex {
         cell_k.iter().copied().fold(0.0, f64::max)
     }
 
+    /// Whether the index holds the sensors (not after a rebuild over no
+    /// sensor or over positions that are not finite: sum without it then).
+    pub(crate) fn is_built(&self) -> bool {
+        !self.groups.is_empty()
+    }
+
     /// The bound on what the index leaves out, at any query within its reach.
     pub(crate) fn bound(&self) -> ErrorBound {
         self.bound

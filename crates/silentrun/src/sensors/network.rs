@@ -108,11 +108,15 @@ impl SensorNetwork {
         snap.positions.clear();
         snap.positions.extend(self.sensors.iter().map(|s| s.trajectory.position(t)));
         if self.indexed() {
-            snap.index.get_or_insert_with(SensorIndex::default).rebuild(&self.kernel, t, self.energy_tolerance);
-        } else {
-            snap.index = None;
-            self.kernel.positions_into(t, &mut snap.kernel_positions);
+            let index = snap.index.get_or_insert_with(SensorIndex::default);
+            index.rebuild(&self.kernel, t, self.energy_tolerance);
+            if index.is_built() {
+                snap.kernel_positions = KernelPositions::default();
+                return;
+            }
         }
+        snap.index = None;
+        self.kernel.positions_into(t, &mut snap.kernel_positions);
     }
 }
 

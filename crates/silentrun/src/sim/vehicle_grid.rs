@@ -190,7 +190,7 @@ impl VehicleGrid {
     /// (cleared) in increasing order.
     pub(crate) fn pairs_closer_than(&self, positions: &[Vec2], distance: f64, out: &mut Vec<(u32, u32)>) {
         out.clear();
-        if self.is_empty() || !(distance > 0.0) {
+        if self.is_empty() || distance.is_nan() || distance <= 0.0 {
             return;
         }
         let rings = (distance / self.cell).ceil() as usize;

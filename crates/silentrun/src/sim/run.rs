@@ -3,6 +3,7 @@
 use super::World;
 use super::metrics::MetricsObserver;
 use super::observer::{Detected, Escaped, Moved, Observer, Sensed, Steered, Stepped, Stopped};
+use super::vehicle_grid::VehicleGrid;
 use crate::error::{Error, FieldError, Result};
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::metrics::{FleetMetrics, VehicleMetrics};
@@ -63,29 +64,41 @@ pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut
     let mut obs = (&mut metrics, observer);
     obs.started(world, &positions);
     let mut snapshot = world.network.snapshot(world.t0);
-    let mut others = Vec::with_capacity(crafts.len());
+    let mut others = Vec::new();
     let mut under_way = vec![true; crafts.len()];
+    // The other vehicles a steering reads are those within the vehicle
+    // repulsion's range (the only term that reads them, and it is zero
+    // beyond): found through a grid, O(m) per step for the fleet.
+    let range = crate::units::km_to_m(world.planner.vehicle_repulsion.rho0_km);
+    let mut grid = VehicleGrid::default();
+    let mut scratch = Vec::new();
     for k in 0..world.steps {
         let t = world.t0 + k as f64 * world.dt;
         world.network.snapshot_into(t, &mut snapshot);
+        grid.rebuild(&positions, &under_way, range);
         // Sense, steer and measure at t_k (synchronously: every vehicle sees the others at t_k).
         for j in (0..crafts.len()).filter(|&j| under_way[j]) {
-            others.clear();
-            others.extend((0..crafts.len()).filter(|&i| i != j && under_way[i]).map(|i| positions[i]));
+            grid.neighbours_into(j, &positions, range, &mut others, &mut scratch);
             sense_and_steer(world, &mut crafts[j], j, t, &snapshot, &others, &mut obs);
         }
         for (j, craft) in crafts.iter_mut().enumerate().filter(|(_, c)| c.under_way) {
             positions[j] = move_craft(world, craft, j, t, &mut obs)?;
         }
         obs.stepped(&Stepped { t: t + world.dt, positions: &positions, under_way: &under_way });
-        arrivals(world, &mut crafts, t + world.dt, &mut obs);
+        arrivals(world, &mut crafts, t + world.dt, &mut snapshot, &mut obs);
         under_way.iter_mut().zip(&crafts).for_each(|(u, c)| *u = c.under_way);
         if obs.done() {
             break;
         }
     }
-    for (j, craft) in crafts.iter().enumerate().filter(|(_, c)| c.under_way) {
-        obs.stopped(&stop(world, craft, j, world.t_final(), false));
+    // The step's snapshot, taken again at tf, for every vehicle still under
+    // way (not a snapshot each, nor a second one: a snapshot costs O(n) in
+    // time and memory).
+    if crafts.iter().any(|c| c.under_way) {
+        world.network.snapshot_into(world.t_final(), &mut snapshot);
+        for (j, craft) in crafts.iter().enumerate().filter(|(_, c)| c.under_way) {
+            obs.stopped(&stop(world, craft, j, &snapshot, false));
+        }
     }
     let escapes: Vec<_> = crafts.iter().map(|c| c.steering.escapes()).collect();
     let vehicles = metrics.finish(&escapes);
@@ -217,20 +230,33 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
 }
 
 /// Vehicles within the goal tolerance at `t` (= t_{k+1}) stop and are
-/// recovered: they no longer repel or collide.
-fn arrivals(world: &World, crafts: &mut [Craft<'_>], t: f64, obs: &mut dyn Observer) {
+/// recovered: they no longer repel or collide. `snapshot` (the step's, no
+/// longer needed) is taken again at `t` for them, once, if any arrives.
+fn arrivals<'w>(
+    world: &'w World,
+    crafts: &mut [Craft<'_>],
+    t: f64,
+    snapshot: &mut SensorSnapshot<'w>,
+    obs: &mut dyn Observer,
+) {
+    let mut refreshed = false;
     for (j, craft) in crafts.iter_mut().enumerate() {
         let Some(goal) = world.vehicles[j].goal else { continue };
         if craft.under_way && (craft.vehicle.position() - goal).norm() <= world.goal_tolerance {
             craft.under_way = false;
-            obs.stopped(&stop(world, craft, j, t, true));
+            if !refreshed {
+                world.network.snapshot_into(t, snapshot);
+                refreshed = true;
+            }
+            obs.stopped(&stop(world, craft, j, snapshot, true));
         }
     }
 }
 
-/// The stop of vehicle `j` at `t`: its final state and what it would measure there.
-fn stop(world: &World, craft: &Craft<'_>, j: usize, t: f64, arrived: bool) -> Stopped {
+/// The stop of vehicle `j` at the time of `snapshot`: its final state and what it would measure there.
+fn stop(world: &World, craft: &Craft<'_>, j: usize, snapshot: &SensorSnapshot<'_>, arrived: bool) -> Stopped {
     let q = craft.vehicle.position();
+    let t = snapshot.time();
     Stopped {
         t,
         vehicle: j,
@@ -238,7 +264,7 @@ fn stop(world: &World, craft: &Craft<'_>, j: usize, t: f64, arrived: bool) -> St
         position: q,
         heading: craft.vehicle.heading(),
         telemetry: craft.vehicle.telemetry(),
-        e_tot: world.network.snapshot(t).total_energy(q),
+        e_tot: snapshot.total_energy(q),
         current: world.current.velocity(q, t),
         known_obstacles: craft.known.len(),
     }

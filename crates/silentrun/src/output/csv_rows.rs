@@ -15,56 +15,36 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 pub(crate) mod num {
     use super::*;
 
-    use std::fmt::Write as _;
+    use crate::output::number_text::{self, NumberText};
 
     /// What a serializer returns.
     type Out<S> = std::result::Result<<S as Serializer>::Ok, <S as Serializer>::Error>;
 
-    /// Text formatted on the stack: a row of trajectories.csv has 21 numbers,
-    /// and a heap string for each (`collect_str`) would double the writer's time.
-    struct StackText {
-        bytes: [u8; 48],
-        len: usize,
-    }
-
-    impl std::fmt::Write for StackText {
-        fn write_str(&mut self, t: &str) -> std::fmt::Result {
-            let end = self.len + t.len();
-            let room = self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?;
-            room.copy_from_slice(t.as_bytes());
-            self.len = end;
-            Ok(())
-        }
-    }
-
-    /// Serializes `args` as a string (on the stack when it fits, as most numbers do).
-    fn text<S: Serializer>(s: S, args: std::fmt::Arguments<'_>) -> Out<S> {
-        let mut t = StackText { bytes: [0; 48], len: 0 };
-        match t.write_fmt(args) {
-            Ok(()) => s.serialize_str(std::str::from_utf8(&t.bytes[..t.len]).expect("formatted text is UTF-8")),
-            Err(_) => s.collect_str(&args),
-        }
+    /// Serializes a number's text (formatted on the stack: a row of trajectories.csv has 21
+    /// numbers, and a heap string for each would double the writer's time).
+    fn text<S: Serializer>(s: S, t: NumberText) -> Out<S> {
+        s.serialize_str(t.as_str())
     }
 
     /// The shortest text that reads back to the same number (`0`, `21600`, `0.03`).
     pub fn plain<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        text(s, format_args!("{v}"))
+        text(s, number_text::plain(*v))
     }
     /// Three decimals.
     pub fn fixed3<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        text(s, format_args!("{v:.3}"))
+        text(s, number_text::fixed(*v, 3))
     }
     /// Four decimals.
     pub fn fixed4<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        text(s, format_args!("{v:.4}"))
+        text(s, number_text::fixed(*v, 4))
     }
     /// Five decimals.
     pub fn fixed5<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        text(s, format_args!("{v:.5}"))
+        text(s, number_text::fixed(*v, 5))
     }
     /// Seven significant digits, scientific.
     pub fn sci6<S: Serializer>(v: &f64, s: S) -> Out<S> {
-        text(s, format_args!("{v:.6e}"))
+        text(s, number_text::scientific(*v, 6))
     }
     /// An optional value written by `f`: empty when absent.
     fn opt<S: Serializer>(v: &Option<f64>, s: S, f: fn(&f64, S) -> Out<S>) -> Out<S> {
@@ -75,7 +55,7 @@ pub(crate) mod num {
     }
     /// Optional, one decimal.
     pub fn opt_fixed1<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
-        opt(v, s, |x, s| text(s, format_args!("{x:.1}")))
+        opt(v, s, |x, s| text(s, number_text::fixed(*x, 1)))
     }
     /// Optional, three decimals.
     pub fn opt_fixed3<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
@@ -87,7 +67,7 @@ pub(crate) mod num {
     }
     /// Optional, eight decimals (degrees: 1.1 mm).
     pub fn opt_fixed8<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
-        opt(v, s, |x, s| text(s, format_args!("{x:.8}")))
+        opt(v, s, |x, s| text(s, number_text::fixed(*x, 8)))
     }
     /// Optional, scientific.
     pub fn opt_sci6<S: Serializer>(v: &Option<f64>, s: S) -> Out<S> {
@@ -178,6 +158,42 @@ pub struct TrajectoryRecord {
     /// Yaw rate, degrees per second (dynamic models).
     #[serde(serialize_with = "num::opt_fixed3")]
     pub r_deg_s: Option<f64>,
+}
+
+impl TrajectoryRecord {
+    /// The record as trajectories.csv reads it back: every number replaced by
+    /// the value of its text at its column's precision (what
+    /// `from_csv(&to_csv(..))` gives, without writing and parsing the text).
+    pub fn at_file_precision(&self) -> Self {
+        use super::number_text::{fixed_value, scientific_value};
+        let opt = |v: Option<f64>, d: u32| v.map(|x| fixed_value(x, d));
+        Self {
+            // `plain` is the shortest text that reads back to the same number.
+            t_s: self.t_s,
+            vehicle: self.vehicle,
+            x_m: fixed_value(self.x_m, 3),
+            y_m: fixed_value(self.y_m, 3),
+            lon_deg: opt(self.lon_deg, 8),
+            lat_deg: opt(self.lat_deg, 8),
+            course_deg: fixed_value(self.course_deg, 3),
+            ground_speed_mps: fixed_value(self.ground_speed_mps, 4),
+            vx_mps: fixed_value(self.vx_mps, 5),
+            vy_mps: fixed_value(self.vy_mps, 5),
+            current_u_mps: fixed_value(self.current_u_mps, 5),
+            current_v_mps: fixed_value(self.current_v_mps, 5),
+            e_tot: scientific_value(self.e_tot, 6),
+            e_noisy: self.e_noisy.map(|x| scientific_value(x, 6)),
+            detection: self.detection,
+            escaping: self.escaping,
+            known_obstacles: self.known_obstacles,
+            moving: self.moving,
+            rpm: opt(self.rpm, 1),
+            rudder_deg: opt(self.rudder_deg, 3),
+            u_mps: opt(self.u_mps, 4),
+            v_mps: opt(self.v_mps, 4),
+            r_deg_s: opt(self.r_deg_s, 3),
+        }
+    }
 }
 
 /// The header of trajectories.csv.
@@ -358,4 +374,51 @@ pub fn from_csv<T: DeserializeOwned>(text: &str, header: &str, file: &str) -> Re
         out.push(row);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// `at_file_precision` is what writing and reading the file gives, for rows of every kind.
+    #[test]
+    fn file_precision_is_what_the_file_reads_back() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut x = |scale: f64| rng.random_range(-scale..scale);
+        let rows: Vec<TrajectoryRecord> = (0..5000)
+            .map(|k| {
+                let dynamic = k % 2 == 0;
+                let tel = |v: f64| dynamic.then_some(v);
+                TrajectoryRecord {
+                    t_s: (k / 5) as f64 * 12.5,
+                    vehicle: k % 5,
+                    x_m: x(1e5),
+                    y_m: x(1e5),
+                    lon_deg: (k % 3 != 0).then(|| -73.0 + x(1.0)),
+                    lat_deg: (k % 3 != 0).then(|| 39.0 + x(1.0)),
+                    course_deg: x(360.0).abs(),
+                    ground_speed_mps: x(3.0).abs(),
+                    vx_mps: x(3.0),
+                    vy_mps: x(3.0),
+                    current_u_mps: x(0.5),
+                    current_v_mps: x(0.5),
+                    e_tot: 10f64.powf(x(12.0)),
+                    e_noisy: (k % 7 != 0).then(|| 10f64.powf(x(12.0)) * x(1.0).signum()),
+                    detection: k % 11 == 0,
+                    escaping: k % 13 == 0,
+                    known_obstacles: k % 4,
+                    moving: k % 17 != 0,
+                    rpm: tel(x(1600.0)),
+                    rudder_deg: tel(x(15.0)),
+                    u_mps: tel(x(2.5)),
+                    v_mps: tel(x(0.5)),
+                    r_deg_s: tel(x(10.0)),
+                }
+            })
+            .collect();
+        let back: Vec<TrajectoryRecord> = from_csv(&to_csv(&rows), TRAJECTORY_HEADER, "t.csv").unwrap();
+        let rounded: Vec<TrajectoryRecord> = rows.iter().map(TrajectoryRecord::at_file_precision).collect();
+        assert_eq!(rounded, back);
+    }
 }

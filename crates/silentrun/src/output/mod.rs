@@ -9,7 +9,8 @@
 //! - [`Provenance`]: the version and scenario digest every output records;
 //! - [`CompareOutput`]: a compare folder (compare.json, compare.md,
 //!   optimal.json, scenario.toml, scenarios/run-NNN.resolved.toml);
-//! - [`csv_rows`]: the CSV records, through the `csv` crate and serde;
+//! - [`csv_rows`]: the CSV records, through the `csv` crate and serde, their
+//!   numbers written by `number_text` (std's text, without std's float formatting);
 //! - [`StagedFolder`]: a command writes into a locked staging folder beside
 //!   its target and renames it into place when complete; every folder ends
 //!   with a [`Manifest`] that readers check ([`check_manifest`]);
@@ -25,6 +26,7 @@ pub mod csv_rows;
 pub mod documents;
 mod folder;
 pub mod geo;
+mod number_text;
 mod progress;
 mod provenance;
 mod run;

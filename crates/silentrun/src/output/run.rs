@@ -195,8 +195,16 @@ pub fn parse_trajectories(
     file: &str,
     vehicles: usize,
 ) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
-    let err = |message: String| Error::Data { file: file.to_string(), message };
     let records: Vec<TrajectoryRecord> = from_csv(text, TRAJECTORY_HEADER, file)?;
+    let series = series_of(&records, file, vehicles)?;
+    Ok((records, series))
+}
+
+/// The records of trajectories.csv as one series per vehicle of a fleet of
+/// `vehicles`, checked (known vehicles, time going forward); `file` names
+/// them in errors.
+fn series_of(records: &[TrajectoryRecord], file: &str, vehicles: usize) -> Result<Vec<VehicleSeries>> {
+    let err = |message: String| Error::Data { file: file.to_string(), message };
     let mut out: Vec<VehicleSeries> =
         (0..vehicles).map(|vehicle| VehicleSeries { vehicle, rows: Vec::new() }).collect();
     for (k, rec) in records.iter().enumerate() {
@@ -216,7 +224,7 @@ pub fn parse_trajectories(
     if let Some(v) = out.iter().find(|v| v.rows.is_empty()) {
         return Err(err(format!("no rows for vehicle {}", v.vehicle)));
     }
-    Ok((records, out))
+    Ok(out)
 }
 
 /// The tolerance of positions read back from the CSV files (written to the mm), m.
@@ -368,11 +376,10 @@ impl RunOutput {
     /// The rows at the precision trajectories.csv keeps, one series per vehicle in vehicle order.
     pub fn vehicles(&self) -> &[VehicleSeries] {
         self.series.get_or_init(|| {
-            // The saved precision is what formatting and reading the rows gives.
-            let text = to_csv(&self.records);
-            parse_trajectories(&text, "trajectories.csv", self.world.vehicles.len())
-                .expect("rows written by silentrun read back")
-                .1
+            // The saved precision: what writing and reading the rows gives (computed without the text).
+            let rounded: Vec<TrajectoryRecord> = self.records.iter().map(TrajectoryRecord::at_file_precision).collect();
+            series_of(&rounded, "trajectories.csv", self.world.vehicles.len())
+                .expect("simulated rows are of the world's vehicles, forward in time")
         })
     }
 

@@ -1,0 +1,441 @@
+//! Numbers as the text the CSV files keep — the bytes of `format!("{v:.3}")`,
+//! `format!("{v:.6e}")` and `format!("{v}")` — written without `core::fmt`'s
+//! float machinery, and the value each text reads back to.
+//!
+//! Why not `format!`: a trajectories.csv row holds 21 numbers, and std's
+//! fixed-precision formatting (Grisu in exact mode, falling back to Dragon4
+//! with big integers) was most of `silentrun run`'s time. The files'
+//! format is kept byte for byte (they are hashed by `tests/regression.rs`
+//! and diffed by users), so each routine here gives exactly std's text:
+//! - **Fixed decimals** are exact integer arithmetic: the double is
+//!   `mant · 2^e`, so `v · 10^n` is `mant · 10^n` (below 2^80: a `u128`)
+//!   shifted by `e`, rounded half to even on the bits shifted out — std's
+//!   rule (`{:.1}` of 0.25 is `0.2`).
+//! - **Scientific** starts from the shortest round-trip digits (`ryu`) and
+//!   rounds them to the significant digits asked. That is std's exact
+//!   rounding unless the shortest digits end in a 5 exactly at the first
+//!   dropped place (then the double itself decides, and std is asked): a
+//!   decimal midpoint strictly between the double and its shortest digits
+//!   would be a shorter representation inside the round-trip interval.
+//!   Shorter digits than asked are padded with zeros, which is exact while
+//!   the decimal step is wider than the double's spacing (normal doubles,
+//!   at most 15 significant digits; std formats the rest).
+//! - **Plain** (`{v}`, the shortest text without exponent) takes integers
+//!   below 2^53 from integer formatting and leaves everything else to std
+//!   (only a handful of columns of a few rows use it).
+//!
+//! Anything outside these paths (non-finite values, huge magnitudes) is
+//! formatted by std, so the text is always std's. The tests compare every
+//! path with std on random and adversarial values.
+
+use std::fmt::Write as _;
+
+/// Exact powers of ten as doubles (10²² is the largest exact one).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// Powers of ten as integers, 10^0 to 10^19.
+const POW10_INT: [u64; 20] = {
+    let mut p = [1u64; 20];
+    let mut k = 1;
+    while k < 20 {
+        p[k] = p[k - 1] * 10;
+        k += 1;
+    }
+    p
+};
+
+/// Largest integer every smaller one of which a double holds exactly.
+const EXACT_INT: u64 = 1 << 53;
+
+/// Text of one number: on the stack when it fits (every number of the files
+/// does), else on the heap (`{:.3}` of 1e300 is 305 bytes). Only ASCII and
+/// std's own (UTF-8) text are ever written into it.
+pub(crate) struct NumberText {
+    bytes: [u8; 40],
+    len: usize,
+    heap: Option<Vec<u8>>,
+}
+
+impl std::fmt::Write for NumberText {
+    fn write_str(&mut self, t: &str) -> std::fmt::Result {
+        self.push_bytes(t.as_bytes());
+        Ok(())
+    }
+}
+
+impl NumberText {
+    fn new() -> Self {
+        Self { bytes: [0; 40], len: 0, heap: None }
+    }
+
+    /// The text.
+    pub(crate) fn as_str(&self) -> &str {
+        let bytes = self.heap.as_deref().unwrap_or(&self.bytes[..self.len]);
+        std::str::from_utf8(bytes).unwrap_or_default()
+    }
+
+    fn push_bytes(&mut self, b: &[u8]) {
+        if let Some(h) = &mut self.heap {
+            h.extend_from_slice(b);
+            return;
+        }
+        let end = self.len + b.len();
+        match self.bytes.get_mut(self.len..end) {
+            Some(room) => {
+                room.copy_from_slice(b);
+                self.len = end;
+            }
+            None => {
+                let mut h = Vec::with_capacity(end * 2);
+                h.extend_from_slice(&self.bytes[..self.len]);
+                h.extend_from_slice(b);
+                self.heap = Some(h);
+            }
+        }
+    }
+
+    fn push(&mut self, b: u8) {
+        self.push_bytes(&[b]);
+    }
+
+    fn push_uint(&mut self, n: u64) {
+        let mut digits = [0u8; 20];
+        let mut k = digits.len();
+        let mut n = n;
+        loop {
+            k -= 1;
+            digits[k] = b'0' + (n % 10) as u8;
+            n /= 10;
+            if n == 0 {
+                break;
+            }
+        }
+        self.push_bytes(&digits[k..]);
+    }
+
+    fn push_int(&mut self, n: i64) {
+        if n < 0 {
+            self.push(b'-');
+        }
+        self.push_uint(n.unsigned_abs());
+    }
+
+    /// `decimals` digits of `r` (below 10^decimals), zeros in front.
+    fn push_fraction(&mut self, r: u64, decimals: u32) {
+        let mut frac = [b'0'; 20];
+        let mut r = r;
+        for k in (0..decimals as usize).rev() {
+            frac[k] = b'0' + (r % 10) as u8;
+            r /= 10;
+        }
+        self.push_bytes(&frac[..decimals as usize]);
+    }
+
+    fn std(args: std::fmt::Arguments<'_>) -> Self {
+        let mut t = Self::new();
+        let _ = t.write_fmt(args);
+        t
+    }
+}
+
+/// `v · 10^decimals` rounded half to even, exactly, with v's sign; None when
+/// v is not finite or the result does not fit 64 bits.
+fn scaled_integer(v: f64, decimals: u32) -> Option<(bool, u64)> {
+    if !v.is_finite() || decimals > 19 {
+        return None;
+    }
+    let bits = v.to_bits();
+    let negative = bits >> 63 == 1;
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1 << 52) - 1);
+    // v = mant · 2^e exactly.
+    let (mant, e) = if biased == 0 { (fraction, -1074) } else { (fraction | (1 << 52), biased - 1075) };
+    let scaled = u128::from(mant) * u128::from(POW10_INT[decimals as usize]); // < 2^53 · 10^19 < 2^117
+    let m = if e >= 0 {
+        let e = e as u32;
+        if e >= scaled.leading_zeros() {
+            return None;
+        }
+        scaled << e
+    } else {
+        let s = e.unsigned_abs();
+        if s >= 128 {
+            0 // scaled < 2^117 is below half of 2^s
+        } else {
+            let q = scaled >> s;
+            let r = scaled & ((1u128 << s) - 1);
+            let half = 1u128 << (s - 1);
+            if r > half || (r == half && q & 1 == 1) { q + 1 } else { q }
+        }
+    };
+    u64::try_from(m).ok().map(|m| (negative, m))
+}
+
+/// `format!("{v:.decimals$}")`.
+pub(crate) fn fixed(v: f64, decimals: u32) -> NumberText {
+    let Some((negative, m)) = scaled_integer(v, decimals) else {
+        return NumberText::std(format_args!("{v:.prec$}", prec = decimals as usize));
+    };
+    let mut t = NumberText::new();
+    if negative {
+        t.push(b'-'); // std writes the sign of -0.0 and of values rounding to zero
+    }
+    let unit = POW10_INT[decimals as usize];
+    t.push_uint(m / unit);
+    if decimals > 0 {
+        t.push(b'.');
+        t.push_fraction(m % unit, decimals);
+    }
+    t
+}
+
+/// What `fixed(v, decimals)` reads back to (`str::parse::<f64>` of it).
+pub(crate) fn fixed_value(v: f64, decimals: u32) -> f64 {
+    match scaled_integer(v, decimals) {
+        // One correctly rounded division of two exact doubles: the double nearest the decimal, as parsing gives.
+        Some((negative, m)) if m < EXACT_INT && (decimals as usize) < POW10.len() => {
+            let x = m as f64 / POW10[decimals as usize];
+            if negative { -x } else { x }
+        }
+        _ => parse_back(fixed(v, decimals).as_str(), v),
+    }
+}
+
+/// The significant digits of v rounded to `1 + decimals` of them (as an
+/// integer) and the decimal exponent of the first; None where std must decide.
+fn scientific_digits(v: f64, decimals: u32) -> Option<(bool, u64, i32)> {
+    let negative = v.is_sign_negative();
+    if v == 0.0 {
+        return Some((negative, 0, 0));
+    }
+    // Shortest digits of fewer than `1 + decimals` digits are the answer only while the decimal
+    // step there is wider than the double's own spacing: normal doubles (a subnormal's 5e-324 is
+    // 4.94…e-324) and at most 15 significant digits (2^-52 ≈ 2.2e-16).
+    if !v.is_normal() || decimals > 14 {
+        return None;
+    }
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(v.abs()).as_bytes();
+    // ryu writes `d.ddd`, `0.000ddd` or `d.ddde±x`: one pass keeps the first `keep` significant
+    // digits in m, the first one dropped and whether any later one is not zero.
+    let keep = decimals + 1;
+    let (mut m, mut kept, mut point, mut seen_point) = (0u64, 0u32, 0i32, false);
+    let (mut first_dropped, mut rest_nonzero) = (None::<u8>, false);
+    let mut exp = 0i32;
+    for (i, &b) in text.iter().enumerate() {
+        match b {
+            b'.' => seen_point = true,
+            b'0'..=b'9' => {
+                let d = b - b'0';
+                if kept == 0 && d == 0 {
+                    point -= i32::from(seen_point); // a leading zero after the point: the first digit moves right
+                    continue;
+                }
+                point += i32::from(!seen_point);
+                if kept < keep {
+                    m = m * 10 + u64::from(d);
+                    kept += 1;
+                } else if first_dropped.is_none() {
+                    first_dropped = Some(d);
+                } else {
+                    rest_nonzero |= d != 0;
+                }
+            }
+            b'e' | b'E' => {
+                exp = std::str::from_utf8(&text[i + 1..]).ok()?.parse().ok()?;
+                break;
+            }
+            _ => return None,
+        }
+    }
+    if kept == 0 {
+        return None;
+    }
+    m *= POW10_INT[(keep - kept) as usize]; // fewer digits than asked: zeros follow
+    // v = 0.d1d2… · 10^(point + exp) = d1.d2… · 10^(point + exp − 1).
+    let mut exp10 = point + exp - 1;
+    match first_dropped {
+        Some(5) if !rest_nonzero => return None, // the shortest digits are a midpoint: only the exact double decides
+        Some(d) if d >= 5 => {
+            m += 1;
+            if m == POW10_INT[keep as usize] {
+                m /= 10;
+                exp10 += 1;
+            }
+        }
+        _ => {}
+    }
+    Some((negative, m, exp10))
+}
+
+/// `format!("{v:.decimals$e}")`.
+pub(crate) fn scientific(v: f64, decimals: u32) -> NumberText {
+    let Some((negative, m, exp10)) = scientific_digits(v, decimals) else {
+        return NumberText::std(format_args!("{v:.prec$e}", prec = decimals as usize));
+    };
+    let mut t = NumberText::new();
+    if negative {
+        t.push(b'-');
+    }
+    let unit = POW10_INT[decimals as usize];
+    t.push_uint(m / unit);
+    if decimals > 0 {
+        t.push(b'.');
+        t.push_fraction(m % unit, decimals);
+    }
+    t.push(b'e');
+    t.push_int(i64::from(exp10));
+    t
+}
+
+/// What `scientific(v, decimals)` reads back to.
+pub(crate) fn scientific_value(v: f64, decimals: u32) -> f64 {
+    if let Some((negative, m, exp10)) = scientific_digits(v, decimals) {
+        // m · 10^k with both exact: one correctly rounded operation, as parsing gives.
+        let k = exp10 - decimals as i32;
+        let x = match usize::try_from(k.unsigned_abs()).ok().and_then(|a| POW10.get(a)) {
+            Some(p) if m < EXACT_INT && k >= 0 => Some(m as f64 * p),
+            Some(p) if m < EXACT_INT => Some(m as f64 / p),
+            _ => None,
+        };
+        if let Some(x) = x {
+            return if negative { -x } else { x };
+        }
+    }
+    parse_back(scientific(v, decimals).as_str(), v)
+}
+
+/// `format!("{v}")`.
+pub(crate) fn plain(v: f64) -> NumberText {
+    if v.fract() == 0.0 && v.abs() < EXACT_INT as f64 && !(v == 0.0 && v.is_sign_negative()) {
+        let mut t = NumberText::new();
+        t.push_int(v as i64); // exact: an integer below 2^53
+        return t;
+    }
+    NumberText::std(format_args!("{v}"))
+}
+
+/// The number a text of ours reads back to (`v` itself if it does not
+/// parse, which std's float text always does).
+fn parse_back(text: &str, v: f64) -> f64 {
+    text.parse().unwrap_or(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Values where rounding is decided: exact ties, near-ties, carries, signs, subnormals, extremes.
+    fn adversarial() -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            0.5,
+            1.5,
+            2.5,
+            0.25,
+            0.125,
+            -0.125,
+            0.0005,
+            -0.0005,
+            0.00015,
+            9.9995,
+            9.99995,
+            99999.9995,
+            -0.0001,
+            1e-7,
+            2.5e-8,
+            1e21,
+            1e22,
+            1e23,
+            123456.0,
+            4.35,
+            2.675,
+            1.0000005,
+            9.9999995,
+            9.9999996,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            -f64::MAX,
+            f64::EPSILON,
+            1.0 / 3.0,
+            2.0f64.powi(53),
+            2.0f64.powi(64),
+            1.8446744073709552e19,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // Decimal midpoints at every precision the files use, and their neighbours.
+        for d in [1, 3, 4, 5, 6, 8] {
+            for k in [1u64, 5, 15, 25, 125, 12345, 99995, 7_000_005] {
+                let x = (k as f64 + 0.5) / 10f64.powi(d);
+                v.extend([x, f64::from_bits(x.to_bits() + 1), f64::from_bits(x.to_bits() - 1), -x]);
+            }
+        }
+        v
+    }
+
+    fn random(n: usize) -> Vec<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            let x = match rng.random_range(0..4) {
+                // Every bit pattern (any exponent).
+                0 => f64::from_bits(rng.random()),
+                // The files' ranges: positions, speeds, energies.
+                1 => rng.random_range(-1e5..1e5),
+                2 => rng.random_range(-3.0..3.0),
+                _ => 10f64.powf(rng.random_range(-20.0..5.0)) * if rng.random() { 1.0 } else { -1.0 },
+            };
+            out.push(x);
+        }
+        out
+    }
+
+    #[test]
+    fn fixed_is_std_text_and_reads_back() {
+        for v in adversarial().into_iter().chain(random(300_000)) {
+            for d in [0, 1, 3, 4, 5, 8] {
+                let std = format!("{v:.prec$}", prec = d as usize);
+                assert_eq!(fixed(v, d).as_str(), std, "{v:e} at {d} decimals");
+                if v.is_finite() {
+                    let back: f64 = std.parse().unwrap();
+                    assert_eq!(fixed_value(v, d).to_bits(), back.to_bits(), "{v:e} at {d} decimals");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn scientific_is_std_text_and_reads_back() {
+        for v in adversarial().into_iter().chain(random(300_000)) {
+            for d in [0, 1, 3, 6, 9] {
+                let std = format!("{v:.prec$e}", prec = d as usize);
+                assert_eq!(scientific(v, d).as_str(), std, "{v:e} at {d} decimals");
+                if v.is_finite() {
+                    let back: f64 = std.parse().unwrap();
+                    assert_eq!(scientific_value(v, d).to_bits(), back.to_bits(), "{v:e} at {d} decimals");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn plain_is_std_text() {
+        for v in adversarial().into_iter().chain(random(100_000)).chain((0..2000).map(|k| k as f64 * 25.0)) {
+            assert_eq!(plain(v).as_str(), format!("{v}"), "{v:e}");
+        }
+    }
+
+    #[test]
+    fn long_text_goes_to_the_heap() {
+        assert_eq!(fixed(1e300, 3).as_str(), format!("{:.3}", 1e300));
+        assert_eq!(fixed_value(1e300, 3), 1e300);
+    }
+}

@@ -18,6 +18,13 @@ pub struct Cli {
     /// No progress bars or progress lines (results and errors are still printed).
     #[arg(long, global = true)]
     pub quiet: bool,
+    /// Prepare the currents afresh instead of reading (and keeping) them in the cache: the
+    /// resampled grid or fitted network of the same data, settings, region, time window and
+    /// version, in $SILENTRUN_CACHE_DIR, else $XDG_CACHE_HOME/silentrun, else
+    /// $HOME/.cache/silentrun (SILENTRUN_NO_CACHE=1 does the same for every command).
+    /// Results are the same bytes either way.
+    #[arg(long, global = true)]
+    pub no_cache: bool,
     #[command(subcommand)]
     pub command: Command,
 }

@@ -3,6 +3,7 @@
 //! which calls the library and prints what happened.
 
 use clap::Parser;
+use silentrun::currents::cache::CurrentCache;
 use silentrun::scenario::DEFAULT_SCENARIO_TOML;
 use std::path::Path;
 use std::process::ExitCode;
@@ -60,6 +61,9 @@ fn main() -> ExitCode {
     quiet_on_closed_pipe();
     let cli = Cli::parse();
     feedback::set_quiet(cli.quiet);
+    // Prepared currents are kept across processes unless asked not to (see `--no-cache`).
+    let cache = if cli.no_cache { CurrentCache::off() } else { CurrentCache::from_env() };
+    CurrentCache::set_process(cache);
     interrupt::install();
     let result = match &cli.command {
         Command::Run(a) => run_cmd::run(a),

@@ -143,6 +143,7 @@ fn replay_page_plays_in_chromium_without_requests_or_errors() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let cli = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
         .args(["run", "--replay", "--out", out.to_str().unwrap()])
         .output()
         .expect("the binary runs");

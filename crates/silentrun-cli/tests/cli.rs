@@ -319,3 +319,61 @@ fn man_pages_describe_every_command_and_keep_existing_pages() {
     ok(&["man", "--out", o, "--force"]);
     assert!(std::fs::read_to_string(out.join("silentrun-run.1")).unwrap().contains(".TH silentrun-run 1"));
 }
+
+/// Runs `silentrun args` with the environment `env` (a name with None is removed).
+fn run_with(args: &[&str], env: &[(&str, Option<&Path>)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_silentrun"));
+    for (name, value) in env {
+        match value {
+            Some(v) => c.env(name, v),
+            None => c.env_remove(name),
+        };
+    }
+    let out = c.args(args).output().expect("the binary runs");
+    assert!(out.status.success(), "silentrun {args:?} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+/// The currents cache: a cold run stores the prepared grid, a warm run reads it, and both give
+/// the bytes of a run that prepares afresh (`--no-cache`), printed notes included.
+#[test]
+fn a_warm_currents_cache_gives_the_same_bytes_as_no_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let env = [("SILENTRUN_CACHE_DIR", Some(cache.as_path())), ("SILENTRUN_NO_CACHE", None)];
+    let folder = |name: &str| dir.path().join(name);
+    let fresh = run_with(&["run", "--quiet", "--no-cache", "--out", folder("fresh").to_str().unwrap()], &env);
+    assert!(!cache.exists(), "--no-cache keeps nothing");
+    let cold = run_with(&["run", "--quiet", "--out", folder("cold").to_str().unwrap()], &env);
+    let entries: Vec<_> = std::fs::read_dir(&cache).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    let warm = run_with(&["run", "--quiet", "--out", folder("warm").to_str().unwrap()], &env);
+    let text = |o: &std::process::Output, name: &str| String::from_utf8_lossy(&o.stdout).replace(name, "DIR");
+    for (name, out) in [("cold", &cold), ("warm", &warm)] {
+        assert_eq!(
+            text(out, &folder(name).display().to_string()),
+            text(&fresh, &folder("fresh").display().to_string())
+        );
+        for f in silentrun::output::RUN_FILES.iter().chain(&["run.geojson"]) {
+            let a = std::fs::read(folder("fresh").join(f)).unwrap();
+            assert!(a == std::fs::read(folder(name).join(f)).unwrap(), "{name}: {f} differs");
+        }
+    }
+}
+
+/// Without a usable home (unset, or read-only) a run works as without a cache.
+#[test]
+fn no_home_or_a_read_only_home_is_no_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let unset = [("SILENTRUN_CACHE_DIR", None), ("XDG_CACHE_HOME", None), ("HOME", None)];
+    run_with(&["run", "--quiet", "--force", "--out", out.to_str().unwrap()], &unset);
+    let home = dir.path().join("home");
+    std::fs::create_dir(&home).unwrap();
+    let mut perms = std::fs::metadata(&home).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&home, perms).unwrap();
+    let read_only = [("SILENTRUN_CACHE_DIR", None), ("XDG_CACHE_HOME", None), ("HOME", Some(home.as_path()))];
+    run_with(&["run", "--quiet", "--force", "--out", out.to_str().unwrap()], &read_only);
+    assert!(out.join("trajectories.csv").is_file());
+}

@@ -4,7 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn silentrun(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs");
+    let out = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -121,7 +125,11 @@ mod cdf1;
 /// Runs the binary on hostile input: it must fail cleanly (no panic, no
 /// abort) with a message naming every one of `needles`.
 fn refused(args: &[&str], needles: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs");
+    let out = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(if err.starts_with("error: invalid value") { 2 } else { 1 }), "{args:?}: {err}");
     assert!(!err.contains("panicked") && !err.contains("Some("), "{err}");
@@ -310,8 +318,11 @@ fn aggregated_file_with_missing_times_is_read_or_refused_clearly() {
         eprintln!("skipped: {} is not here", f.display());
         return;
     }
-    let out =
-        Command::new(env!("CARGO_BIN_EXE_silentrun")).args(["currents", "info", f.to_str().unwrap()]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
+        .args(["currents", "info", f.to_str().unwrap()])
+        .output()
+        .unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.status.success(), "{stderr}");

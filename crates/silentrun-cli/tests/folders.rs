@@ -60,6 +60,7 @@ fn a_killed_compare_resumes_to_the_same_bytes() {
             break;
         }
         let mut child = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+            .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
             .args(["compare", s, "--runs", "20", "--resume", "--out", target.to_str().unwrap()])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
@@ -91,6 +92,7 @@ fn a_killed_compare_resumes_to_the_same_bytes() {
     // A resume of another experiment is refused, not mixed in.
     let other = dir.path().join("other");
     let mut child = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
         .args(["compare", s, "--runs", "20", "--out", other.to_str().unwrap()])
         .stdout(Stdio::null())
         .spawn()
@@ -125,6 +127,7 @@ fn an_existing_folder_is_refused_or_replaced_whole_and_two_writers_never_mix() {
     let target = dir.path().join("cmp");
     let t = target.to_str().unwrap();
     let mut first = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
         .args(["compare", s, "--runs", "20", "--out", t])
         .stdout(Stdio::null())
         .spawn()
@@ -200,6 +203,7 @@ fn ctrl_c_keeps_what_resume_finishes_and_removes_what_it_cannot() {
     let target = dir.path().join("stopped");
     let progress = dir.path().join(".stopped.partial").join("progress");
     let mut child = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
         .args(["compare", s, "--runs", "20", "--optimal", "--out", target.to_str().unwrap()])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -222,6 +226,7 @@ fn ctrl_c_keeps_what_resume_finishes_and_removes_what_it_cannot() {
     let target = dir.path().join("optimal");
     let stage = dir.path().join(".optimal.partial");
     let mut child = Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
         .args(["optimal", "--out", target.to_str().unwrap()])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

@@ -7,7 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn silentrun(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn ok(args: &[&str]) -> String {

@@ -7,7 +7,11 @@ use std::process::{Command, Output};
 
 /// Runs the `silentrun` binary.
 pub fn silentrun(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_silentrun")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_silentrun"))
+        .env("SILENTRUN_CACHE_DIR", concat!(env!("CARGO_TARGET_TMPDIR"), "/silentrun-cache"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 /// A short version of the default scenario (1 h, goals 5–6 km away), written into `dir`.

@@ -25,6 +25,7 @@
 //! - **Missing times** in a file (fill values, as in the aggregated file of
 //!   2019-01-01): those slices are dropped by the reader and reported.
 
+use super::cache::{CurrentCache, Prepared};
 use super::codar::{CtfFile, DEFAULT_REJECT_FLAGS};
 use super::csv_samples::{SamplePosition, SampleTime, parse_csv_samples};
 use super::mlp::Mlp;
@@ -310,17 +311,49 @@ fn training_set(
     (x, y)
 }
 
-/// Builds the current field of `settings` over `domain`. `file` names the
-/// scenario in messages; `progress` sees every training epoch when a network
-/// is fitted.
+/// Builds the current field of `settings` over `domain`, through the
+/// process's cache ([`CurrentCache::process`]: none unless a front end set
+/// one). `file` names the scenario in messages; `progress` sees every
+/// training epoch when a network is fitted.
 pub fn build_current(
     settings: &CurrentsSpec,
     domain: &Domain,
     file: &str,
     progress: &mut dyn FnMut(&EpochRecord),
 ) -> Result<BuiltCurrent> {
+    build_current_in(settings, domain, file, progress, &CurrentCache::process())
+}
+
+/// [`build_current`] through `cache`: a stored preparation of the same
+/// data, settings, domain and version is read back instead of preparing
+/// again (the same field, bit for bit); a fresh preparation is stored.
+pub fn build_current_in(
+    settings: &CurrentsSpec,
+    domain: &Domain,
+    file: &str,
+    progress: &mut dyn FnMut(&EpochRecord),
+    cache: &CurrentCache,
+) -> Result<BuiltCurrent> {
+    let key = cache.dir().and_then(|_| CurrentCache::key(settings, domain));
+    if let Some(built) = key.as_ref().and_then(|k| cache.load(k, domain)) {
+        return Ok(built);
+    }
+    let (built, prepared) = prepare(settings, domain, file, progress)?;
+    if let (Some(key), Some(prepared)) = (key, prepared) {
+        cache.store(&key, &built, prepared);
+    }
+    Ok(built)
+}
+
+/// Prepares the field afresh, and what of it a cache can keep (for data files).
+fn prepare(
+    settings: &CurrentsSpec,
+    domain: &Domain,
+    file: &str,
+    progress: &mut dyn FnMut(&EpochRecord),
+) -> Result<(BuiltCurrent, Option<Prepared>)> {
     let region = domain.region;
-    let simple = |f: Arc<dyn CurrentField>| Ok(BuiltCurrent { field: f, notes: Vec::new(), network: None });
+    let simple = |f: Arc<dyn CurrentField>| Ok((BuiltCurrent { field: f, notes: Vec::new(), network: None }, None));
     let CurrentsSpec::File {
         paths,
         model,
@@ -366,7 +399,7 @@ pub fn build_current(
             m.network.n_hidden, m.samples
         )];
         let field = NetworkField::new(m.clone(), &frame, region, t0);
-        return Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) });
+        return Ok((BuiltCurrent { field: Arc::new(field), notes, network: Some(m) }, None));
     }
 
     let mut loaded = load(paths, *qc)?;
@@ -428,7 +461,14 @@ pub fn build_current(
                 ));
             }
             notes.extend(report.warnings);
-            Ok(BuiltCurrent { field: Arc::new(field), notes, network: None })
+            let (lattice, times, _, _) = field.parts();
+            let prepared = Prepared::Grid {
+                origin_m: [lattice.origin().x, lattice.origin().y],
+                spacing_m: [lattice.dx(), lattice.dy()],
+                nodes: [lattice.nx(), lattice.ny()],
+                times_s: times.to_vec(),
+            };
+            Ok((BuiltCurrent { field: Arc::new(field), notes, network: None }, Some(prepared)))
         }
         CurrentModelKind::Network => {
             let sources: Vec<String> = paths.clone();
@@ -488,7 +528,8 @@ pub fn build_current(
                 ));
             }
             let field = NetworkField::new(m.clone(), &frame, region, t0_unix);
-            Ok(BuiltCurrent { field: Arc::new(field), notes, network: Some(m) })
+            let prepared = Prepared::Network { model: m.clone(), t0_unix_s: t0_unix };
+            Ok((BuiltCurrent { field: Arc::new(field), notes, network: Some(m) }, Some(prepared)))
         }
     }
 }

@@ -115,6 +115,30 @@ impl GridField {
         Ok((Self { lattice, times, u, v, uv }, report))
     }
 
+    /// The field's data: its lattice, slice times (simulation s) and u and v
+    /// per slice, m/s (what [`Self::from_parts`] takes back).
+    pub(crate) fn parts(&self) -> (Lattice, &[f64], &[Grid], &[Grid]) {
+        (self.lattice, &self.times, &self.u, &self.v)
+    }
+
+    /// The field of [`Self::parts`]: `u` and `v` slice after slice, each slice
+    /// row after row (the layout of `Grid::as_slice`). None unless the sizes
+    /// agree and there are at least one slice and 2 × 2 nodes.
+    pub(crate) fn from_parts(lattice: Lattice, times: Vec<f64>, u: &[f64], v: &[f64]) -> Option<Self> {
+        let n = lattice.nx().checked_mul(lattice.ny())?;
+        if times.is_empty() || lattice.nx() < 2 || lattice.ny() < 2 {
+            return None;
+        }
+        if u.len() != n.checked_mul(times.len())? || v.len() != u.len() {
+            return None;
+        }
+        let grids = |values: &[f64]| -> Vec<Grid> {
+            values.chunks_exact(n).map(|c| Grid::from_vec(lattice, c.to_vec())).collect()
+        };
+        let uv = u.iter().zip(v).map(|(a, b)| [*a, *b]).collect();
+        Some(Self { lattice, times, u: grids(u), v: grids(v), uv })
+    }
+
     /// The cell of the lattice holding `q` (clamped onto the lattice): the
     /// index of its south-west node and the fractions across it.
     #[inline]

@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod builtin;
+pub mod cache;
 pub mod codar;
 pub mod csv_samples;
 mod double_gyre;

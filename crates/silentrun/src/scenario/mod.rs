@@ -5,6 +5,7 @@
 //! m/s (`*_mps`), angles degrees (`*_deg`); every field name says its unit.
 
 mod resolve;
+mod toml_text;
 mod validate;
 
 pub use resolve::{ExplicitScenario, resolve, resolve_named};
@@ -426,7 +427,7 @@ impl ScenarioSpec {
 
     /// The scenario as TOML (what `scenario.resolved.toml` holds).
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("a scenario always serialises")
+        toml_text::scenario_toml(self)
     }
 
     /// S in metres.

@@ -11,7 +11,9 @@
 //!   `mant · 2^e`, so `v · 10^n` is `mant · 10^n` (below 2^80: a `u128`)
 //!   shifted by `e`, rounded half to even on the bits shifted out — std's
 //!   rule (`{:.1}` of 0.25 is `0.2`).
-//! - **Scientific** starts from the shortest round-trip digits (`ryu`) and
+//! - **Scientific** is the same integer arithmetic where `|v| · 10^shift`
+//!   fits (the exponent estimated by `log10` and corrected by the digit
+//!   count). Elsewhere it starts from the shortest round-trip digits (`ryu`) and
 //!   rounds them to the significant digits asked. That is std's exact
 //!   rounding unless the shortest digits end in a 5 exactly at the first
 //!   dropped place (then the double itself decides, and std is asked): a
@@ -123,15 +125,37 @@ impl NumberText {
         self.push_uint(n.unsigned_abs());
     }
 
-    /// `decimals` digits of `r` (below 10^decimals), zeros in front.
-    fn push_fraction(&mut self, r: u64, decimals: u32) {
-        let mut frac = [b'0'; 20];
-        let mut r = r;
-        for k in (0..decimals as usize).rev() {
-            frac[k] = b'0' + (r % 10) as u8;
-            r /= 10;
+    /// `[-]m / 10^decimals` with `decimals` digits after the point (at least
+    /// one before it), written right to left in one buffer: the files' hot
+    /// path, so one copy per number.
+    fn decimal(negative: bool, m: u64, decimals: u32) -> Self {
+        let mut buf = [b'0'; 24]; // 20 digits, a point, a sign
+        let mut k = buf.len();
+        let mut m = m;
+        for _ in 0..decimals {
+            k -= 1;
+            buf[k] = b'0' + (m % 10) as u8;
+            m /= 10;
         }
-        self.push_bytes(&frac[..decimals as usize]);
+        if decimals > 0 {
+            k -= 1;
+            buf[k] = b'.';
+        }
+        loop {
+            k -= 1;
+            buf[k] = b'0' + (m % 10) as u8;
+            m /= 10;
+            if m == 0 {
+                break;
+            }
+        }
+        if negative {
+            k -= 1;
+            buf[k] = b'-';
+        }
+        let mut t = Self::new();
+        t.push_bytes(&buf[k..]);
+        t
     }
 
     fn std(args: std::fmt::Arguments<'_>) -> Self {
@@ -179,17 +203,8 @@ pub(crate) fn fixed(v: f64, decimals: u32) -> NumberText {
     let Some((negative, m)) = scaled_integer(v, decimals) else {
         return NumberText::std(format_args!("{v:.prec$}", prec = decimals as usize));
     };
-    let mut t = NumberText::new();
-    if negative {
-        t.push(b'-'); // std writes the sign of -0.0 and of values rounding to zero
-    }
-    let unit = POW10_INT[decimals as usize];
-    t.push_uint(m / unit);
-    if decimals > 0 {
-        t.push(b'.');
-        t.push_fraction(m % unit, decimals);
-    }
-    t
+    // std writes the sign of -0.0 and of values rounding to zero.
+    NumberText::decimal(negative, m, decimals)
 }
 
 /// What `fixed(v, decimals)` reads back to (`str::parse::<f64>` of it).
@@ -216,6 +231,9 @@ fn scientific_digits(v: f64, decimals: u32) -> Option<(bool, u64, i32)> {
     // 4.94…e-324) and at most 15 significant digits (2^-52 ≈ 2.2e-16).
     if !v.is_normal() || decimals > 14 {
         return None;
+    }
+    if let Some(exact) = scientific_exact(v, decimals) {
+        return Some(exact);
     }
     let mut buffer = ryu::Buffer::new();
     let text = buffer.format_finite(v.abs()).as_bytes();
@@ -271,21 +289,38 @@ fn scientific_digits(v: f64, decimals: u32) -> Option<(bool, u64, i32)> {
     Some((negative, m, exp10))
 }
 
+/// The digits of [`scientific_digits`] by exact integer arithmetic, for the
+/// magnitudes where `|v| · 10^shift` (shift = decimals − exponent) needs a
+/// shift of 0 to 19 (1e-13 to 1e7 at 6 decimals: every energy of the files):
+/// the exponent estimated from `log10`, corrected by the digit count.
+fn scientific_exact(v: f64, decimals: u32) -> Option<(bool, u64, i32)> {
+    let keep = decimals as usize + 1;
+    let a = v.abs();
+    let mut exp10 = a.log10().floor() as i32;
+    for _ in 0..3 {
+        let shift = u32::try_from(decimals as i32 - exp10).ok().filter(|s| *s <= 19)?;
+        let (_, m) = scaled_integer(a, shift)?;
+        if m == POW10_INT[keep] {
+            // Rounded up to the next power of ten: 9.9999996 is 1.000000e1.
+            return Some((v.is_sign_negative(), m / 10, exp10 + 1));
+        }
+        if m > POW10_INT[keep] {
+            exp10 += 1; // log10 estimated low
+        } else if m < POW10_INT[keep - 1] {
+            exp10 -= 1; // estimated high
+        } else {
+            return Some((v.is_sign_negative(), m, exp10));
+        }
+    }
+    None
+}
+
 /// `format!("{v:.decimals$e}")`.
 pub(crate) fn scientific(v: f64, decimals: u32) -> NumberText {
     let Some((negative, m, exp10)) = scientific_digits(v, decimals) else {
         return NumberText::std(format_args!("{v:.prec$e}", prec = decimals as usize));
     };
-    let mut t = NumberText::new();
-    if negative {
-        t.push(b'-');
-    }
-    let unit = POW10_INT[decimals as usize];
-    t.push_uint(m / unit);
-    if decimals > 0 {
-        t.push(b'.');
-        t.push_fraction(m % unit, decimals);
-    }
+    let mut t = NumberText::decimal(negative, m, decimals);
     t.push(b'e');
     t.push_int(i64::from(exp10));
     t

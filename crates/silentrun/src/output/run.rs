@@ -23,6 +23,7 @@ use crate::scenario::{ScenarioSpec, resolve_named};
 use crate::sim::{RunOutcome, TrajectoryRow, World};
 use crate::units::{math_rad_to_course_deg, wrap_angle};
 use crate::vehicle::Telemetry;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
@@ -353,7 +354,8 @@ impl RunOutput {
             });
         }
         let frame = world.geo_frame();
-        let records = rows.iter().map(|r| record_of(r, frame.as_ref())).collect();
+        // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
+        let records = rows.par_iter().map(|r| record_of(r, frame.as_ref())).collect();
         let metrics = RunMetrics::new(&world, outcome, scenario, run);
         Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), metrics })
     }
@@ -377,7 +379,8 @@ impl RunOutput {
     pub fn vehicles(&self) -> &[VehicleSeries] {
         self.series.get_or_init(|| {
             // The saved precision: what writing and reading the rows gives (computed without the text).
-            let rounded: Vec<TrajectoryRecord> = self.records.iter().map(TrajectoryRecord::at_file_precision).collect();
+            let rounded: Vec<TrajectoryRecord> =
+                self.records.par_iter().map(TrajectoryRecord::at_file_precision).collect();
             series_of(&rounded, "trajectories.csv", self.world.vehicles.len())
                 .expect("simulated rows are of the world's vehicles, forward in time")
         })
@@ -438,15 +441,22 @@ impl RunOutput {
     /// manifest.json last).
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
-        write_atomic(&dir.join("trajectories.csv"), to_csv(&self.records).as_bytes())?;
+        // The two large texts side by side (the GeoJSON's rows and geodesics, the CSV's numbers).
+        let (trajectories, geo) = rayon::join(
+            || to_csv(&self.records),
+            || {
+                super::geo::run_geojson(self)
+                    .map(|geo| serde_json::to_string(&geo).expect("GeoJSON of finite numbers serialises") + "\n")
+            },
+        );
+        write_atomic(&dir.join("trajectories.csv"), trajectories.as_bytes())?;
         write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
         write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
         write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
         write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
         write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())?;
         let mut files = RUN_FILES.map(String::from).to_vec();
-        if let Some(geo) = super::geo::run_geojson(self) {
-            let text = serde_json::to_string(&geo).expect("GeoJSON of finite numbers serialises") + "\n";
+        if let Some(text) = geo {
             write_atomic(&dir.join(GEOJSON_FILE), text.as_bytes())?;
             files.push(GEOJSON_FILE.to_string());
         }

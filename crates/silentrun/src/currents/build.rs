@@ -528,7 +528,7 @@ fn prepare(
                 ));
             }
             let field = NetworkField::new(m.clone(), &frame, region, t0_unix);
-            let prepared = Prepared::Network { model: m.clone(), t0_unix_s: t0_unix };
+            let prepared = Prepared::Network { model: Box::new(m.clone()), t0_unix_s: t0_unix };
             Ok((BuiltCurrent { field: Arc::new(field), notes, network: Some(m) }, Some(prepared)))
         }
     }

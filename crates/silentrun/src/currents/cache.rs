@@ -85,8 +85,8 @@ pub(crate) enum Prepared {
     },
     /// A fitted network and the Unix time of simulation time 0.
     Network {
-        /// The network.
-        model: NetworkModel,
+        /// The network (boxed: far larger than a grid's header).
+        model: Box<NetworkModel>,
         /// Simulation time t is the network's data time `t0_unix_s + t`.
         t0_unix_s: f64,
     },
@@ -204,7 +204,7 @@ impl CurrentCache {
             }
             Prepared::Network { model, t0_unix_s } => {
                 let (frame, region, _) = region_frame(domain)?;
-                (Arc::new(NetworkField::new(model.clone(), &frame, region, t0_unix_s)), Some(model))
+                (Arc::new(NetworkField::new((*model).clone(), &frame, region, t0_unix_s)), Some(*model))
             }
         };
         Some(BuiltCurrent { field, notes, network })

@@ -45,7 +45,9 @@ def cli() -> Path:
 
 def run_cli(cli: Path, *args: str) -> subprocess.CompletedProcess:
     """Runs the command line quietly; fails the test with its stderr when it fails."""
-    p = subprocess.run([str(cli), "--quiet", *args], capture_output=True, text=True)
+    # The CLI's currents cache goes where the Rust tests keep theirs, never into the user's home.
+    env = dict(os.environ, SILENTRUN_CACHE_DIR=str(REPO / "target" / "tmp" / "silentrun-cache"))
+    p = subprocess.run([str(cli), "--quiet", *args], capture_output=True, text=True, env=env)
     assert p.returncode == 0, f"silentrun {' '.join(args)} failed:\n{p.stderr}"
     return p
 

@@ -5,7 +5,8 @@ use crate::args::BenchArgs;
 use crate::run_cmd::run_compare;
 use anyhow::Result;
 use silentrun::currents::CurrentField;
-use silentrun::currents::build::{build_current, read_grid_path};
+use silentrun::currents::build::{build_current, build_current_in, read_grid_path};
+use silentrun::currents::cache::CurrentCache;
 use silentrun::currents::fit::{FitOptions, HiddenUnits, Holdout, fit_samples};
 use silentrun::currents::netcdf::QcRule;
 use silentrun::currents::trainbr::TrainbrOptions;
@@ -46,7 +47,9 @@ pub fn currents() -> Result<()> {
     let (w, h) = (spec.region.width_km * 1000.0, spec.region.height_km * 1000.0);
     println!("silentrun bench: current models (default scenario, MARACOOS 2019-01-01 06:00-12:00)");
     let start = Instant::now();
-    let network = build_current(&spec.currents, &spec.current_domain(), DEFAULT_SCENARIO_NAME, &mut |_| {})?;
+    // Fitted afresh whatever the cache holds: the time of the fit is the figure.
+    let (domain, off) = (spec.current_domain(), CurrentCache::off());
+    let network = build_current_in(&spec.currents, &domain, DEFAULT_SCENARIO_NAME, &mut |_| {}, &off)?;
     let fit_s = start.elapsed().as_secs_f64();
     let s = network.network.as_ref().map_or(0, |m| m.network.n_hidden);
     println!(

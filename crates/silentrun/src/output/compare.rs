@@ -1,6 +1,6 @@
 //! A compare folder, written and read back by [`CompareOutput`].
 
-use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
+use super::{KeyOrder, create_dir, read_json, write_atomic, write_atomic_with, write_json};
 use crate::error::{Error, Result};
 use crate::experiment::{CompareReport, OptimalSummary};
 use crate::registry::Registry;
@@ -57,14 +57,14 @@ impl CompareOutput {
             write_json(&dir.join("optimal.json"), opt, KeyOrder::Declared)?;
         }
         write_atomic(&dir.join("compare.md"), self.markdown().as_bytes())?;
-        write_atomic(&dir.join("scenario.toml"), self.spec.to_toml().as_bytes())?;
+        write_atomic_with(&dir.join("scenario.toml"), |w| self.spec.write_toml(w))?;
         create_dir(&dir.join("scenarios"))?;
         let mut files: Vec<String> = ["compare.json", "compare.md", "scenario.toml"].map(String::from).into();
         if self.optimal.is_some() {
             files.push("optimal.json".into());
         }
         for (r, s) in self.report.scenarios.iter().enumerate() {
-            write_atomic(&run_scenario(dir, r), s.to_toml().as_bytes())?;
+            write_atomic_with(&run_scenario(dir, r), |w| s.write_toml(w))?;
             files.push(format!("scenarios/run-{r:03}.resolved.toml"));
         }
         // Last: the folder is complete only once its manifest lists it.

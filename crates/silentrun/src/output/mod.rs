@@ -14,7 +14,7 @@
 //! - [`StagedFolder`]: a command writes into a locked staging folder beside
 //!   its target and renames it into place when complete; every folder ends
 //!   with a [`Manifest`] that readers check ([`check_manifest`]);
-//! - [`write_atomic`] / [`write_json`]: every file goes to a temporary name in
+//! - [`write_atomic`] / [`write_atomic_with`] (streamed) / [`write_json`]: every file goes to a temporary name in
 //!   its folder and is renamed into place, so a failed or interrupted run
 //!   never leaves a partial file.
 //!
@@ -45,12 +45,20 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` atomically (temporary file + rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Writes what `write` writes to `path` atomically (temporary file + rename),
+/// through a buffer: a large text (a scenario of many sensors) goes to the
+/// file as it is produced, never whole in memory.
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        write(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

@@ -11,7 +11,7 @@
 use super::csv_rows::{
     OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv, to_csv,
 };
-use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
+use super::{KeyOrder, create_dir, read_json, write_atomic, write_atomic_with, write_json};
 use crate::error::{Error, Result};
 use crate::frames::RegionFrame;
 use crate::geometry::Vec2;
@@ -454,7 +454,7 @@ impl RunOutput {
         write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
         write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
         write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-        write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())?;
+        write_atomic_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
         let mut files = RUN_FILES.map(String::from).to_vec();
         if let Some(text) = geo {
             write_atomic(&dir.join(GEOJSON_FILE), text.as_bytes())?;

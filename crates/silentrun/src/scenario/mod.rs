@@ -427,7 +427,15 @@ impl ScenarioSpec {
 
     /// The scenario as TOML (what `scenario.resolved.toml` holds).
     pub fn to_toml(&self) -> String {
-        toml_text::scenario_toml(self)
+        let mut out = Vec::with_capacity(4096 + 200 * self.sensors.list.len());
+        self.write_toml(&mut out).expect("writing to memory cannot fail");
+        String::from_utf8(out).expect("toml writes UTF-8")
+    }
+
+    /// [`Self::to_toml`] written to `w` as it is produced, one section at a
+    /// time (a scenario of many sensors is never whole in memory as text).
+    pub fn write_toml(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        toml_text::write_scenario_toml(self, w)
     }
 
     /// S in metres.

@@ -57,12 +57,12 @@ struct Tail<'a> {
     planning_currents: &'a Option<CurrentsSpec>,
 }
 
-/// `spec` as pretty TOML, the bytes of `toml::to_string_pretty(spec)`.
-pub(super) fn scenario_toml(spec: &ScenarioSpec) -> String {
+/// `spec` as pretty TOML into `w`: the bytes of `toml::to_string_pretty(spec)`.
+pub(super) fn write_scenario_toml(spec: &ScenarioSpec, w: &mut dyn std::io::Write) -> std::io::Result<()> {
     let s = &spec.sensors;
     if s.list.is_empty() && s.random.is_none() {
         // An empty [sensors] table is written by toml as the whole document writes it.
-        return whole(spec);
+        return w.write_all(whole(spec).as_bytes());
     }
     let head = Head { seed: spec.seed, region: &spec.region, time: &spec.time, detection: &spec.detection };
     let tail = Tail {
@@ -72,22 +72,19 @@ pub(super) fn scenario_toml(spec: &ScenarioSpec) -> String {
         currents: &spec.currents,
         planning_currents: &spec.planning_currents,
     };
-    let mut out = String::with_capacity(4096 + 200 * s.list.len());
-    let mut section = |text: String| {
-        if !out.is_empty() && !text.is_empty() {
-            out.push('\n');
-        }
-        out.push_str(&text);
+    w.write_all(part(&head).as_bytes())?;
+    // Tables are separated by one blank line, as in the whole document.
+    let mut section = |text: String| -> std::io::Result<()> {
+        w.write_all(b"\n")?;
+        w.write_all(text.as_bytes())
     };
-    section(part(&head));
     for sensor in &s.list {
-        section(part(&OneSensor { sensors: SensorList { list: [sensor] } }));
+        section(part(&OneSensor { sensors: SensorList { list: [sensor] } }))?;
     }
     if let Some(random) = &s.random {
-        section(part(&RandomSensors { sensors: RandomOnly { random } }));
+        section(part(&RandomSensors { sensors: RandomOnly { random } }))?;
     }
-    section(part(&tail));
-    out
+    section(part(&tail))
 }
 
 fn part<T: Serialize>(value: &T) -> String {
@@ -104,7 +101,7 @@ mod tests {
     use crate::sensors::SensorPathSpec;
 
     fn same_as_the_whole_document(spec: &ScenarioSpec) {
-        let text = scenario_toml(spec);
+        let text = spec.to_toml();
         assert_eq!(text, whole(spec));
         assert_eq!(&ScenarioSpec::from_toml_str(&text, "t").unwrap(), spec);
     }

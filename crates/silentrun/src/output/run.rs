@@ -197,30 +197,30 @@ pub fn parse_trajectories(
     vehicles: usize,
 ) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
     let records: Vec<TrajectoryRecord> = from_csv(text, TRAJECTORY_HEADER, file)?;
-    let series = series_of(&records, file, vehicles)?;
+    let series = series_of(records.iter().map(row_of), file, vehicles)?;
     Ok((records, series))
 }
 
 /// The records of trajectories.csv as one series per vehicle of a fleet of
 /// `vehicles`, checked (known vehicles, time going forward); `file` names
 /// them in errors.
-fn series_of(records: &[TrajectoryRecord], file: &str, vehicles: usize) -> Result<Vec<VehicleSeries>> {
+fn series_of(rows: impl IntoIterator<Item = TrajectoryRow>, file: &str, vehicles: usize) -> Result<Vec<VehicleSeries>> {
     let err = |message: String| Error::Data { file: file.to_string(), message };
     let mut out: Vec<VehicleSeries> =
         (0..vehicles).map(|vehicle| VehicleSeries { vehicle, rows: Vec::new() }).collect();
-    for (k, rec) in records.iter().enumerate() {
+    for (k, row) in rows.into_iter().enumerate() {
         let line = k + 2;
-        if rec.vehicle >= vehicles {
+        if row.vehicle >= vehicles {
             return Err(err(format!(
                 "line {line}: vehicle {}, but scenario.resolved.toml has {vehicles} vehicles",
-                rec.vehicle
+                row.vehicle
             )));
         }
-        let series = &mut out[rec.vehicle].rows;
-        if series.last().is_some_and(|p| p.t >= rec.t_s) {
-            return Err(err(format!("line {line}: vehicle {} goes back in time (t = {} s)", rec.vehicle, rec.t_s)));
+        let series = &mut out[row.vehicle].rows;
+        if series.last().is_some_and(|p| p.t >= row.t) {
+            return Err(err(format!("line {line}: vehicle {} goes back in time (t = {} s)", row.vehicle, row.t)));
         }
-        series.push(row_of(rec));
+        series.push(row);
     }
     if let Some(v) = out.iter().find(|v| v.rows.is_empty()) {
         return Err(err(format!("no rows for vehicle {}", v.vehicle)));
@@ -379,9 +379,8 @@ impl RunOutput {
     pub fn vehicles(&self) -> &[VehicleSeries] {
         self.series.get_or_init(|| {
             // The saved precision: what writing and reading the rows gives (computed without the text).
-            let rounded: Vec<TrajectoryRecord> =
-                self.records.par_iter().map(TrajectoryRecord::at_file_precision).collect();
-            series_of(&rounded, "trajectories.csv", self.world.vehicles.len())
+            let rows: Vec<TrajectoryRow> = self.records.par_iter().map(|r| row_of(&r.at_file_precision())).collect();
+            series_of(rows, "trajectories.csv", self.world.vehicles.len())
                 .expect("simulated rows are of the world's vehicles, forward in time")
         })
     }

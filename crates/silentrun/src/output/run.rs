@@ -11,7 +11,7 @@
 use super::csv_rows::{
     OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv, to_csv,
 };
-use super::{KeyOrder, create_dir, read_json, write_atomic, write_json};
+use super::{KeyOrder, create_dir, read_json, write_atomic, write_atomic_with, write_json};
 use crate::error::{Error, Result};
 use crate::frames::RegionFrame;
 use crate::geometry::Vec2;
@@ -23,6 +23,7 @@ use crate::scenario::{ScenarioSpec, resolve_named};
 use crate::sim::{RunOutcome, TrajectoryRow, World};
 use crate::units::{math_rad_to_course_deg, wrap_angle};
 use crate::vehicle::Telemetry;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
@@ -195,28 +196,36 @@ pub fn parse_trajectories(
     file: &str,
     vehicles: usize,
 ) -> Result<(Vec<TrajectoryRecord>, Vec<VehicleSeries>)> {
-    let err = |message: String| Error::Data { file: file.to_string(), message };
     let records: Vec<TrajectoryRecord> = from_csv(text, TRAJECTORY_HEADER, file)?;
+    let series = series_of(records.iter().map(row_of), file, vehicles)?;
+    Ok((records, series))
+}
+
+/// The records of trajectories.csv as one series per vehicle of a fleet of
+/// `vehicles`, checked (known vehicles, time going forward); `file` names
+/// them in errors.
+fn series_of(rows: impl IntoIterator<Item = TrajectoryRow>, file: &str, vehicles: usize) -> Result<Vec<VehicleSeries>> {
+    let err = |message: String| Error::Data { file: file.to_string(), message };
     let mut out: Vec<VehicleSeries> =
         (0..vehicles).map(|vehicle| VehicleSeries { vehicle, rows: Vec::new() }).collect();
-    for (k, rec) in records.iter().enumerate() {
+    for (k, row) in rows.into_iter().enumerate() {
         let line = k + 2;
-        if rec.vehicle >= vehicles {
+        if row.vehicle >= vehicles {
             return Err(err(format!(
                 "line {line}: vehicle {}, but scenario.resolved.toml has {vehicles} vehicles",
-                rec.vehicle
+                row.vehicle
             )));
         }
-        let series = &mut out[rec.vehicle].rows;
-        if series.last().is_some_and(|p| p.t >= rec.t_s) {
-            return Err(err(format!("line {line}: vehicle {} goes back in time (t = {} s)", rec.vehicle, rec.t_s)));
+        let series = &mut out[row.vehicle].rows;
+        if series.last().is_some_and(|p| p.t >= row.t) {
+            return Err(err(format!("line {line}: vehicle {} goes back in time (t = {} s)", row.vehicle, row.t)));
         }
-        series.push(row_of(rec));
+        series.push(row);
     }
     if let Some(v) = out.iter().find(|v| v.rows.is_empty()) {
         return Err(err(format!("no rows for vehicle {}", v.vehicle)));
     }
-    Ok((records, out))
+    Ok(out)
 }
 
 /// The tolerance of positions read back from the CSV files (written to the mm), m.
@@ -345,7 +354,8 @@ impl RunOutput {
             });
         }
         let frame = world.geo_frame();
-        let records = rows.iter().map(|r| record_of(r, frame.as_ref())).collect();
+        // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
+        let records = rows.par_iter().map(|r| record_of(r, frame.as_ref())).collect();
         let metrics = RunMetrics::new(&world, outcome, scenario, run);
         Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), metrics })
     }
@@ -368,11 +378,10 @@ impl RunOutput {
     /// The rows at the precision trajectories.csv keeps, one series per vehicle in vehicle order.
     pub fn vehicles(&self) -> &[VehicleSeries] {
         self.series.get_or_init(|| {
-            // The saved precision is what formatting and reading the rows gives.
-            let text = to_csv(&self.records);
-            parse_trajectories(&text, "trajectories.csv", self.world.vehicles.len())
-                .expect("rows written by silentrun read back")
-                .1
+            // The saved precision: what writing and reading the rows gives (computed without the text).
+            let rows: Vec<TrajectoryRow> = self.records.par_iter().map(|r| row_of(&r.at_file_precision())).collect();
+            series_of(rows, "trajectories.csv", self.world.vehicles.len())
+                .expect("simulated rows are of the world's vehicles, forward in time")
         })
     }
 
@@ -431,15 +440,22 @@ impl RunOutput {
     /// manifest.json last).
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
-        write_atomic(&dir.join("trajectories.csv"), to_csv(&self.records).as_bytes())?;
+        // The two large texts side by side (the GeoJSON's rows and geodesics, the CSV's numbers).
+        let (trajectories, geo) = rayon::join(
+            || to_csv(&self.records),
+            || {
+                super::geo::run_geojson(self)
+                    .map(|geo| serde_json::to_string(&geo).expect("GeoJSON of finite numbers serialises") + "\n")
+            },
+        );
+        write_atomic(&dir.join("trajectories.csv"), trajectories.as_bytes())?;
         write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
         write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
         write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
         write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-        write_atomic(&dir.join("scenario.resolved.toml"), self.world.spec.to_toml().as_bytes())?;
+        write_atomic_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
         let mut files = RUN_FILES.map(String::from).to_vec();
-        if let Some(geo) = super::geo::run_geojson(self) {
-            let text = serde_json::to_string(&geo).expect("GeoJSON of finite numbers serialises") + "\n";
+        if let Some(text) = geo {
             write_atomic(&dir.join(GEOJSON_FILE), text.as_bytes())?;
             files.push(GEOJSON_FILE.to_string());
         }

@@ -8,7 +8,9 @@
 //! origin — and the notes printed about it, keyed by a SHA-256 of
 //! everything the preparation reads: the bytes of every data file (the
 //! built-in ones included), the `[currents]` settings, S and its place on the
-//! Earth, the run's time window and silentrun's version. A hit gives the
+//! Earth, the run's time window, silentrun's version and the source of the
+//! code that prepares (so a changed build never reads an older build's
+//! entry). A hit gives the
 //! same field, bit for bit, as preparing again (floats are stored as their
 //! bits), so outputs do not depend on the cache.
 //!
@@ -47,6 +49,39 @@ const MAGIC: &[u8; 16] = b"silentrun-cache\n";
 const FORMAT: u32 = 1;
 /// Bytes of a SHA-256.
 const DIGEST: usize = 32;
+
+/// `(name, bytes)` of source files, read at compile time.
+macro_rules! sources {
+    ($($file:literal),* $(,)?) => { &[$(($file, include_bytes!($file) as &[u8])),*] };
+}
+
+/// The source of everything that prepares a current model (this folder, the
+/// frames, the grid type), in every key: while silentrun is developed its
+/// version does not move, and an entry made by other code must never be
+/// read back as this code's result. (A test checks that no file of the
+/// folder is left out.)
+const PREPARING_CODE: &[(&str, &[u8])] = sources!(
+    "build.rs",
+    "builtin.rs",
+    "cache.rs",
+    "codar.rs",
+    "csv_samples.rs",
+    "double_gyre.rs",
+    "fit.rs",
+    "grid_field.rs",
+    "gridded.rs",
+    "mlp.rs",
+    "mod.rs",
+    "netcdf.rs",
+    "network_field.rs",
+    "samples.rs",
+    "settings.rs",
+    "skill.rs",
+    "test_cdf1.rs",
+    "trainbr.rs",
+    "../frames.rs",
+    "../geometry/grid.rs",
+);
 
 /// Where prepared current models are kept (or nowhere).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -159,6 +194,10 @@ impl CurrentCache {
         field(b"silentrun current model");
         field(env!("CARGO_PKG_VERSION").as_bytes());
         field(&FORMAT.to_le_bytes());
+        for (name, code) in PREPARING_CODE {
+            field(name.as_bytes());
+            field(code);
+        }
         // Every setting, not only those known to matter: a new one cannot be forgotten.
         field(serde_json::to_string(settings).ok()?.as_bytes());
         let r = domain.region;
@@ -299,6 +338,22 @@ fn write_entry(dir: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    /// Every source file of the currents folder is in the key's code.
+    #[test]
+    fn every_source_of_the_currents_is_in_the_key() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src").join("currents");
+        let mut on_disk: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(".rs"))
+            .collect();
+        on_disk.sort();
+        let mut listed: Vec<&str> =
+            super::PREPARING_CODE.iter().map(|(n, _)| *n).filter(|n| !n.starts_with("../")).collect();
+        listed.sort();
+        assert_eq!(listed, on_disk);
+    }
+
     use super::*;
     use crate::currents::CurrentModelKind;
     use crate::currents::build::build_current_in;

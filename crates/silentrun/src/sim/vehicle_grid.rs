@@ -15,6 +15,11 @@ use crate::geometry::Vec2;
 /// rebuild); wider cells only put more vehicles in a block.
 const CELLS_PER_VEHICLE: f64 = 4.0;
 
+/// Fleets up to this size get a single cell: looking at every vehicle is
+/// then cheaper than binning them (the default's five vehicles spent 15 % of
+/// a compare's time in the grid), and the answers are the same either way.
+const SINGLE_CELL_FLEET: usize = 16;
+
 /// The vehicles under way at one instant, bucketed by cell (row-major), in
 /// index order within each cell.
 #[derive(Debug, Clone, Default)]
@@ -30,6 +35,8 @@ pub(crate) struct VehicleGrid {
     members: Vec<u32>,
     /// Scratch: each listed vehicle's cell.
     cells: Vec<u32>,
+    /// Scratch: where the next vehicle of each cell goes.
+    cursor: Vec<u32>,
 }
 
 impl VehicleGrid {
@@ -56,7 +63,10 @@ impl VehicleGrid {
         }
         let extent = hi - lo;
         let spread = (extent.x.max(1.0) * extent.y.max(1.0) / (CELLS_PER_VEHICLE * count as f64)).sqrt();
-        let cell = range.max(spread).max(1.0);
+        let mut cell = range.max(spread).max(1.0);
+        if count <= SINGLE_CELL_FLEET {
+            cell = cell.max(extent.x).max(extent.y) + 1.0;
+        }
         let nx = (extent.x / cell).floor() as usize + 1;
         let ny = (extent.y / cell).floor() as usize + 1;
         (self.origin, self.cell, self.nx, self.ny) = (lo, cell, nx, ny);
@@ -73,11 +83,12 @@ impl VehicleGrid {
             self.start[c + 1] += self.start[c];
         }
         self.members.resize(count, 0);
-        let mut cursor = self.start.clone();
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.start);
         // Vehicles in index order, so each cell lists them in index order.
         for ((j, _), &c) in listed().zip(&self.cells) {
-            self.members[cursor[c as usize] as usize] = j as u32;
-            cursor[c as usize] += 1;
+            self.members[self.cursor[c as usize] as usize] = j as u32;
+            self.cursor[c as usize] += 1;
         }
     }
 

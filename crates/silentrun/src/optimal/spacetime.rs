@@ -1239,16 +1239,16 @@ mod tests {
         assert_eq!(a, d);
     }
 
-    /// What the solver shares and skips changes nothing: the same path, cost,
-    /// times and label count as evaluating every sample and merging every
-    /// candidate, on 1 and 4 threads (different chunks), on grids whose nodes
-    /// are exact and on one whose are not, with obstacles and a power term.
-    #[test]
-    fn sharing_samples_changes_nothing() {
-        let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
-        let wavy = |q: Vec2, t: f64| 1.0 + 0.5 * (0.3 * q.x + 0.1 * t).sin() * (0.2 * q.y).cos();
-        let current = |q: Vec2, t: f64| vec2(0.8 * (0.1 * q.y).sin(), 0.3 * (0.05 * t).cos());
-        let obstacle = problem(
+    /// A square obstacle across the way through a cost that waves in space
+    /// and time (unit spacing, speed 1).
+    fn obstacle_problem() -> SpaceTimeProblem<'static> {
+        fn square(q: Vec2) -> bool {
+            q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0
+        }
+        fn wavy(q: Vec2, t: f64) -> f64 {
+            1.0 + 0.5 * (0.3 * q.x + 0.1 * t).sin() * (0.2 * q.y).cos()
+        }
+        problem(
             Lattice::new(51, 41, vec2(-5.0, -20.0), 1.0),
             &square,
             &wavy,
@@ -1256,7 +1256,17 @@ mod tests {
             60.0,
             vec2(0.3, 0.2),
             vec2(39.6, 0.1),
-        );
+        )
+    }
+
+    /// What the solver shares and skips changes nothing: the same path, cost,
+    /// times and label count as evaluating every sample and merging every
+    /// candidate, on 1 and 4 threads (different chunks), on grids whose nodes
+    /// are exact and on one whose are not, with obstacles and a power term.
+    #[test]
+    fn sharing_samples_changes_nothing() {
+        let current = |q: Vec2, t: f64| vec2(0.8 * (0.1 * q.y).sin(), 0.3 * (0.05 * t).cos());
+        let obstacle = obstacle_problem();
         let powered = SpaceTimeProblem { power: Some(PowerTerm { weight: 0.7, current: &current }), ..obstacle };
         // Nodes at multiples of 333.3 m from an odd origin are not exact sums (a node reached
         // by a move lies an ulp away from the node itself), and this cost tells an ulp apart:
@@ -1285,18 +1295,7 @@ mod tests {
     /// path after the fallback.
     #[test]
     fn a_bound_changes_only_the_labels_expanded() {
-        let square = |q: Vec2| q.x >= 15.0 && q.x <= 25.0 && q.y.abs() <= 5.0;
-        let wavy = |q: Vec2, t: f64| 1.0 + 0.5 * (0.3 * q.x + 0.1 * t).sin() * (0.2 * q.y).cos();
-        let obstacle = problem(
-            Lattice::new(51, 41, vec2(-5.0, -20.0), 1.0),
-            &square,
-            &wavy,
-            1.0,
-            60.0,
-            vec2(0.3, 0.2),
-            vec2(39.6, 0.1),
-        );
-        for (i, pb) in [moving_problem(500.0), moving_problem(250.0), obstacle].iter().enumerate() {
+        for (i, pb) in [moving_problem(500.0), moving_problem(250.0), obstacle_problem()].iter().enumerate() {
             let free = solve(pb).unwrap();
             let counted_as_free = |p: SpaceTimePath| SpaceTimePath { nodes_expanded: free.nodes_expanded, ..p };
             let above = solve_below(pb, 1.05 * free.cost).unwrap();

@@ -82,11 +82,22 @@ fn the_default_runs_geojson_is_valid_and_inside_the_papers_region() {
         .filter(|f| f.properties.as_ref().and_then(|p| p.get("kind")).and_then(|k| k.as_str()) == Some("vehicle_path"))
         .collect();
     assert_eq!(paths.len(), 5, "the default's five vehicles");
+    // trajectories.csv's lon_deg, lat_deg columns (the 5th and 6th), vehicle by vehicle.
+    let csv = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
+    let mut csv_points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 5];
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let j: usize = cells[1].parse().unwrap();
+        csv_points[j].push((cells[4].parse().unwrap(), cells[5].parse().unwrap()));
+    }
     let mut points = 0;
-    for f in paths {
+    for (j, f) in paths.into_iter().enumerate() {
         let Some(geojson::Value::LineString(line)) = f.geometry.as_ref().map(|g| &g.value) else {
             panic!("a vehicle path is a LineString")
         };
+        // The GeoJSON and the CSV give every point the same longitude and latitude, to the digit.
+        let geo: Vec<(f64, f64)> = line.iter().map(|p| (p[0], p[1])).collect();
+        assert!(geo == csv_points[j], "vehicle {j}: run.geojson's path differs from trajectories.csv's lon/lat");
         for p in line {
             let (lon, lat) = (p[0], p[1]);
             assert!(

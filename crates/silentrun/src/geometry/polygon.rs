@@ -177,9 +177,25 @@ impl ConvexPolygon {
     /// A lower bound of [`Self::distance`] from the bounding box, cheap.
     #[inline]
     pub fn distance_lower_bound(&self, p: Vec2) -> f64 {
+        self.distance_lower_bound_squared(p).sqrt()
+    }
+
+    /// The square of [`Self::distance_lower_bound`], cheaper still (no square
+    /// root): for prefilters that compare it with a squared distance.
+    #[inline]
+    pub fn distance_lower_bound_squared(&self, p: Vec2) -> f64 {
         let dx = (self.bbox.0.x - p.x).max(p.x - self.bbox.1.x).max(0.0);
         let dy = (self.bbox.0.y - p.y).max(p.y - self.bbox.1.y).max(0.0);
-        (dx * dx + dy * dy).sqrt()
+        dx * dx + dy * dy
+    }
+
+    /// Whether the polygon may lie within `r` of `p`, from the bounding box
+    /// alone: false only when it surely does not (the squared comparison is
+    /// widened by a few ulps, so it never rejects what the exact distance
+    /// would accept).
+    #[inline]
+    pub fn may_be_within(&self, p: Vec2, r: f64) -> bool {
+        self.distance_lower_bound_squared(p) <= r * r * (1.0 + 1e-12)
     }
 
     /// Whether the segment `a`–`b` touches the polygon.

@@ -314,6 +314,18 @@ pub struct SweepRecord {
 }
 
 /// The CSV text of `rows`, with a header line.
+/// Writes `rows` as CSV (header first) to `out`, as it goes: the same bytes
+/// as [`to_csv`] without the text whole in memory (a run's trajectories are
+/// ~10 MB; building them first cost page faults and a copy).
+pub fn write_csv<T: Serialize>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
+    let mut w = csv::WriterBuilder::new().from_writer(out);
+    for r in rows {
+        w.serialize(r).map_err(std::io::Error::other)?;
+    }
+    w.flush()
+}
+
+/// The rows as CSV text, header first.
 pub fn to_csv<T: Serialize>(rows: &[T]) -> String {
     let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(rows.len() * 96 + 256));
     for r in rows {

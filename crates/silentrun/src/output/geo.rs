@@ -8,7 +8,8 @@
 //! written densely enough for a GIS's straight segments to stay on it: the
 //! vehicles' paths at every planner step, sensor tracks every minute, the
 //! sides of S every kilometre. Coordinates are rounded to 10⁻⁸ degrees
-//! (about 1 mm).
+//! (about 1 mm); a vehicle path's are trajectories.csv's own `lon_deg`,
+//! `lat_deg`, so the two files agree to the digit.
 //!
 //! Features, each with a `kind` property: `region` (S, a polygon),
 //! `obstacle` (polygons), `sensor_track` (line strings with `times_s`),
@@ -16,6 +17,8 @@
 //! `start` and `goal` (points), `detection` (points where a vehicle was
 //! first detected, with the time).
 
+use super::csv_rows::TrajectoryRecord;
+use super::number_text::{fixed_value, scientific_value};
 use super::run::RunOutput;
 use crate::frames::RegionFrame;
 use crate::geometry::Vec2;
@@ -107,10 +110,21 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
         ));
     }
 
-    for (series, m) in run.vehicles().iter().zip(&run.metrics.vehicles) {
-        let j = series.vehicle;
-        let line: Vec<Position> = series.rows.iter().map(|r| position(&frame, r.position)).collect();
-        let times: Vec<f64> = series.rows.iter().map(|r| r.t).collect();
+    // The vehicles' rows of trajectories.csv, vehicle by vehicle, in time
+    // order: their longitudes and latitudes are the file's own numbers, so
+    // the GeoJSON and the CSV agree to the digit (and no geodesic is
+    // computed twice).
+    let mut rows_of: Vec<Vec<&TrajectoryRecord>> = vec![Vec::new(); world.vehicles.len()];
+    for r in run.records() {
+        rows_of[r.vehicle].push(r);
+    }
+    let file_position = |r: &TrajectoryRecord| match (r.lon_deg, r.lat_deg) {
+        (Some(lon), Some(lat)) => vec![fixed_value(lon, 8), fixed_value(lat, 8)],
+        _ => position(&frame, Vec2::new(fixed_value(r.x_m, 3), fixed_value(r.y_m, 3))),
+    };
+    for (j, (rows, m)) in rows_of.iter().zip(&run.metrics.vehicles).enumerate() {
+        let line: Vec<Position> = rows.iter().map(|r| file_position(r)).collect();
+        let times: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
         // A line string needs two positions; a vehicle that never moved is its start point.
         let geometry = if line.len() >= 2 { Value::LineString(line) } else { Value::Point(line[0].clone()) };
         features.push(feature(
@@ -133,10 +147,11 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
         if let Some(goal) = setup.goal {
             features.push(feature(Value::Point(position(&frame, goal)), props("goal", [("vehicle", j.into())])));
         }
-        if let Some(r) = series.rows.iter().find(|r| r.detection) {
+        if let Some(r) = rows.iter().find(|r| r.detection) {
+            let e_noisy = r.e_noisy.map(|e| scientific_value(e, 6));
             features.push(feature(
-                Value::Point(position(&frame, r.position)),
-                props("detection", [("vehicle", j.into()), ("t_s", r.t.into()), ("e_noisy", r.e_noisy.into())]),
+                Value::Point(file_position(r)),
+                props("detection", [("vehicle", j.into()), ("t_s", r.t_s.into()), ("e_noisy", e_noisy.into())]),
             ));
         }
     }

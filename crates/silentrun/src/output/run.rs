@@ -9,7 +9,8 @@
 //! from either are the same. `load` then `write` gives the same bytes.
 
 use super::csv_rows::{
-    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv, to_csv,
+    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
+    to_csv, write_csv,
 };
 use super::{KeyOrder, create_dir, read_json, write_atomic, write_atomic_with, write_json};
 use crate::error::{Error, Result};
@@ -440,23 +441,30 @@ impl RunOutput {
     /// manifest.json last).
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
-        // The two large texts side by side (the GeoJSON's rows and geodesics, the CSV's numbers).
-        let (trajectories, geo) = rayon::join(
-            || to_csv(&self.records),
-            || {
-                super::geo::run_geojson(self)
-                    .map(|geo| serde_json::to_string(&geo).expect("GeoJSON of finite numbers serialises") + "\n")
+        // Two halves side by side, each writing its files as soon as they are
+        // made: the CSV's numbers, and the GeoJSON's geodesics with the
+        // current model (the largest texts, most of the time of a run).
+        let (trajectories, rest) = rayon::join(
+            || write_atomic_with(&dir.join("trajectories.csv"), |w| write_csv(w, &self.records)),
+            || -> Result<bool> {
+                let geo = super::geo::run_geojson(self);
+                if let Some(geo) = &geo {
+                    write_atomic_with(&dir.join(GEOJSON_FILE), |w| {
+                        serde_json::to_writer(&mut *w, geo)?;
+                        w.write_all(b"\n")
+                    })?;
+                }
+                write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
+                write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
+                write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
+                write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
+                write_atomic_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
+                Ok(geo.is_some())
             },
         );
-        write_atomic(&dir.join("trajectories.csv"), trajectories.as_bytes())?;
-        write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
-        write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
-        write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
-        write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-        write_atomic_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
+        trajectories?;
         let mut files = RUN_FILES.map(String::from).to_vec();
-        if let Some(text) = geo {
-            write_atomic(&dir.join(GEOJSON_FILE), text.as_bytes())?;
+        if rest? {
             files.push(GEOJSON_FILE.to_string());
         }
         // Last: the folder is complete only once its manifest lists it.

@@ -45,6 +45,8 @@ pub struct MetricsObserver<'w> {
     close: Vec<(u32, u32)>,
     /// The fleet at the latest step, for its separations in O(m).
     grid: VehicleGrid,
+    /// Whether the world's metrics include the belief's errors.
+    reports_belief: bool,
 }
 
 impl<'w> MetricsObserver<'w> {
@@ -52,14 +54,22 @@ impl<'w> MetricsObserver<'w> {
     pub fn new(world: &'w World) -> Self {
         let n = world.vehicles.len();
         let tally = Tally { inside_obstacle: vec![false; world.obstacles.len()], ..Tally::default() };
-        Self { world, tallies: vec![tally; n], colliding: Vec::new(), close: Vec::new(), grid: VehicleGrid::default() }
+        Self {
+            world,
+            tallies: vec![tally; n],
+            colliding: Vec::new(),
+            close: Vec::new(),
+            grid: VehicleGrid::default(),
+            reports_belief: world.reports_belief(),
+        }
     }
 
     /// Least distance from `q` to an obstacle, folded into the vehicle's minimum.
     fn clearance(&mut self, j: usize, q: Vec2) {
         let tally = &mut self.tallies[j];
         for o in &self.world.obstacles {
-            if tally.min_clearance.is_some_and(|c| o.distance_lower_bound(q) >= c) {
+            // Skipped when the box is surely no nearer than the minimum so far.
+            if tally.min_clearance.is_some_and(|c| !o.may_be_within(q, c)) {
                 continue;
             }
             let d = o.distance(q);
@@ -143,13 +153,17 @@ impl Observer for MetricsObserver<'_> {
         tally.saturated_s += e.saturated_s;
         tally.exposure += e.e_tot.min(world.exposure_cap) * ds;
         tally.power += (e.velocity - e.current).norm_squared() * e.dt;
-        tally.belief_error += (e.current - e.believed_current).norm() * e.dt;
-        tally.moving_time += e.dt;
-        tally.ground_error += (e.velocity - e.commanded).norm() * e.dt;
+        // The belief's and the ground track's errors are reported only for
+        // worlds that plan on a belief (their square roots and the commanded
+        // velocity's trigonometry cost every other step for nothing).
+        if self.reports_belief {
+            tally.belief_error += (e.current - e.believed_current).norm() * e.dt;
+            tally.moving_time += e.dt;
+            tally.ground_error += (e.velocity - e.commanded_velocity()).norm() * e.dt;
+        }
         tally.path_length += ds;
         for (i, o) in world.obstacles.iter().enumerate() {
-            let entered =
-                o.distance_lower_bound(q0).min(o.distance_lower_bound(q1)) <= ds && o.intersects_segment(q0, q1);
+            let entered = (o.may_be_within(q0, ds) || o.may_be_within(q1, ds)) && o.intersects_segment(q0, q1);
             if entered && !tally.inside_obstacle[i] {
                 tally.obstacle_entries += 1;
             }

@@ -82,8 +82,10 @@ pub struct Moved {
     /// The current the planner believed at (q_k, t_k), m/s (= `current`
     /// without `[planning_currents]`).
     pub believed_current: Vec2,
-    /// The ground velocity commanded at t_k (course and speed over ground), m/s.
-    pub commanded: Vec2,
+    /// The course over ground commanded at t_k, radians from east.
+    pub commanded_course: f64,
+    /// The speed over ground commanded at t_k, m/s.
+    pub commanded_speed: f64,
     /// Noise-free E_tot(q_k, t_k).
     pub e_tot: f64,
     /// E_tot + N, what the network measured at t_k.
@@ -98,6 +100,16 @@ pub struct Moved {
     pub telemetry: Option<Telemetry>,
     /// Seconds of the step with the commanded ground speed out of reach (dynamic models).
     pub saturated_s: f64,
+}
+
+impl Moved {
+    /// The ground velocity commanded at t_k (course and speed over ground), m/s.
+    /// Computed on demand: its trigonometry is a measurable share of a step
+    /// and most observers never read it.
+    pub fn commanded_velocity(&self) -> Vec2 {
+        let (sin, cos) = self.commanded_course.sin_cos();
+        Vec2::new(cos, sin) * self.commanded_speed
+    }
 }
 
 /// Every vehicle has moved to t_{k+1}.

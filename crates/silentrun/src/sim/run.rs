@@ -143,10 +143,7 @@ fn sense_and_steer(
     let q = craft.vehicle.position();
     for (i, o) in world.obstacles.iter().enumerate() {
         // The bounding box's distance first: the exact one only for obstacles that may be in range.
-        if !craft.known_ids[i]
-            && o.distance_lower_bound(q) <= world.sensing_range
-            && o.distance(q) <= world.sensing_range
-        {
+        if !craft.known_ids[i] && o.may_be_within(q, world.sensing_range) && o.distance(q) <= world.sensing_range {
             craft.known_ids[i] = true;
             craft.known.push(o.clone());
             obs.sensed(&Sensed { t, vehicle: j, obstacle: i });
@@ -217,7 +214,8 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
         velocity: (to - from) / world.dt,
         current: craft.current,
         believed_current: craft.believed,
-        commanded: Vec2::new(command.heading.cos(), command.heading.sin()) * command.ground_speed,
+        commanded_course: command.heading,
+        commanded_speed: command.ground_speed,
         e_tot: craft.e_tot,
         e_noisy: craft.e_noisy,
         detected: craft.detected_now,

@@ -15,10 +15,11 @@ use crate::geometry::Vec2;
 /// rebuild); wider cells only put more vehicles in a block.
 const CELLS_PER_VEHICLE: f64 = 4.0;
 
-/// Fleets up to this size get a single cell: looking at every vehicle is
-/// then cheaper than binning them (the default's five vehicles spent 15 % of
-/// a compare's time in the grid), and the answers are the same either way.
-const SINGLE_CELL_FLEET: usize = 16;
+/// Fleets up to this size are not binned at all: the queries scan the
+/// vehicles under way, which is cheaper than building even a one-cell grid
+/// (bounds, prefix sums and a sort per step cost the default's five vehicles
+/// a tenth of a compare), and the answers are the same either way.
+const SCAN_FLEET: usize = 16;
 
 /// The vehicles under way at one instant, bucketed by cell (row-major), in
 /// index order within each cell.
@@ -37,6 +38,9 @@ pub(crate) struct VehicleGrid {
     cells: Vec<u32>,
     /// Scratch: where the next vehicle of each cell goes.
     cursor: Vec<u32>,
+    /// A small fleet: `members` lists the vehicles under way in index order
+    /// and every query scans them (no cells).
+    scan: bool,
 }
 
 impl VehicleGrid {
@@ -44,6 +48,15 @@ impl VehicleGrid {
     /// `positions[j]`, with cells of at least `range` metres.
     pub(crate) fn rebuild(&mut self, positions: &[Vec2], active: &[bool], range: f64) {
         let listed = || positions.iter().zip(active).enumerate().filter(|(_, (_, a))| **a).map(|(j, (p, _))| (j, *p));
+        self.members.clear();
+        self.members.extend(listed().map(|(j, _)| j as u32));
+        self.scan = self.members.len() <= SCAN_FLEET;
+        if self.scan {
+            // Non-finite positions make the grid empty, as below.
+            let finite = self.members.iter().all(|&j| positions[j as usize].iter().all(|v| v.is_finite()));
+            (self.nx, self.ny) = if finite && !self.members.is_empty() { (1, 1) } else { (0, 0) };
+            return;
+        }
         let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
         let mut count = 0usize;
         for (_, p) in listed() {
@@ -63,10 +76,7 @@ impl VehicleGrid {
         }
         let extent = hi - lo;
         let spread = (extent.x.max(1.0) * extent.y.max(1.0) / (CELLS_PER_VEHICLE * count as f64)).sqrt();
-        let mut cell = range.max(spread).max(1.0);
-        if count <= SINGLE_CELL_FLEET {
-            cell = cell.max(extent.x).max(extent.y) + 1.0;
-        }
+        let cell = range.max(spread).max(1.0);
         let nx = (extent.x / cell).floor() as usize + 1;
         let ny = (extent.y / cell).floor() as usize + 1;
         (self.origin, self.cell, self.nx, self.ny) = (lo, cell, nx, ny);
@@ -132,6 +142,10 @@ impl VehicleGrid {
         if self.is_empty() {
             return;
         }
+        if self.scan {
+            out.extend(self.members.iter().filter(|&&i| i as usize != j).map(|&i| positions[i as usize]));
+            return;
+        }
         scratch.clear();
         let rings = (range / self.cell).ceil() as usize;
         self.visit_block(positions[j], rings, |i| {
@@ -151,8 +165,20 @@ impl VehicleGrid {
             return None;
         }
         let p = positions[j];
-        let (ci, cj) = self.cell_of(p);
         let mut best: Option<f64> = None;
+        if self.scan {
+            // The least squared distance, then one square root: the same
+            // number as the least norm (the root is correctly rounded and monotone).
+            let mut best2: Option<f64> = None;
+            for &i in &self.members {
+                if i as usize != j {
+                    let d2 = (p - positions[i as usize]).norm_squared();
+                    best2 = Some(best2.map_or(d2, |b: f64| b.min(d2)));
+                }
+            }
+            return best2.map(f64::sqrt);
+        }
+        let (ci, cj) = self.cell_of(p);
         let max_rings = self.nx.max(self.ny);
         for k in 0..=max_rings {
             // A vehicle in ring k is at least (k − 1) cells away: stop once that exceeds the best.
@@ -202,6 +228,18 @@ impl VehicleGrid {
     pub(crate) fn pairs_closer_than(&self, positions: &[Vec2], distance: f64, out: &mut Vec<(u32, u32)>) {
         out.clear();
         if self.is_empty() || distance.is_nan() || distance <= 0.0 {
+            return;
+        }
+        if self.scan {
+            for (x, &a) in self.members.iter().enumerate() {
+                for &b in &self.members[x + 1..] {
+                    let d2 = (positions[a as usize] - positions[b as usize]).norm_squared();
+                    // The squared test first (widened by a few ulps), the exact one for the few close pairs.
+                    if d2 <= distance * distance * (1.0 + 1e-12) && d2.sqrt() < distance {
+                        out.push((a, b));
+                    }
+                }
+            }
             return;
         }
         let rings = (distance / self.cell).ceil() as usize;

@@ -212,6 +212,7 @@ fn guided_planner_settings_are_checked() {
     error_of(&bad("resolution_m = 10.0"), &["planner.guided.resolution_m", "250-1000 m"]);
     error_of(&bad("gain = 0.0"), &["planner.guided.gain", "> 0"]);
     error_of(&bad("clearance_km = nan"), &["planner.guided.clearance_km"]);
+    error_of(&bad("repulsion_range_km = 0.0"), &["planner.guided.repulsion_range_km", "> 0"]);
     error_of(&bad("lookahead = 1.0"), &["lookahead"]);
     error_of(&format!("{}\n[planner]\nstrategy = \"guidance\"\n", minimal()), &["guidance", "guided"]);
 }

@@ -11,9 +11,12 @@
 //! optimal reference): the scenario's linear and waypoint paths are exact, so
 //! the guided strategy shows what perfect prediction of the network gives.
 //!
-//! The plan keeps `clearance_km` from the sides of S and from every known
-//! obstacle: the repulsion acts within ρ0 of them and would otherwise push the
-//! vehicle off a path that hugs them.
+//! The plan keeps `clearance_km` (0.5 km) from the sides of S and from every
+//! known obstacle, and the vehicle's repulsion from them acts within
+//! `repulsion_range_km` (1 km), not the paper's 5 km: a repulsion reaching
+//! past the plan's clearance pushes the vehicle off a plan that runs near a
+//! side or an obstacle — where the optimum often runs (with 2 km and 5 km the
+//! guided vehicles of seed 3 were 7.0 % above it, with 0.5 and 1 km 3.6 %).
 
 use super::local_minima::LocalMinima;
 use super::path_guide::PathGuide;
@@ -51,6 +54,14 @@ pub struct GuidedSpec {
     /// it can (5σ: a chance of about 3e-7 per step of a false alarm).
     #[serde(default = "default_detection_margin")]
     pub detection_margin_sigma: f64,
+    /// ρ0 of the guided vehicle's repulsion from obstacles and from the sides
+    /// of S, km (η stays the shared one; vehicles repel each other as in
+    /// every strategy). The plan keeps `clearance_km` from them: a repulsion
+    /// reaching much farther (the paper's ρ0 = 5 km) would push the vehicle
+    /// off any plan that runs near a side or an obstacle, where the optimum
+    /// often does.
+    #[serde(default = "default_repulsion_range")]
+    pub repulsion_range_km: f64,
 }
 
 impl Default for GuidedSpec {
@@ -67,6 +78,7 @@ impl GuidedSpec {
         non_negative(&format!("{f}.lookahead_km"), self.lookahead_km)?;
         positive(&format!("{f}.gain"), self.gain)?;
         non_negative(&format!("{f}.detection_margin_sigma"), self.detection_margin_sigma)?;
+        positive(&format!("{f}.repulsion_range_km"), self.repulsion_range_km)?;
         if self.resolution_m < 50.0 {
             return Err(FieldError::new(
                 format!("{f}.resolution_m"),
@@ -82,7 +94,10 @@ fn default_resolution() -> f64 {
     500.0
 }
 fn default_clearance() -> f64 {
-    2.0
+    0.5
+}
+fn default_repulsion_range() -> f64 {
+    1.0
 }
 fn default_lookahead() -> f64 {
     1.0
@@ -122,7 +137,13 @@ impl Strategy for Guided {
             lookahead,
             window,
             goal: setup.goal,
-            safety: safety_terms(setup),
+            safety: {
+                // Its own reach for the walls (obstacles and the sides of S), the shared one for vehicles.
+                let mut settings = p.clone();
+                settings.obstacle_repulsion.rho0_km = p.guided.repulsion_range_km;
+                settings.boundary_repulsion.rho0_km = p.guided.repulsion_range_km;
+                safety_terms(&SteeringSetup { settings: &settings, ..*setup })
+            },
             carrot: CarrotAttraction { gain: p.guided.gain, point: setup.goal.unwrap_or_default() },
             course: CourseKeeping { direction: setup.course, gain: p.course_gain },
             guide: None,

@@ -47,6 +47,8 @@ pub struct MetricsObserver<'w> {
     grid: VehicleGrid,
     /// Whether the world's metrics include the belief's errors.
     reports_belief: bool,
+    /// Scratch: each vehicle's nearest separation at the latest step (small fleets).
+    nearest: Vec<(u32, f64)>,
 }
 
 impl<'w> MetricsObserver<'w> {
@@ -61,6 +63,7 @@ impl<'w> MetricsObserver<'w> {
             close: Vec::new(),
             grid: VehicleGrid::default(),
             reports_belief: world.reports_belief(),
+            nearest: Vec::new(),
         }
     }
 
@@ -185,13 +188,22 @@ impl Observer for MetricsObserver<'_> {
     fn stepped(&mut self, e: &Stepped<'_>) {
         let distance = self.world.collision_distance;
         self.grid.rebuild(e.positions, e.under_way, distance);
-        for j in (0..e.positions.len()).filter(|&j| e.under_way[j]) {
-            if let Some(d) = self.grid.nearest_distance(j, e.positions) {
-                let m = &mut self.tallies[j].min_separation;
-                *m = Some(m.map_or(d, |x: f64| x.min(d)));
+        let fold = |tallies: &mut [Tally], j: usize, d: f64| {
+            let m = &mut tallies[j].min_separation;
+            *m = Some(m.map_or(d, |x: f64| x.min(d)));
+        };
+        if self.grid.scan_separations(e.positions, distance, &mut self.nearest, &mut self.close) {
+            for &(j, d) in &self.nearest {
+                fold(&mut self.tallies, j as usize, d);
             }
+        } else {
+            for j in (0..e.positions.len()).filter(|&j| e.under_way[j]) {
+                if let Some(d) = self.grid.nearest_distance(j, e.positions) {
+                    fold(&mut self.tallies, j, d);
+                }
+            }
+            self.grid.pairs_closer_than(e.positions, distance, &mut self.close);
         }
-        self.grid.pairs_closer_than(e.positions, distance, &mut self.close);
         for &(a, b) in &self.close {
             if self.colliding.binary_search(&(a, b)).is_err() {
                 self.tallies[a as usize].collisions += 1;

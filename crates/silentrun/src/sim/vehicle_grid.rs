@@ -222,6 +222,50 @@ impl VehicleGrid {
         }
     }
 
+    /// A scanned fleet's separations in one pass over its pairs: into
+    /// `nearest` (cleared) each listed vehicle with another one and the
+    /// distance to its nearest ([`Self::nearest_distance`]'s number), into
+    /// `close` (cleared) what [`Self::pairs_closer_than`] gives. False, with
+    /// nothing written, for a binned fleet (ask the two queries instead).
+    pub(crate) fn scan_separations(
+        &self,
+        positions: &[Vec2],
+        distance: f64,
+        nearest: &mut Vec<(u32, f64)>,
+        close: &mut Vec<(u32, u32)>,
+    ) -> bool {
+        if !self.scan {
+            return false;
+        }
+        nearest.clear();
+        close.clear();
+        if self.is_empty() {
+            return true;
+        }
+        let m = &self.members;
+        nearest.extend(m.iter().map(|&j| (j, f64::INFINITY)));
+        let pairs = !(distance.is_nan() || distance <= 0.0);
+        for x in 0..m.len() {
+            let p = positions[m[x] as usize];
+            for y in x + 1..m.len() {
+                let d2 = (p - positions[m[y] as usize]).norm_squared();
+                nearest[x].1 = nearest[x].1.min(d2);
+                nearest[y].1 = nearest[y].1.min(d2);
+                // As in `pairs_closer_than`: the squared test widened, then the exact one.
+                if pairs && d2 <= distance * distance * (1.0 + 1e-12) && d2.sqrt() < distance {
+                    close.push((m[x], m[y]));
+                }
+            }
+        }
+        if m.len() < 2 {
+            nearest.clear();
+        }
+        for n in nearest.iter_mut() {
+            n.1 = n.1.sqrt();
+        }
+        true
+    }
+
     /// Every pair (a < b) of listed vehicles closer than `distance`
     /// (`(positions[a] − positions[b]).norm() < distance`), into `out`
     /// (cleared) in increasing order.
@@ -304,6 +348,18 @@ mod tests {
                         .map(|p| (q - p).norm())
                         .fold(None, |b: Option<f64>, d| Some(b.map_or(d, |b| b.min(d))));
                     assert_eq!(grid.nearest_distance(j, &positions), scan, "m = {m}, vehicle {j}");
+                }
+                let (mut near, mut close) = (Vec::new(), Vec::new());
+                if grid.scan_separations(&positions, 400.0, &mut near, &mut close) {
+                    let each: Vec<(u32, f64)> = listed
+                        .iter()
+                        .filter_map(|&j| grid.nearest_distance(j, &positions).map(|d| (j as u32, d)))
+                        .collect();
+                    assert_eq!(near, each, "m = {m}, spread {spread}");
+                    grid.pairs_closer_than(&positions, 400.0, &mut pairs);
+                    assert_eq!(close, pairs, "m = {m}, spread {spread}");
+                } else {
+                    assert!(listed.len() > SCAN_FLEET, "m = {m}: a small fleet is scanned");
                 }
                 grid.pairs_closer_than(&positions, 400.0, &mut pairs);
                 let mut brute = Vec::new();

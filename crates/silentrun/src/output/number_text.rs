@@ -433,32 +433,34 @@ mod tests {
         out
     }
 
-    #[test]
-    fn fixed_is_std_text_and_reads_back() {
+    /// For every test value and each of `decimals`: `text` gives std's
+    /// `reference` text, and `value` the number that text reads back to.
+    fn is_std_text_and_reads_back(
+        decimals: &[u32],
+        text: impl Fn(f64, u32) -> NumberText,
+        value: impl Fn(f64, u32) -> f64,
+        reference: impl Fn(f64, usize) -> String,
+    ) {
         for v in adversarial().into_iter().chain(random(300_000)) {
-            for d in [0, 1, 3, 4, 5, 8] {
-                let std = format!("{v:.prec$}", prec = d as usize);
-                assert_eq!(fixed(v, d).as_str(), std, "{v:e} at {d} decimals");
+            for &d in decimals {
+                let std = reference(v, d as usize);
+                assert_eq!(text(v, d).as_str(), std, "{v:e} at {d} decimals");
                 if v.is_finite() {
                     let back: f64 = std.parse().unwrap();
-                    assert_eq!(fixed_value(v, d).to_bits(), back.to_bits(), "{v:e} at {d} decimals");
+                    assert_eq!(value(v, d).to_bits(), back.to_bits(), "{v:e} at {d} decimals");
                 }
             }
         }
     }
 
     #[test]
+    fn fixed_is_std_text_and_reads_back() {
+        is_std_text_and_reads_back(&[0, 1, 3, 4, 5, 8], fixed, fixed_value, |v, d| format!("{v:.d$}"));
+    }
+
+    #[test]
     fn scientific_is_std_text_and_reads_back() {
-        for v in adversarial().into_iter().chain(random(300_000)) {
-            for d in [0, 1, 3, 6, 9] {
-                let std = format!("{v:.prec$e}", prec = d as usize);
-                assert_eq!(scientific(v, d).as_str(), std, "{v:e} at {d} decimals");
-                if v.is_finite() {
-                    let back: f64 = std.parse().unwrap();
-                    assert_eq!(scientific_value(v, d).to_bits(), back.to_bits(), "{v:e} at {d} decimals");
-                }
-            }
-        }
+        is_std_text_and_reads_back(&[0, 1, 3, 6, 9], scientific, scientific_value, |v, d| format!("{v:.d$e}"));
     }
 
     #[test]

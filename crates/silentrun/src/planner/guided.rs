@@ -20,12 +20,12 @@
 
 use super::local_minima::LocalMinima;
 use super::path_guide::PathGuide;
-use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms};
+use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms_with_walls};
 use crate::checks::{Check, non_negative, positive};
 use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
-use crate::potential::{CourseKeeping, Potential, PotentialTerm, Situation, TermKind};
+use crate::potential::{CourseKeeping, Potential, PotentialTerm, RepulsionParams, Situation, TermKind};
 use crate::sensors::SensorNetwork;
 use crate::units::{M_PER_KM, km_to_m, m_to_km};
 use serde::{Deserialize, Serialize};
@@ -137,12 +137,10 @@ impl Strategy for Guided {
             lookahead,
             window,
             goal: setup.goal,
+            // Its own reach for the walls (obstacles and the sides of S), the shared one for vehicles.
             safety: {
-                // Its own reach for the walls (obstacles and the sides of S), the shared one for vehicles.
-                let mut settings = p.clone();
-                settings.obstacle_repulsion.rho0_km = p.guided.repulsion_range_km;
-                settings.boundary_repulsion.rho0_km = p.guided.repulsion_range_km;
-                safety_terms(&SteeringSetup { settings: &settings, ..*setup })
+                let reach = |r: RepulsionParams| RepulsionParams { rho0_km: p.guided.repulsion_range_km, ..r };
+                safety_terms_with_walls(setup, reach(p.obstacle_repulsion), reach(p.boundary_repulsion))
             },
             carrot: CarrotAttraction { gain: p.guided.gain, point: setup.goal.unwrap_or_default() },
             course: CourseKeeping { direction: setup.course, gain: p.course_gain },

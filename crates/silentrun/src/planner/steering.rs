@@ -7,7 +7,7 @@ use super::{Escapes, Steer, Steering, SteeringSetup};
 use crate::geometry::{Region, Vec2};
 use crate::potential::{
     BoundaryRepulsion, CourseKeeping, Deadline, ForceTerm, GoalAttraction, ObstacleRepulsion, Potential, PotentialTerm,
-    Situation, VehicleRepulsion,
+    RepulsionParams, Situation, VehicleRepulsion,
 };
 use std::sync::Arc;
 
@@ -15,10 +15,20 @@ use std::sync::Arc;
 /// nearest other vehicle, the sides of S (in that order).
 pub fn safety_terms(setup: &SteeringSetup<'_>) -> Potential {
     let p = setup.settings;
+    safety_terms_with_walls(setup, p.obstacle_repulsion, p.boundary_repulsion)
+}
+
+/// [`safety_terms`] with other repulsions from the obstacles and the sides
+/// of S (the vehicles' stays the settings' own).
+pub fn safety_terms_with_walls(
+    setup: &SteeringSetup<'_>,
+    obstacles: RepulsionParams,
+    boundary: RepulsionParams,
+) -> Potential {
     let mut u = Potential::default();
-    u.push(ObstacleRepulsion(p.obstacle_repulsion));
-    u.push(VehicleRepulsion(p.vehicle_repulsion));
-    u.push(BoundaryRepulsion { region: setup.region, params: p.boundary_repulsion });
+    u.push(ObstacleRepulsion(obstacles));
+    u.push(VehicleRepulsion(setup.settings.vehicle_repulsion));
+    u.push(BoundaryRepulsion { region: setup.region, params: boundary });
     u
 }
 

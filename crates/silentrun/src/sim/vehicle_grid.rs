@@ -21,6 +21,15 @@ const CELLS_PER_VEHICLE: f64 = 4.0;
 /// a tenth of a compare), and the answers are the same either way.
 const SCAN_FLEET: usize = 16;
 
+/// Whether a pair at squared distance `d2` is closer than `distance`, as
+/// `d2.sqrt() < distance`: the squared test first (widened by a few ulps, so
+/// it never rejects a pair the exact test keeps), the root only for the few
+/// close pairs.
+#[inline]
+fn closer_than(d2: f64, distance: f64) -> bool {
+    d2 <= distance * distance * (1.0 + 1e-12) && d2.sqrt() < distance
+}
+
 /// The vehicles under way at one instant, bucketed by cell (row-major), in
 /// index order within each cell.
 #[derive(Debug, Clone, Default)]
@@ -222,6 +231,18 @@ impl VehicleGrid {
         }
     }
 
+    /// Calls `f(x, y, d²)` for every pair x < y of positions in `members`
+    /// (a scanned fleet), d² the pair's squared distance, in index order.
+    fn scan_pairs(&self, positions: &[Vec2], mut f: impl FnMut(usize, usize, f64)) {
+        let m = &self.members;
+        for x in 0..m.len() {
+            let p = positions[m[x] as usize];
+            for y in x + 1..m.len() {
+                f(x, y, (p - positions[m[y] as usize]).norm_squared());
+            }
+        }
+    }
+
     /// A scanned fleet's separations in one pass over its pairs: into
     /// `nearest` (cleared) each listed vehicle with another one and the
     /// distance to its nearest ([`Self::nearest_distance`]'s number), into
@@ -245,18 +266,13 @@ impl VehicleGrid {
         let m = &self.members;
         nearest.extend(m.iter().map(|&j| (j, f64::INFINITY)));
         let pairs = !(distance.is_nan() || distance <= 0.0);
-        for x in 0..m.len() {
-            let p = positions[m[x] as usize];
-            for y in x + 1..m.len() {
-                let d2 = (p - positions[m[y] as usize]).norm_squared();
-                nearest[x].1 = nearest[x].1.min(d2);
-                nearest[y].1 = nearest[y].1.min(d2);
-                // As in `pairs_closer_than`: the squared test widened, then the exact one.
-                if pairs && d2 <= distance * distance * (1.0 + 1e-12) && d2.sqrt() < distance {
-                    close.push((m[x], m[y]));
-                }
+        self.scan_pairs(positions, |x, y, d2| {
+            nearest[x].1 = nearest[x].1.min(d2);
+            nearest[y].1 = nearest[y].1.min(d2);
+            if pairs && closer_than(d2, distance) {
+                close.push((m[x], m[y]));
             }
-        }
+        });
         if m.len() < 2 {
             nearest.clear();
         }
@@ -275,15 +291,12 @@ impl VehicleGrid {
             return;
         }
         if self.scan {
-            for (x, &a) in self.members.iter().enumerate() {
-                for &b in &self.members[x + 1..] {
-                    let d2 = (positions[a as usize] - positions[b as usize]).norm_squared();
-                    // The squared test first (widened by a few ulps), the exact one for the few close pairs.
-                    if d2 <= distance * distance * (1.0 + 1e-12) && d2.sqrt() < distance {
-                        out.push((a, b));
-                    }
+            let m = &self.members;
+            self.scan_pairs(positions, |x, y, d2| {
+                if closer_than(d2, distance) {
+                    out.push((m[x], m[y]));
                 }
-            }
+            });
             return;
         }
         let rings = (distance / self.cell).ceil() as usize;

@@ -339,6 +339,18 @@ fn a_parse_error_on_a_huge_line_prints_a_short_excerpt() {
 }
 
 #[test]
+fn a_negative_or_nan_quiet_start_window_is_refused() {
+    let draw = |v: &str| {
+        format!(
+            "[region]\nwidth_km = 20.0\nheight_km = 20.0\n\n[time]\nend_s = 600.0\n\n[vehicles.random]\ncount = 1\ngoal_distance_km = [1.0, 1.1]\nmargin_km = 1.0\nquiet_start_s = {v}\n"
+        )
+    };
+    ScenarioSpec::from_toml_str(&draw("600.0"), FILE).unwrap();
+    error_of(&draw("-1.0"), &["vehicles.random.quiet_start_s"]);
+    error_of(&draw("nan"), &["vehicles.random.quiet_start_s"]);
+}
+
+#[test]
 fn a_failed_draw_names_the_rule_that_failed_and_its_fix() {
     // Sixty loud sensors over a small region: no start is quiet.
     let text = r#"

@@ -244,6 +244,11 @@ pub struct RandomVehiclesSpec {
     /// sensor would be detected whatever the path).
     #[serde(default = "yes")]
     pub quiet_goals: bool,
+    /// The start stays below θ/2 for this long after t0, s (0: at t0 only):
+    /// a start that a sensor sweeps over within minutes is detected whatever
+    /// the path.
+    #[serde(default)]
+    pub quiet_start_s: f64,
 }
 
 fn one() -> f64 {

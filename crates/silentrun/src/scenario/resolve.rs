@@ -121,7 +121,14 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         // than half the threshold at t0 (noise-free).
         let network = SensorNetwork::new(out.sensors.list.iter().map(SensorSpec::to_sensor).collect());
         let at_start = network.snapshot(spec.time.start_s);
-        let quiet = |p: [f64; 2]| at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold;
+        let quiet_start_until = (spec.time.start_s + r.quiet_start_s).min(spec.time.end_s);
+        let quiet = |p: [f64; 2]| {
+            at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold
+                && (1..=((quiet_start_until - spec.time.start_s) / QUIET_GOAL_STEP_S).ceil() as usize).all(|i| {
+                    let t = (spec.time.start_s + i as f64 * QUIET_GOAL_STEP_S).min(quiet_start_until);
+                    network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
+                })
+        };
         // ... and it can arrive undetected: its goal stays below θ/2 from the
         // earliest time it could be reached (straight at full speed) to tf
         // (checked every QUIET_GOAL_STEP_S; the sensors move < 0.2 km in that time).
@@ -346,5 +353,40 @@ mod tests {
         let again = ScenarioSpec::from_toml_str(&s.to_toml(), "resolved").unwrap();
         assert_eq!(&again, s);
         assert_eq!(resolve(&again, 3).unwrap().spec(), s);
+    }
+
+    /// Largest noise-free E_tot at each drawn start over [t0, t0 + window], sampled every 60 s.
+    fn loudest_starts(spec: &ScenarioSpec, run: u64, window_s: f64) -> Vec<f64> {
+        let r = resolve(spec, run).unwrap();
+        let s = r.spec();
+        let network = SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect());
+        let t0 = s.time.start_s;
+        s.vehicles
+            .list
+            .iter()
+            .map(|v| {
+                (0..=(window_s / 60.0) as usize)
+                    .map(|i| network.total_energy_at(km(v.start_km), t0 + 60.0 * i as f64))
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn quiet_start_s_keeps_every_start_below_half_the_threshold_over_its_window() {
+        let mut spec = ScenarioSpec::paper_default();
+        let theta = spec.detection.threshold;
+        // Fast sensors sweep over some of the default's starts within the first hour.
+        spec.sensors.random.as_mut().unwrap().speed_mps = [0.8, 1.5];
+        let loud_without: usize =
+            (0..10).map(|run| loudest_starts(&spec, run, 3600.0).iter().filter(|&&e| e >= 0.5 * theta).count()).sum();
+        assert!(loud_without > 0, "the rule would not be tested: no start is swept over without it");
+        spec.vehicles.random.as_mut().unwrap().quiet_start_s = 3600.0;
+        for run in 0..10 {
+            for e in loudest_starts(&spec, run, 3600.0) {
+                // Checked every 300 s by the draw, every 60 s here: the sensors move < 0.45 km between checks.
+                assert!(e < 0.6 * theta, "run {run}: a start sees E_tot = {e} within the first hour");
+            }
+        }
     }
 }

@@ -264,6 +264,7 @@ pub fn validate(s: &ScenarioSpec) -> Check {
     if let Some(r) = &v.random {
         range("vehicles.random.goal_distance_km", r.goal_distance_km)?;
         non_negative("vehicles.random.margin_km", r.margin_km)?;
+        non_negative("vehicles.random.quiet_start_s", r.quiet_start_s)?;
         if r.goal_distance_km[0] <= 0.0 {
             return Err(FieldError::new("vehicles.random.goal_distance_km", "the minimum is 0", "give a minimum > 0"));
         }

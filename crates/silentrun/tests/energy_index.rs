@@ -99,3 +99,28 @@ fn small_or_exact_networks_are_not_indexed() {
         assert_eq!(snap.total_energy_and_gradient(q), net.snapshot(10.0).total_energy_and_gradient(q));
     }
 }
+
+/// The floor the space–time solvers prune with: on random networks of mixed
+/// exponents and paths (fixed, straight, waypoints), E_tot at any time of a
+/// window is at least the window's floor, and the floor of a window of one
+/// instant is E_tot itself.
+#[test]
+fn the_energy_floor_of_a_window_is_below_e_tot_throughout_it() {
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    for n in [12, 200] {
+        let net = random_network(&mut rng, n, 60.0, &[2.0, 3.0, 4.0, 2.7]);
+        for _ in 0..200 {
+            let q = Vec2::new(rng.random_range(-5e3..65e3), rng.random_range(-5e3..65e3));
+            let ta = rng.random_range(0.0..3_600.0);
+            let tb = ta + rng.random_range(0.0..3_600.0);
+            let floor = net.energy_floor(q, ta, tb);
+            for i in 0..=50 {
+                let t = ta + (tb - ta) * i as f64 / 50.0;
+                let e = net.total_energy_at(q, t);
+                assert!(floor <= e * (1.0 + 1e-12), "n = {n}: floor {floor} above E_tot {e} at t = {t}");
+            }
+            let e = net.total_energy_at(q, ta);
+            assert!((net.energy_floor(q, ta, ta) - e).abs() <= 1e-12 * e, "the floor of an instant is E_tot");
+        }
+    }
+}

@@ -46,6 +46,11 @@ fn reference_cost<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2, f64) -> f6
     move |q, t| scene.network.total_energy_at(q, t).min(scene.exposure_cap)
 }
 
+/// A floor of [`reference_cost`] over a window of times (the solver's pruning).
+fn reference_cost_floor<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2, f64, f64) -> f64 + Sync + 'a {
+    move |q, ta, tb| scene.network.energy_floor(q, ta, tb).min(scene.exposure_cap)
+}
+
 /// What the references avoid: outside S and every obstacle (all known in advance).
 fn reference_blocked<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2) -> bool + Sync + 'a {
     move |q| !scene.region.contains(q) || scene.obstacles.iter().any(|b| b.contains(q))
@@ -109,14 +114,26 @@ pub fn vehicle_optimum_below(
     o: ReferenceOptions,
     bound: f64,
 ) -> Result<VehicleOptimum, SpaceTimeError> {
+    reference_solve(scene, v, o, bound).map(|(optimum, _)| optimum)
+}
+
+/// [`vehicle_optimum_below`] and the grid optimum's own cost on the
+/// discretisation (before polishing: what bounds a finer grid's labels).
+fn reference_solve(
+    scene: &ReferenceScene<'_>,
+    v: &ReferenceVehicle,
+    o: ReferenceOptions,
+    bound: f64,
+) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
-    let (cost, blocked) = (reference_cost(scene), reference_blocked(scene));
+    let (cost, blocked, floor) = (reference_cost(scene), reference_blocked(scene), reference_cost_floor(scene));
     let problem = SpaceTimeProblem {
         lattice: Lattice::covering(scene.region, o.h),
         blocked: &blocked,
         cost: &cost,
         power: None,
+        cost_floor: Some(&floor),
         speed: v.speed,
         t0: scene.t0,
         t_max: scene.t_final,
@@ -130,11 +147,12 @@ pub fn vehicle_optimum_below(
     let (graph, line) = rayon::join(
         || -> Result<_, SpaceTimeError> {
             let mut path = solve_below(&problem, bound)?;
+            let grid_cost = path.cost;
             if o.refine_sweeps > 0 {
                 path = refine_path(&problem, &path, o.refine_sweeps);
             }
             let exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
-            Ok((path, exposure))
+            Ok((path, exposure, grid_cost))
         },
         || {
             straight_run(scene, v.start, goal, v.speed, o.h).map(|mut line| {
@@ -146,7 +164,7 @@ pub fn vehicle_optimum_below(
             })
         },
     );
-    let (mut path, mut exposure) = graph?;
+    let (mut path, mut exposure, grid_cost) = graph?;
     // The grid's best path can sit in a worse basin than the straight run
     // (where E_tot is near zero, many paths cost nearly the same and the
     // label merging of the time slots picks one): the straight run, refined
@@ -160,14 +178,15 @@ pub fn vehicle_optimum_below(
         }
         (path, exposure) = (line, line_exposure);
     }
-    Ok(VehicleOptimum {
+    let optimum = VehicleOptimum {
         vehicle: j,
         exposure_e_m: exposure,
         discrete_cost_e_m: path.cost,
         arrival_time_s: path.arrival_time,
         length_m: path.length,
         path,
-    })
+    };
+    Ok((optimum, grid_cost))
 }
 
 /// The straight constant-speed run from `start` to the edge of the goal's
@@ -209,10 +228,12 @@ pub fn vehicle_optimum_with_bound(
     // Independent solves: side by side.
     // The coarse solve first: its cost bounds the fine one's labels (the fine
     // solve's result is the same, see [`vehicle_optimum_below`]).
-    let coarse = vehicle_optimum(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o });
-    let bound = coarse.as_ref().map_or(f64::INFINITY, |c| c.discrete_cost_e_m * BOUND_MARGIN);
+    // The bound is the coarse grid's own optimum (not its polished path's cost, which is lower
+    // and can fall under the fine grid's optimum, costing an unbounded solve).
+    let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, f64::INFINITY);
+    let bound = coarse.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
     let fine = vehicle_optimum_below(scene, v, o, bound)?;
-    let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|c| c.exposure_e_m));
+    let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|(c, _)| c.exposure_e_m));
     Ok((fine, lower))
 }
 

@@ -106,6 +106,13 @@ pub struct SpaceTimeProblem<'a> {
     pub cost: &'a (dyn Fn(Vec2, f64) -> f64 + Sync),
     /// Optional power term `w_p·‖q̇ − υ(q, t)‖²` per unit time.
     pub power: Option<PowerTerm<'a>>,
+    /// Optional floor of the cost: `floor(q, ta, tb)` is at most `c(q, t)`
+    /// for every `t` in `[ta, tb]`. With it the solver bounds the cost still
+    /// to pay from every node (a search backwards from the goal over the
+    /// floors, each point taken over the times a path can pass it) and drops
+    /// the labels that cannot finish below the bound or the best goal cost
+    /// found: the same path, from fewer labels.
+    pub cost_floor: Option<&'a (dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
     /// Constant ground speed `v`, m/s (> 0).
     pub speed: f64,
     /// Departure time, s.
@@ -453,6 +460,79 @@ fn nearest_free(grid: &Lattice, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool +
     cands.into_iter().map(|c| c.1).find(|&k| ok(k))
 }
 
+/// How much of the floor's cost-to-go a label is charged when it is pruned:
+/// a hair under all of it, so that rounding (the floors and the labels sum
+/// their terms in different orders) never drops a label of the optimum.
+const FLOOR_SHARE: f64 = 1.0 - 1e-9;
+
+/// A lower bound on the cost still to pay from every node to the goal: the
+/// least sum, over the grid's moves (those `moves` allows) to a goal node
+/// (`at_goal`, or `goal_node`, which ends with a segment of cost ≥ 0), of each
+/// move's Simpson rule on the floors. A point's floor is taken over the
+/// times any path can pass it — no earlier than the straight run from the
+/// start allows, no later than the straight run to the goal allows — so each
+/// move's floor sum is at most what the solver charges for it. Nodes and move
+/// midpoints lie on the lattice of half the spacing, whose floors are
+/// computed once. Infinite where no move sequence reaches the goal in time.
+fn cost_to_go_floor(
+    p: &SpaceTimeProblem<'_>,
+    floor: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync),
+    moves: &[u16],
+    at_goal: &(dyn Fn(usize) -> bool + Sync),
+    goal_node: usize,
+) -> Vec<f64> {
+    use std::cmp::Reverse;
+    let grid = p.lattice;
+    let (nx, ny, h, v) = (grid.nx(), grid.ny(), grid.h(), p.speed);
+    let origin = grid.origin();
+    let (hx, hy) = (2 * nx - 1, 2 * ny - 1);
+    let tol = p.goal_tolerance;
+    let half: Vec<f64> = (0..hx * hy)
+        .into_par_iter()
+        .map(|k| {
+            let q = origin + Vec2::new((k % hx) as f64, (k / hx) as f64) * (0.5 * h);
+            let earliest = p.t0 + (q - p.start).norm() / v;
+            let latest = p.t_max - ((q - p.goal).norm() - tol).max(0.0) / v;
+            if earliest > latest { f64::INFINITY } else { floor(q, earliest, latest).max(0.0) }
+        })
+        .collect();
+    let lens: Vec<f64> = MOVES.iter().map(|&(di, dj)| f64::from(di * di + dj * dj).sqrt() * h).collect();
+    let n = nx * ny;
+    let mut togo = vec![f64::INFINITY; n];
+    // Costs are non-negative: their bit patterns order like the numbers.
+    let mut heap = std::collections::BinaryHeap::new();
+    for k in (0..n).filter(|&k| at_goal(k) || k == goal_node) {
+        togo[k] = 0.0;
+        heap.push(Reverse((0u64, k as u32)));
+    }
+    while let Some(Reverse((bits, b))) = heap.pop() {
+        let (cost_b, b) = (f64::from_bits(bits), b as usize);
+        if cost_b > togo[b] {
+            continue;
+        }
+        let (ib, jb) = ((b % nx) as i64, (b / nx) as i64);
+        for (d, &(di, dj)) in MOVES.iter().enumerate() {
+            // The move d from a = b − (di, dj) ends at b.
+            let (ia, ja) = (ib - i64::from(di), jb - i64::from(dj));
+            if ia < 0 || ja < 0 || ia >= nx as i64 || ja >= ny as i64 {
+                continue;
+            }
+            let a = ja as usize * nx + ia as usize;
+            if moves[a] & (1 << d) == 0 {
+                continue;
+            }
+            let at = |i: i64, j: i64| half[j as usize * hx + i as usize];
+            let w = lens[d] / 6.0 * (at(2 * ia, 2 * ja) + 4.0 * at(ia + ib, ja + jb) + at(2 * ib, 2 * jb));
+            let c = cost_b + w;
+            if c < togo[a] {
+                togo[a] = c;
+                heap.push(Reverse((c.to_bits(), a as u32)));
+            }
+        }
+    }
+    togo
+}
+
 /// Solves the problem: the minimum-cost timed path on the space–time
 /// discretisation (see the module documentation for the scheme and its
 /// error). The arrival time is free within `[t0, t_max]`.
@@ -602,6 +682,14 @@ fn solve_sharing<const SHARE: bool>(
         slot_pos[(s % width) * n_nodes + start_node] = 0;
         pending = 1;
     }
+    // What is still to pay from each node, at least (when the problem has a cost floor).
+    let togo: Option<Vec<f64>> = match p.cost_floor {
+        Some(floor) if SHARE => Some(cost_to_go_floor(p, floor, &moves, &at_goal, goal_node)),
+        _ => None,
+    };
+    let togo = togo.as_deref();
+    // A label at `node` costing `c` cannot finish below `limit`.
+    let hopeless = |node: usize, c: f64, limit: f64| togo.is_some_and(|g| c + FLOOR_SHARE * g[node] >= limit);
     let mut k = slot_of(t_start);
     let mut to_expand: Vec<(Label, u32)> = Vec::new();
     let mut chunk_best = ChunkBest::default();
@@ -617,7 +705,7 @@ fn solve_sharing<const SHARE: bool>(
         to_expand.clear();
         for l in &list {
             let best_cost = best.map_or(bound, |b| b.cost);
-            if l.cost >= best_cost {
+            if l.cost >= best_cost || hopeless(l.node as usize, l.cost, best_cost) {
                 continue;
             }
             let a = u32::try_from(arena.len())
@@ -674,7 +762,17 @@ fn solve_sharing<const SHARE: bool>(
                 }
                 let node1 = (node as isize + doff) as usize;
                 let key = (slot_of(t1).clamp(k + 1, k + width - 1) % width) * n_nodes + node1;
-                let keep_below = if SHARE { waiting(key).min(made.get(key)) } else { f64::INFINITY };
+                // Below what waits there, and low enough to finish below the best (floors known).
+                let keep_below = if SHARE {
+                    let finish = match togo.map(|g| g[node1]) {
+                        Some(g) if g.is_infinite() => continue,
+                        Some(g) => best_cost - FLOOR_SHARE * g,
+                        None => best_cost,
+                    };
+                    waiting(key).min(made.get(key)).min(finish)
+                } else {
+                    f64::INFINITY
+                };
                 let f0 = field.integrand(s0, tau);
                 if l.cost + len / 6.0 * f0 >= keep_below {
                     continue;
@@ -686,7 +784,7 @@ fn solve_sharing<const SHARE: bool>(
                 let s1 = field.sample(q1, t1);
                 let e = len / 6.0 * (f0 + 4.0 * fm + field.integrand(s1, tau));
                 let c = l.cost + e;
-                if c.is_nan() || c >= best_cost {
+                if c.is_nan() || c >= best_cost || hopeless(node1, c, best_cost) {
                     continue;
                 }
                 made.lower(key, c);
@@ -926,6 +1024,7 @@ mod tests {
             blocked,
             cost,
             power: None,
+            cost_floor: None,
             speed,
             t0: 0.0,
             t_max,
@@ -1305,6 +1404,43 @@ mod tests {
                 assert_eq!(solve_below(pb, under).unwrap(), free, "problem {i}, bound {under}");
             }
             assert_eq!(solve_below(pb, f64::NAN).unwrap(), free, "problem {i}, no bound");
+        }
+    }
+
+    /// A floor of the cost changes nothing but the labels expanded: with and
+    /// without a bound, the same path, cost and times from no more labels
+    /// (fewer where the floor says something), on 1 and 4 threads.
+    #[test]
+    fn a_cost_floor_changes_only_the_labels_expanded() {
+        // The moving sensor's distance is convex in time: farthest at an end of the window.
+        fn moving_floor(q: Vec2, ta: f64, tb: f64) -> f64 {
+            let d_km2 = |t: f64| (q - vec2(5000.0, -2500.0 + t)).norm_squared() * 1e-6;
+            1e-3 * (0.1 + 10.0 / (d_km2(ta).max(d_km2(tb)) + 0.05))
+        }
+        // The wavy cost never falls below 1 − 0.5.
+        fn wavy_floor(_: Vec2, _: f64, _: f64) -> f64 {
+            0.5
+        }
+        let cases = [
+            (moving_problem(500.0), &moving_floor as &(dyn Fn(Vec2, f64, f64) -> f64 + Sync)),
+            (moving_problem(250.0), &moving_floor),
+            (obstacle_problem(), &wavy_floor),
+        ];
+        let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        for (i, (pb, floor)) in cases.iter().enumerate() {
+            let floored = SpaceTimeProblem { cost_floor: Some(*floor), power: None, ..*pb };
+            for bound in [f64::INFINITY, 1.05 * solve(pb).unwrap().cost] {
+                let plain = solve_below(pb, bound).unwrap();
+                let with = solve_below(&floored, bound).unwrap();
+                let with4 = four.install(|| solve_below(&floored, bound)).unwrap();
+                assert!(with.nodes_expanded <= plain.nodes_expanded, "problem {i}, bound {bound}");
+                let as_plain = |p: SpaceTimePath| SpaceTimePath { nodes_expanded: plain.nodes_expanded, ..p };
+                assert_eq!(as_plain(with.clone()), plain, "problem {i}, bound {bound}");
+                assert_eq!(with4, with, "problem {i}, bound {bound}, 4 threads");
+                if bound.is_finite() {
+                    assert!(with.nodes_expanded < plain.nodes_expanded, "problem {i}: the floor pruned nothing");
+                }
+            }
         }
     }
 

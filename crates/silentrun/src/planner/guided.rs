@@ -24,7 +24,8 @@ use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms_with
 use crate::checks::{Check, non_negative, positive};
 use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
-use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve};
+use crate::optimal::reference::BOUND_MARGIN;
+use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve, solve_below};
 use crate::potential::{CourseKeeping, Potential, PotentialTerm, RepulsionParams, Situation, TermKind};
 use crate::sensors::SensorNetwork;
 use crate::units::{M_PER_KM, km_to_m, m_to_km};
@@ -258,10 +259,10 @@ pub fn plan(
     let h = spec.resolution_m;
     let cap = ctx.exposure_cap;
     let alarm = ctx.threshold - spec.detection_margin_sigma * ctx.noise_sigma;
-    let cost = |p: Vec2, s: f64| {
-        let e = ctx.network.total_energy_at(p, s);
-        if e >= alarm { DETECTION_PENALTY * e.min(cap) } else { e.min(cap) }
-    };
+    let weigh = |e: f64| if e >= alarm { DETECTION_PENALTY * e.min(cap) } else { e.min(cap) };
+    let cost = |p: Vec2, s: f64| weigh(ctx.network.total_energy_at(p, s));
+    // The cost rises with E_tot, so the floor of E_tot over a window gives the cost's.
+    let floor = |p: Vec2, ta: f64, tb: f64| weigh(ctx.network.energy_floor(p, ta, tb));
     let region = ctx.region;
     let attempt = |clearance: f64| {
         let blocked = |p: Vec2| {
@@ -269,11 +270,12 @@ pub fn plan(
                 || region.boundary_distance(p) < clearance
                 || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
         };
-        let problem = SpaceTimeProblem {
+        let problem = |h: f64| SpaceTimeProblem {
             lattice: Lattice::covering(region, h),
             blocked: &blocked,
             cost: &cost,
             power: None,
+            cost_floor: Some(&floor),
             speed: ctx.speed,
             t0: t,
             t_max: ctx.t_max,
@@ -282,7 +284,11 @@ pub fn plan(
             goal_tolerance: ctx.goal_tolerance,
             time_refinement: DEFAULT_TIME_REFINEMENT,
         };
-        solve(&problem).ok()
+        // The solve at 2h first: its cost (with a margin) bounds the labels of the one at h,
+        // which then expands far fewer; the path is the unbounded solve's all the same
+        // (`solve_below` falls back to it when nothing lies below the bound).
+        let bound = solve(&problem(2.0 * h)).map_or(f64::INFINITY, |coarse| coarse.cost * BOUND_MARGIN);
+        solve_below(&problem(h), bound).ok()
     };
     // Less clearance only when the full one leaves no path in time.
     let clearance = km_to_m(spec.clearance_km);

@@ -152,6 +152,25 @@ impl SensorNetwork {
     }
 }
 
+impl SensorNetwork {
+    /// A floor of the noise-free E_tot at `q` over the times `[ta, tb]`: no
+    /// more than E_tot(q, t) at any t in the window (for the solvers' pruning).
+    /// Each power-law sensor counts at its farthest from `q` over the window
+    /// (its law falls with distance); a sensor of another model counts 0, as
+    /// nothing is known of its shape.
+    pub fn energy_floor(&self, q: Vec2, ta: f64, tb: f64) -> f64 {
+        self.sensors
+            .iter()
+            .map(|s| match s.model.power_law() {
+                Some(law) => {
+                    super::SensorModel::energy(&law, Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0))
+                }
+                None => 0.0,
+            })
+            .sum()
+    }
+}
+
 impl SensorSnapshot<'_> {
     /// Sensor positions at the snapshot's time.
     pub fn positions(&self) -> &[Vec2] {

@@ -44,6 +44,23 @@ impl SensorTrajectory {
         }
     }
 
+    /// The largest squared distance from `q` to the sensor over `[ta, tb]`, m².
+    /// The distance to a point moving on a straight line is convex in time,
+    /// so on every straight piece it is largest at one of the piece's ends:
+    /// the window's ends and the waypoints inside it.
+    pub fn farthest_squared(&self, q: Vec2, ta: f64, tb: f64) -> f64 {
+        let d2 = |t: f64| (q - self.position(t)).norm_squared();
+        match self {
+            SensorTrajectory::Fixed(p) => (q - p).norm_squared(),
+            SensorTrajectory::Linear { .. } => d2(ta).max(d2(tb)),
+            SensorTrajectory::Waypoints(points) => points
+                .iter()
+                .filter(|(t, _)| *t > ta && *t < tb)
+                .map(|(_, p)| (q - p).norm_squared())
+                .fold(d2(ta).max(d2(tb)), f64::max),
+        }
+    }
+
     /// Waypoints that reproduce the trajectory exactly by linear
     /// interpolation over `[t0, tf]` (what sensors.csv records).
     pub fn waypoints_over(&self, t0: f64, tf: f64) -> Vec<(f64, Vec2)> {
@@ -63,6 +80,33 @@ impl SensorTrajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_farthest_distance_over_a_window_bounds_every_time_in_it() {
+        let q = Vec2::new(3.0, 4.0);
+        let paths = [
+            SensorTrajectory::Fixed(Vec2::new(-1.0, 2.0)),
+            SensorTrajectory::Linear { origin: Vec2::new(0.0, 0.0), velocity: Vec2::new(0.5, 0.1), t_ref: 2.0 },
+            SensorTrajectory::Waypoints(vec![
+                (1.0, Vec2::new(0.0, 0.0)),
+                (4.0, Vec2::new(9.0, 4.0)),
+                (6.0, Vec2::new(-5.0, 4.0)),
+            ]),
+        ];
+        for tr in &paths {
+            for (ta, tb) in [(0.0, 10.0), (2.0, 5.0), (4.5, 4.5), (7.0, 9.0)] {
+                let far = tr.farthest_squared(q, ta, tb);
+                // Every 1/1000 of the window, and the waypoints' own times in it.
+                let times = (0..=1000).map(|i| ta + (tb - ta) * i as f64 / 1000.0).chain([4.0, 6.0]);
+                let sampled = times
+                    .filter(|t| (ta..=tb).contains(t))
+                    .map(|t| (q - tr.position(t)).norm_squared())
+                    .fold(0.0, f64::max);
+                assert!(far >= sampled * (1.0 - 1e-12), "{tr:?} [{ta}, {tb}]: {far} < {sampled}");
+                assert!(far <= sampled * (1.0 + 1e-6) + 1e-12, "{tr:?} [{ta}, {tb}]: {far} is not attained");
+            }
+        }
+    }
 
     #[test]
     fn waypoints_interpolate_and_hold() {

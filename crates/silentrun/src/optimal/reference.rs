@@ -225,7 +225,6 @@ pub fn vehicle_optimum_with_bound(
     v: &ReferenceVehicle,
     o: ReferenceOptions,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
-    // Independent solves: side by side.
     // The coarse solve first: its cost bounds the fine one's labels (the fine
     // solve's result is the same, see [`vehicle_optimum_below`]).
     // The bound is the coarse grid's own optimum (not its polished path's cost, which is lower

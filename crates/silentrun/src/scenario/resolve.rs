@@ -18,8 +18,8 @@ const MAX_ATTEMPTS: usize = 100_000;
 /// Least distance between two drawn starts, or two drawn goals, km.
 const MIN_VEHICLE_SPACING_KM: f64 = 1.0;
 
-/// Interval of the quiet-goal check, s.
-const QUIET_GOAL_STEP_S: f64 = 300.0;
+/// Interval of the quiet-start and quiet-goal checks, s.
+const QUIET_STEP_S: f64 = 300.0;
 
 /// Least gap between two drawn obstacles, km.
 const MIN_OBSTACLE_GAP_KM: f64 = 1.0;
@@ -121,26 +121,28 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
         // than half the threshold at t0 (noise-free).
         let network = SensorNetwork::new(out.sensors.list.iter().map(SensorSpec::to_sensor).collect());
         let at_start = network.snapshot(spec.time.start_s);
+        // Below θ/2 at `p` from `from` to `until`, checked every QUIET_STEP_S (the sensors move
+        // < 0.2 km in that time).
+        let stays_quiet = |p: [f64; 2], from: f64, until: f64| {
+            let checks = ((until - from) / QUIET_STEP_S).ceil() as usize;
+            (0..=checks).all(|i| {
+                let t = (from + i as f64 * QUIET_STEP_S).min(until);
+                network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
+            })
+        };
+        // With quiet_start_s, the start stays so for a while after t0 too.
         let quiet_start_until = (spec.time.start_s + r.quiet_start_s).min(spec.time.end_s);
         let quiet = |p: [f64; 2]| {
             at_start.total_energy(km(p)) < 0.5 * spec.detection.threshold
-                && (1..=((quiet_start_until - spec.time.start_s) / QUIET_GOAL_STEP_S).ceil() as usize).all(|i| {
-                    let t = (spec.time.start_s + i as f64 * QUIET_GOAL_STEP_S).min(quiet_start_until);
-                    network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
-                })
+                && (quiet_start_until <= spec.time.start_s
+                    || stays_quiet(p, (spec.time.start_s + QUIET_STEP_S).min(quiet_start_until), quiet_start_until))
         };
         // ... and it can arrive undetected: its goal stays below θ/2 from the
-        // earliest time it could be reached (straight at full speed) to tf
-        // (checked every QUIET_GOAL_STEP_S; the sensors move < 0.2 km in that time).
+        // earliest time it could be reached (straight at full speed) to tf.
         let speed = out.vehicles.speed_mps;
         let quiet_goal = |p: [f64; 2], distance_km: f64| {
             let earliest = (spec.time.start_s + km_to_m(distance_km) / speed).min(spec.time.end_s);
-            let checks = ((spec.time.end_s - earliest) / QUIET_GOAL_STEP_S).ceil() as usize;
-            !r.quiet_goals
-                || (0..=checks).all(|i| {
-                    let t = (earliest + i as f64 * QUIET_GOAL_STEP_S).min(spec.time.end_s);
-                    network.total_energy_at(km(p), t) < 0.5 * spec.detection.threshold
-                })
+            !r.quiet_goals || stays_quiet(p, earliest, spec.time.end_s)
         };
         // Why draws were rejected, rule by rule, so that a failure names the
         // rule that bit and its own fix (not a generic "lower the distances").

@@ -3,9 +3,9 @@
 //! Every sum goes through the fused kernel ([`super::kernel`]) for the sensors
 //! it fuses, and through the sensors' trait objects for the rest.
 
-use super::Sensor;
 use super::index::{ErrorBound, SensorIndex};
 use super::kernel::{KernelPositions, SensorKernel};
+use super::{Sensor, SensorModel};
 use crate::geometry::Vec2;
 
 /// The n sensors of the network.
@@ -150,9 +150,7 @@ impl SensorNetwork {
         }
         e
     }
-}
 
-impl SensorNetwork {
     /// A floor of the noise-free E_tot at `q` over the times `[ta, tb]`: no
     /// more than E_tot(q, t) at any t in the window (for the solvers' pruning).
     /// Each power-law sensor counts at its farthest from `q` over the window
@@ -162,9 +160,7 @@ impl SensorNetwork {
         self.sensors
             .iter()
             .map(|s| match s.model.power_law() {
-                Some(law) => {
-                    super::SensorModel::energy(&law, Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0))
-                }
+                Some(law) => law.energy(Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0)),
                 None => 0.0,
             })
             .sum()

@@ -4,8 +4,8 @@
 //! panic otherwise).
 //!
 //! * [`fast_marching`] / [`fast_marching_from_nodes`]: Sethian's fast marching
-//!   method, first or second order ([`Order`]), with a binary heap and lazy
-//!   deletion. Single threaded.
+//!   method, first or second order ([`Order`]), over an indexed 4-ary heap
+//!   (one entry per trial node). Single threaded.
 //! * [`dijkstra`]: shortest paths on the 8- or 16-connected node graph, a
 //!   cross-check with a known metrication bias.
 //! * [`descend`]: the minimum-exposure path itself, by steepest descent on the
@@ -17,6 +17,13 @@
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+
+mod front;
+mod pages;
+
+use bytemuck::{Pod, Zeroable};
+use front::{ABSENT, Front};
+use pages::Buffer;
 
 use super::{Arrival, CostGrid};
 use crate::geometry::{Grid, Lattice, Vec2};
@@ -51,12 +58,6 @@ const SOURCE_GAMMA: f64 = 0.1;
 const SOURCE_MIN_CELLS: f64 = 4.0;
 /// Largest radius of the initialised disk, in node spacings.
 const SOURCE_MAX_CELLS: f64 = 32.0;
-
-// Node states of the marcher.
-const FAR: u8 = 0;
-const TRIAL: u8 = 1;
-const ACCEPTED: u8 = 2;
-const BLOCKED: u8 = 3;
 
 /// Blocked border around the padded working grid: two layers, so that the
 /// second-order stencil never needs a bounds check.
@@ -102,44 +103,67 @@ impl Ord for HeapItem {
     }
 }
 
+/// One node of the padded working grid.
+///
+/// The sign of `t` is the node's state, so that the update reads one array:
+/// `t ≥ 0` (`+0.0` included) is an accepted, final value; a negative `t` is
+/// minus a trial value, and `−∞` a node not reached yet. Impassable and
+/// padding nodes have `ch = ∞`: no update lowers them, so they stay at `−∞`.
+#[derive(Clone, Copy, Pod, Zeroable)]
+#[repr(C)]
+struct Node {
+    t: f64,
+    /// `c·h`.
+    ch: f64,
+}
+
+impl Node {
+    /// The accepted value, `∞` when not accepted.
+    #[inline(always)]
+    fn accepted(self) -> f64 {
+        if self.t.is_sign_positive() { self.t } else { f64::INFINITY }
+    }
+}
+
 /// The fast-marching state on a padded copy of the grid.
-struct Marcher {
+struct Marcher<'a> {
     nx: usize,
     ny: usize,
     /// Padded row length.
     w: usize,
-    /// `c·h` per padded node (`INFINITY` for impassable and padding nodes).
-    ch: Vec<f64>,
-    t: Vec<f64>,
-    status: Vec<u8>,
-    heap: BinaryHeap<HeapItem>,
+    nodes: &'a mut [Node],
+    front: Front<'a>,
     second: bool,
 }
 
-impl Marcher {
-    fn new(grid: &CostGrid, order: Order) -> Self {
+/// Runs `f` on a marcher over `grid`, its working arrays allocated for the call.
+fn with_marcher<R>(grid: &CostGrid, order: Order, f: impl FnOnce(&mut Marcher<'_>) -> R) -> R {
+    let len = (grid.nx() + 2 * PAD) * (grid.ny() + 2 * PAD);
+    let mut nodes = Buffer::filled(len, Node { t: f64::NEG_INFINITY, ch: f64::INFINITY });
+    let mut slots = Buffer::filled(len, ABSENT);
+    let mut m = Marcher::new(grid, order, nodes.as_mut_slice(), slots.as_mut_slice());
+    f(&mut m)
+}
+
+impl<'a> Marcher<'a> {
+    /// `nodes` and `slots` are the padded grid's length, filled with
+    /// impassable nodes and [`ABSENT`].
+    fn new(grid: &CostGrid, order: Order, nodes: &'a mut [Node], slots: &'a mut [u32]) -> Self {
         let (nx, ny, h) = (grid.nx(), grid.ny(), grid.lattice().h());
         let cost = grid.as_slice();
         let w = nx + 2 * PAD;
-        let hgt = ny + 2 * PAD;
-        let len = w * hgt;
-        assert!(len < u32::MAX as usize, "grid too large for u32 node indices");
-        let mut ch = vec![f64::INFINITY; len];
-        let mut status = vec![BLOCKED; len];
         for j in 0..ny {
             let src = &cost[j * nx..(j + 1) * nx];
             let row = (j + PAD) * w + PAD;
-            for (i, &c) in src.iter().enumerate() {
-                // NaN and non-positive costs are treated as impassable / invalid:
+            for (node, &c) in nodes[row..row + nx].iter_mut().zip(src) {
+                // NaN and negative costs are treated as impassable / invalid:
                 // only finite, non-negative costs are marched over.
                 if c.is_finite() && c >= 0.0 {
-                    ch[row + i] = c * h;
-                    status[row + i] = FAR;
+                    node.ch = c * h;
                 }
             }
         }
-        let heap = BinaryHeap::with_capacity(8 * (nx + ny) + 16);
-        Self { nx, ny, w, ch, t: vec![f64::INFINITY; len], status, heap, second: order == Order::Second }
+        Self { nx, ny, w, nodes, front: Front::new(slots), second: order == Order::Second }
     }
 
     #[inline]
@@ -147,37 +171,36 @@ impl Marcher {
         (j + PAD) * self.w + i + PAD
     }
 
+    /// Freezes `t ≥ 0` at node `k`.
+    fn accept(&mut self, k: usize, t: f64) {
+        self.nodes[k].t = t;
+    }
+
+    /// Makes `t ≥ 0` the trial value of node `k` if it is lower than its own.
+    fn offer(&mut self, k: usize, t: f64) {
+        let node = &mut self.nodes[k];
+        if node.t.is_sign_negative() && node.ch.is_finite() && t < -node.t {
+            node.t = -t;
+            self.front.insert_or_lower(k, t);
+        }
+    }
+
     /// Upwind term along one axis (stride `s`): `(α², v)` such that the
     /// one-sided difference is `α (T − v)/h`; `α² = 0` when no neighbour along
     /// the axis is accepted.
     #[inline(always)]
     fn axis(&self, k: usize, s: usize) -> (f64, f64) {
-        let st = &self.status;
-        let t = &self.t;
-        let l = k - s;
-        let r = k + s;
-        let la = st[l] == ACCEPTED;
-        let ra = st[r] == ACCEPTED;
-        let (n1, left) = match (la, ra) {
-            (true, true) => {
-                if t[l] <= t[r] {
-                    (l, true)
-                } else {
-                    (r, false)
-                }
-            }
-            (true, false) => (l, true),
-            (false, true) => (r, false),
-            (false, false) => return (0.0, f64::INFINITY),
-        };
-        let t1 = t[n1];
+        let n = &self.nodes;
+        let (l, r) = (n[k - s].accepted(), n[k + s].accepted());
+        // The nearer upwind neighbour, and the one beyond it.
+        let (t1, far) = if l <= r { (l, k - 2 * s) } else { (r, k + 2 * s) };
+        if t1 == f64::INFINITY {
+            return (0.0, f64::INFINITY);
+        }
         if self.second {
-            let n2 = if left { n1 - s } else { n1 + s };
-            if st[n2] == ACCEPTED {
-                let t2 = t[n2];
-                if t2 <= t1 {
-                    return (2.25, (4.0 * t1 - t2) / 3.0);
-                }
+            let t2 = n[far].accepted();
+            if t2 <= t1 {
+                return (2.25, (4.0 * t1 - t2) / 3.0);
             }
         }
         (1.0, t1)
@@ -186,7 +209,7 @@ impl Marcher {
     /// The upwind eikonal update of node `k` from its accepted neighbours.
     #[inline(always)]
     fn solve(&self, k: usize) -> f64 {
-        let f = self.ch[k];
+        let f = self.nodes[k].ch;
         let (ax, vx) = self.axis(k, 1);
         let (ay, vy) = self.axis(k, self.w);
         if ax > 0.0 && ay > 0.0 {
@@ -215,35 +238,33 @@ impl Marcher {
     fn relax_neighbours(&mut self, k: usize) {
         let w = self.w;
         for nb in [k - 1, k + 1, k - w, k + w] {
-            if self.status[nb] <= TRIAL {
+            let node = self.nodes[nb];
+            // Trial or not reached, and passable.
+            if node.t.is_sign_negative() && node.ch.is_finite() {
                 let nt = self.solve(nb);
-                if nt < self.t[nb] {
-                    self.t[nb] = nt;
-                    self.status[nb] = TRIAL;
-                    self.heap.push(HeapItem::new(nt, nb));
+                if nt < -node.t {
+                    self.nodes[nb].t = -nt;
+                    self.front.insert_or_lower(nb, nt);
                 }
             }
         }
     }
 
     fn march(&mut self) {
-        while let Some(item) = self.heap.pop() {
-            let k = item.idx as usize;
-            // Lazy deletion: a node is pushed again whenever its value drops;
-            // only the first (smallest) entry counts.
-            if self.status[k] == ACCEPTED {
-                continue;
-            }
-            self.status[k] = ACCEPTED;
+        // The front holds one entry per trial node, so every pop is final.
+        while let Some(k) = self.front.pop() {
+            let t = -self.nodes[k].t;
+            self.accept(k, t);
             self.relax_neighbours(k);
         }
     }
 
-    fn into_arrival(self, grid: &CostGrid) -> Arrival {
+    /// The accepted values (`INFINITY` where none), shifted by `offset`.
+    fn arrival(&self, grid: &CostGrid, offset: f64) -> Arrival {
         let mut t = Vec::with_capacity(self.nx * self.ny);
         for j in 0..self.ny {
             let row = self.pidx(0, j);
-            t.extend_from_slice(&self.t[row..row + self.nx]);
+            t.extend(self.nodes[row..row + self.nx].iter().map(|n| n.accepted() + offset));
         }
         Grid::from_vec(*grid.lattice(), t)
     }
@@ -396,23 +417,21 @@ fn point_source_init(grid: &CostGrid, sources: &[Vec2]) -> Vec<(usize, f64)> {
 /// (no error is raised). Impassable nodes (infinite, NaN or negative cost)
 /// are never accepted (their T stays `INFINITY`) and never enter an update;
 /// regions cut off from every source stay `INFINITY`. Single threaded,
-/// O(N log N) with a binary heap and lazy deletion.
+/// O(N log N) with a 4-ary heap holding one entry per trial node.
 pub fn fast_marching(grid: &CostGrid, sources: &[Vec2], order: Order) -> Arrival {
-    let mut m = Marcher::new(grid, order);
     let init = point_source_init(grid, sources);
-    let nx = grid.nx();
-    let mut frozen = Vec::with_capacity(init.len());
-    for &(k, t) in &init {
-        let pk = m.pidx(k % nx, k / nx);
-        m.t[pk] = t;
-        m.status[pk] = ACCEPTED;
-        frozen.push(pk);
-    }
-    for pk in frozen {
-        m.relax_neighbours(pk);
-    }
-    m.march();
-    m.into_arrival(grid)
+    with_marcher(grid, order, |m| {
+        let nx = grid.nx();
+        let frozen: Vec<usize> = init.iter().map(|&(k, _)| m.pidx(k % nx, k / nx)).collect();
+        for (&pk, &(_, t)) in frozen.iter().zip(&init) {
+            m.accept(pk, t);
+        }
+        for &pk in &frozen {
+            m.relax_neighbours(pk);
+        }
+        m.march();
+        m.arrival(grid, 0.0)
+    })
 }
 
 /// Fast marching from seed nodes `(i, j, T₀)`, e.g. every node of column 0
@@ -422,21 +441,18 @@ pub fn fast_marching(grid: &CostGrid, sources: &[Vec2], order: Order) -> Arrival
 /// Seeds outside the grid, on impassable nodes or with a non-finite `T₀` are
 /// ignored.
 pub fn fast_marching_from_nodes(grid: &CostGrid, seeds: &[(usize, usize, f64)], order: Order) -> Arrival {
-    let mut m = Marcher::new(grid, order);
-    for &(i, j, t0) in seeds {
-        if i >= grid.nx() || j >= grid.ny() || !t0.is_finite() {
-            continue;
+    let valid = |&&(i, j, t0): &&(usize, usize, f64)| i < grid.nx() && j < grid.ny() && t0.is_finite();
+    // The marcher holds values ≥ 0: negative seed values are marched shifted up
+    // by the lowest one and shifted back at the end.
+    let offset = seeds.iter().filter(valid).map(|s| s.2).fold(0.0, f64::min);
+    with_marcher(grid, order, |m| {
+        for &(i, j, t0) in seeds.iter().filter(valid) {
+            let pk = m.pidx(i, j);
+            m.offer(pk, t0 - offset);
         }
-        let pk = m.pidx(i, j);
-        if m.status[pk] == BLOCKED || t0 >= m.t[pk] {
-            continue;
-        }
-        m.t[pk] = t0;
-        m.status[pk] = TRIAL;
-        m.heap.push(HeapItem::new(t0, pk));
-    }
-    m.march();
-    m.into_arrival(grid)
+        m.march();
+        m.arrival(grid, offset)
+    })
 }
 
 /// Dijkstra on the node graph, a cross-check for [`fast_marching`].
@@ -1061,6 +1077,23 @@ mod tests {
         let empty = CostGrid::from_vec(Lattice::new(0, 0, Vec2::zeros(), 1.0), vec![]);
         assert!(fast_marching(&empty, &[Vec2::zeros()], Order::Second).as_slice().is_empty());
         assert!(dijkstra(&empty, &[Vec2::zeros()], Connectivity::Eight).as_slice().is_empty());
+    }
+
+    /// The marcher holds values ≥ 0 only: seeds below 0 are marched shifted and
+    /// come back shifted, the same field as the seeds made non-negative.
+    #[test]
+    fn negative_seed_values_shift_the_whole_field() {
+        let grid = unit_grid(41);
+        for order in [Order::First, Order::Second] {
+            let seeds =
+                |t0: f64| -> Vec<(usize, usize, f64)> { (0..41).map(|j| (0, j, t0 + 0.01 * j as f64)).collect() };
+            let shifted = fast_marching_from_nodes(&grid, &seeds(-5.0), order);
+            let plain = fast_marching_from_nodes(&grid, &seeds(0.0), order);
+            for (a, b) in shifted.as_slice().iter().zip(plain.as_slice()) {
+                assert!((a - (b - 5.0)).abs() < 1e-12, "{order:?}: {a} against {b} - 5");
+            }
+            assert_eq!(shifted.at(0, 0), -5.0);
+        }
     }
 
     /// Timing of the eikonal solve against scikit-fmm (scripts/bench_skfmm.py):

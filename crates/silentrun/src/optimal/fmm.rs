@@ -173,11 +173,16 @@ impl<'a> Marcher<'a> {
 
     /// Freezes `t ≥ 0` at node `k`.
     fn accept(&mut self, k: usize, t: f64) {
-        self.nodes[k].t = t;
+        debug_assert!(t >= 0.0);
+        // `abs`: a −0.0 from the caller would read as "not accepted".
+        self.nodes[k].t = t.abs();
     }
 
     /// Makes `t ≥ 0` the trial value of node `k` if it is lower than its own.
     fn offer(&mut self, k: usize, t: f64) {
+        debug_assert!(t >= 0.0);
+        // `abs`: −0.0 stored negated would read as an accepted +0.0.
+        let t = t.abs();
         let node = &mut self.nodes[k];
         if node.t.is_sign_negative() && node.ch.is_finite() && t < -node.t {
             node.t = -t;
@@ -1094,6 +1099,11 @@ mod tests {
             }
             assert_eq!(shifted.at(0, 0), -5.0);
         }
+        // A seed of −0.0 is a seed of 0 (the marcher keeps a node's state in its value's sign).
+        let a = fast_marching_from_nodes(&grid, &[(20, 20, -0.0)], Order::Second);
+        let b = fast_marching_from_nodes(&grid, &[(20, 20, 0.0)], Order::Second);
+        assert_eq!(a.as_slice(), b.as_slice());
+        assert!(a.as_slice().iter().all(|t| t.is_finite()));
     }
 
     /// Timing of the eikonal solve against scikit-fmm (scripts/bench_skfmm.py):

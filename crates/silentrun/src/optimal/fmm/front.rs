@@ -13,18 +13,27 @@
 /// No entry for the node (the value to fill a slot array with).
 pub(super) const ABSENT: u32 = u32::MAX;
 
-/// The front's ordering key of `(t, node)`: `t` rounded to `f32` in the high
-/// word (for `t ≥ 0`, the bits of an `f32` order as integers), the node in the
-/// low word (ties, within 6·10⁻⁸ relative, are taken in node order).
+/// Bits of the node index in a key: fronts of up to 2³¹ nodes.
+const NODE_BITS: u32 = 31;
+
+/// Largest number of nodes a front can hold.
+pub(super) const MAX_NODES: usize = 1 << NODE_BITS;
+
+/// The front's ordering key of `(t, node)`, for `t ≥ 0`: the high 33 bits of
+/// `t`'s IEEE pattern below the (zero) sign bit — all 11 exponent bits and 22
+/// of the mantissa, so the whole range of `f64` at a resolution of 2⁻²² — and
+/// the node in the low 31 bits. For non-negative floats the bit patterns order
+/// as integers, so keys order as the values do; values within 2.4·10⁻⁷
+/// relative of each other are taken in node order.
 #[inline(always)]
 fn key(t: f64, node: u32) -> u64 {
-    debug_assert!(t >= 0.0);
-    (u64::from((t as f32).to_bits()) << 32) | u64::from(node)
+    debug_assert!(t >= 0.0 && (node as usize) < MAX_NODES);
+    ((t.to_bits() >> (63 - 33)) << NODE_BITS) | u64::from(node)
 }
 
 #[inline(always)]
 fn node_of(key: u64) -> u32 {
-    key as u32
+    (key & ((1 << NODE_BITS) - 1)) as u32
 }
 
 /// Trial nodes by increasing value.
@@ -37,7 +46,7 @@ pub(super) struct Front<'a> {
 impl<'a> Front<'a> {
     /// An empty front over the nodes of `slot`, which must all be [`ABSENT`].
     pub(super) fn new(slot: &'a mut [u32]) -> Self {
-        assert!(slot.len() < ABSENT as usize, "grid too large for u32 node indices");
+        assert!(slot.len() <= MAX_NODES, "fast marching: grids of more than 2³¹ nodes are not supported");
         debug_assert!(slot.iter().all(|&s| s == ABSENT));
         Self { heap: Vec::with_capacity(1024), slot }
     }
@@ -149,12 +158,23 @@ mod tests {
             } else if let Some(node) = front.pop() {
                 let t = value[node].take().expect("popped a node that has no entry");
                 let min = value.iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
-                assert!((t as f32) <= (min as f32), "round {round}: popped {t}, {min} is waiting");
+                assert!(key(t, 0) <= key(min, 0), "round {round}: popped {t}, {min} is waiting");
+                assert!(t <= min * (1.0 + 2f64.powi(-21)), "round {round}: popped {t}, {min} is waiting");
                 popped.push(t);
             } else {
                 assert!(value.iter().all(Option::is_none));
             }
         }
         assert!(popped.len() > 1000);
+    }
+
+    /// Keys order as the values over the whole range of `f64`.
+    #[test]
+    fn keys_order_as_the_values_do() {
+        let values = [0.0, 1e-300, 1e-30, 0.5, 1.0, 1.0 + 1e-6, 3.0, 1e30, 1e300, f64::MAX];
+        for w in values.windows(2) {
+            assert!(key(w[0], 7) < key(w[1], 3), "{} against {}", w[0], w[1]);
+        }
+        assert_eq!(node_of(key(2.5, (MAX_NODES - 1) as u32)), (MAX_NODES - 1) as u32);
     }
 }

@@ -8,6 +8,7 @@
 //! (`scripts/verify_metrics.py`).
 
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -314,15 +315,34 @@ pub struct SweepRecord {
 }
 
 /// The CSV text of `rows`, with a header line.
-/// Writes `rows` as CSV (header first) to `out`, as it goes: the same bytes
-/// as [`to_csv`] without the text whole in memory (a run's trajectories are
-/// ~10 MB; building them first cost page faults and a copy).
-pub fn write_csv<T: Serialize>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
-    let mut w = csv::WriterBuilder::new().from_writer(out);
-    for r in rows {
-        w.serialize(r).map_err(std::io::Error::other)?;
+/// Rows per chunk that [`write_csv`] formats on one thread.
+const CSV_CHUNK_ROWS: usize = 2048;
+/// Chunks [`write_csv`] formats at once: the text held in memory stays near
+/// 16 × 2048 rows (≈ 4 MB of a run's trajectories), however long the file.
+const CSV_BATCH_CHUNKS: usize = 16;
+
+/// Writes `rows` as CSV (header first) to `out`: the same bytes as
+/// [`to_csv`] without the text whole in memory (a run's trajectories are
+/// ~10 MB; building them first cost page faults and a copy). Chunks of rows
+/// are formatted in parallel and written in order — the trajectories are
+/// the longest file of a run and were its slowest step on one thread.
+pub fn write_csv<T: Serialize + Sync>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
+    let format = |(first, chunk): (bool, &[T])| -> std::io::Result<Vec<u8>> {
+        // The csv writer emits the header before its first record: only the file's first chunk has one.
+        let mut w = csv::WriterBuilder::new().has_headers(first).from_writer(Vec::with_capacity(chunk.len() * 160));
+        for r in chunk {
+            w.serialize(r).map_err(std::io::Error::other)?;
+        }
+        w.into_inner().map_err(|e| std::io::Error::other(e.to_string()))
+    };
+    for (b, batch) in rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).enumerate() {
+        let texts: Vec<std::io::Result<Vec<u8>>> =
+            batch.par_chunks(CSV_CHUNK_ROWS).enumerate().map(|(c, chunk)| format((b == 0 && c == 0, chunk))).collect();
+        for text in texts {
+            out.write_all(&text?)?;
+        }
     }
-    w.flush()
+    out.flush()
 }
 
 /// The rows as CSV text, header first.
@@ -392,6 +412,30 @@ pub fn from_csv<T: DeserializeOwned>(text: &str, header: &str, file: &str) -> Re
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    /// The parallel chunked writer gives `to_csv`'s bytes at every size around
+    /// its chunk and batch boundaries, whatever the thread count.
+    #[test]
+    fn write_csv_is_to_csv_in_chunks() {
+        #[derive(Serialize)]
+        struct Row {
+            i: usize,
+            x: f64,
+            name: &'static str,
+        }
+        let rows: Vec<Row> =
+            (0..CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS * 2 + 3).map(|i| Row { i, x: i as f64 / 7.0, name: "a,b" }).collect();
+        let big = CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS;
+        for n in [0, 1, CSV_CHUNK_ROWS - 1, CSV_CHUNK_ROWS, CSV_CHUNK_ROWS + 1, big, big + 1, rows.len()] {
+            let expected = to_csv(&rows[..n]);
+            for threads in [1, 3] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut out = Vec::new();
+                pool.install(|| write_csv(&mut out, &rows[..n])).unwrap();
+                assert_eq!(String::from_utf8(out).unwrap(), expected, "{n} rows, {threads} threads");
+            }
+        }
+    }
 
     /// `at_file_precision` is what writing and reading the file gives, for rows of every kind.
     #[test]

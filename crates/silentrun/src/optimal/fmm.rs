@@ -123,6 +123,12 @@ impl Node {
     fn accepted(self) -> f64 {
         if self.t.is_sign_positive() { self.t } else { f64::INFINITY }
     }
+
+    /// Whether an update may still lower the node: trial or not reached, and passable.
+    #[inline(always)]
+    fn open(self) -> bool {
+        self.t.is_sign_negative() && self.ch.is_finite()
+    }
 }
 
 /// The fast-marching state on a padded copy of the grid.
@@ -178,13 +184,15 @@ impl<'a> Marcher<'a> {
         self.nodes[k].t = t.abs();
     }
 
-    /// Makes `t ≥ 0` the trial value of node `k` if it is lower than its own.
+    /// Makes `t ≥ 0` the trial value of node `k` if the node is open and `t`
+    /// is lower than its own.
+    #[inline(always)]
     fn offer(&mut self, k: usize, t: f64) {
         debug_assert!(t >= 0.0);
         // `abs`: −0.0 stored negated would read as an accepted +0.0.
         let t = t.abs();
         let node = &mut self.nodes[k];
-        if node.t.is_sign_negative() && node.ch.is_finite() && t < -node.t {
+        if node.open() && t < -node.t {
             node.t = -t;
             self.front.insert_or_lower(k, t);
         }
@@ -243,14 +251,9 @@ impl<'a> Marcher<'a> {
     fn relax_neighbours(&mut self, k: usize) {
         let w = self.w;
         for nb in [k - 1, k + 1, k - w, k + w] {
-            let node = self.nodes[nb];
-            // Trial or not reached, and passable.
-            if node.t.is_sign_negative() && node.ch.is_finite() {
+            if self.nodes[nb].open() {
                 let nt = self.solve(nb);
-                if nt < -node.t {
-                    self.nodes[nb].t = -nt;
-                    self.front.insert_or_lower(nb, nt);
-                }
+                self.offer(nb, nt);
             }
         }
     }

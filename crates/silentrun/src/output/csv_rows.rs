@@ -314,7 +314,6 @@ pub struct SweepRecord {
     pub pareto: bool,
 }
 
-/// The CSV text of `rows`, with a header line.
 /// Rows per chunk that [`write_csv`] formats on one thread.
 const CSV_CHUNK_ROWS: usize = 2048;
 /// Chunks [`write_csv`] formats at once: the text held in memory stays near
@@ -327,7 +326,7 @@ const CSV_BATCH_CHUNKS: usize = 16;
 /// are formatted in parallel and written in order — the trajectories are
 /// the longest file of a run and were its slowest step on one thread.
 pub fn write_csv<T: Serialize + Sync>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
-    let format = |(first, chunk): (bool, &[T])| -> std::io::Result<Vec<u8>> {
+    let format = |first: bool, chunk: &[T]| -> std::io::Result<Vec<u8>> {
         // The csv writer emits the header before its first record: only the file's first chunk has one.
         let mut w = csv::WriterBuilder::new().has_headers(first).from_writer(Vec::with_capacity(chunk.len() * 160));
         for r in chunk {
@@ -337,7 +336,7 @@ pub fn write_csv<T: Serialize + Sync>(out: &mut dyn std::io::Write, rows: &[T]) 
     };
     for (b, batch) in rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).enumerate() {
         let texts: Vec<std::io::Result<Vec<u8>>> =
-            batch.par_chunks(CSV_CHUNK_ROWS).enumerate().map(|(c, chunk)| format((b == 0 && c == 0, chunk))).collect();
+            batch.par_chunks(CSV_CHUNK_ROWS).enumerate().map(|(c, chunk)| format(b == 0 && c == 0, chunk)).collect();
         for text in texts {
             out.write_all(&text?)?;
         }

@@ -6,7 +6,7 @@
 //! pop is live), 8-byte entries, and a child scan without data-dependent
 //! branches (the pop's cost on a large front is mispredicted comparisons, not
 //! arithmetic). Measured on the 2048² analytic case, one thread (`silentrun
-//! bench --suite eikonal`, BENCHMARKS.md): 0.86–0.96 s with
+//! bench --suite eikonal`, BENCHMARKS.md): 0.84–0.96 s with
 //! `std::collections::BinaryHeap` and lazy deletion, 0.54–0.57 s with this
 //! queue and the one-array node state of the marcher.
 

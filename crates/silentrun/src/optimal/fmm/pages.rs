@@ -5,7 +5,7 @@
 //! jumps along a front that crosses every row, so its accesses spread over a
 //! few thousand 4 KiB pages at once, more than the TLB maps; 2 MiB pages cover
 //! the whole front. Measured on the 2048² analytic case, one thread: 0.54–0.57 s
-//! with ordinary pages, 0.40–0.42 s with huge pages (BENCHMARKS.md). The advice is
+//! with ordinary pages, 0.40–0.43 s with huge pages (BENCHMARKS.md). The advice is
 //! a hint: where it is refused, or off Linux, the pages are ordinary ones and
 //! only the speed differs.
 

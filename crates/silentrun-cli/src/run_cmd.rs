@@ -19,7 +19,7 @@ use silentrun::output::{CompareOutput, Existing, PROGRESS_DIR, ProgressStore, Ru
 use silentrun::planner::Strategy;
 use silentrun::registry::Registry;
 use silentrun::scenario::{DEFAULT_SCENARIO_NAME, ScenarioSpec, resolve_named};
-use silentrun::sim::{RunOutcome, TrajectoryLog, World, simulate};
+use silentrun::sim::{RunOutcome, World};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -120,12 +120,10 @@ pub fn write_run(
     let explicit = resolve_named(spec, run_index, file)?;
     let world = World::build_with(&explicit, current.field.clone())?;
     let strategy = world.strategy_in(&Registry::builtin())?;
-    let mut log = TrajectoryLog::default();
     let mut progress = RunProgress::new(&world, verbose);
-    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut (&mut log, &mut progress));
+    let simulated = RunOutput::simulate(world, strategy, run_index, file, &mut progress);
     progress.finish();
-    let outcome = outcome?;
-    let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
+    let (run, outcome) = simulated?;
     run.write(out)?;
     if verbose {
         print_run(&outcome, file, spec.seed, &current.notes, shown);

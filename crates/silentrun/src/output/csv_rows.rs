@@ -314,6 +314,78 @@ pub struct SweepRecord {
     pub pareto: bool,
 }
 
+/// A row that writes its own line of CSV: the bytes [`to_csv`] gives for
+/// it, without serde and the csv crate's per-byte quoting scan. Only for rows
+/// of numbers and flags, whose text never needs quoting (digits, `.`, `-`,
+/// `e`, `inf`, `NaN`): for those the csv crate's work per field (dispatch,
+/// scan, copy) cost as much as formatting the number.
+pub trait CsvRow: Sync {
+    /// The header line's fields, comma-separated (the serde field names).
+    const HEADER: &'static str;
+    /// Appends the row's fields and its `\n`.
+    fn write_row(&self, out: &mut Vec<u8>);
+}
+
+impl CsvRow for TrajectoryRecord {
+    const HEADER: &'static str = TRAJECTORY_HEADER;
+
+    fn write_row(&self, out: &mut Vec<u8>) {
+        use crate::output::number_text::{fixed_into, plain, scientific_into};
+        // Each field followed by its separator; the columns and their precisions are the
+        // `serialize_with` of the struct's fields (a test holds the two to the same bytes).
+        let fixed = |out: &mut Vec<u8>, v: f64, d: u32| {
+            fixed_into(out, v, d);
+            out.push(b',');
+        };
+        let opt = |out: &mut Vec<u8>, v: Option<f64>, d: u32| {
+            if let Some(v) = v {
+                fixed_into(out, v, d);
+            }
+            out.push(b',');
+        };
+        let sci = |out: &mut Vec<u8>, v: Option<f64>| {
+            if let Some(v) = v {
+                scientific_into(out, v, 6);
+            }
+            out.push(b',');
+        };
+        let int = |out: &mut Vec<u8>, n: usize| {
+            out.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+            out.push(b',');
+        };
+        let bit = |out: &mut Vec<u8>, b: bool| out.extend_from_slice(if b { b"1," } else { b"0," });
+        let r = self;
+        out.extend_from_slice(plain(r.t_s).as_bytes());
+        out.push(b',');
+        int(out, r.vehicle);
+        fixed(out, r.x_m, 3);
+        fixed(out, r.y_m, 3);
+        opt(out, r.lon_deg, 8);
+        opt(out, r.lat_deg, 8);
+        fixed(out, r.course_deg, 3);
+        fixed(out, r.ground_speed_mps, 4);
+        fixed(out, r.vx_mps, 5);
+        fixed(out, r.vy_mps, 5);
+        fixed(out, r.current_u_mps, 5);
+        fixed(out, r.current_v_mps, 5);
+        sci(out, Some(r.e_tot));
+        sci(out, r.e_noisy);
+        bit(out, r.detection);
+        bit(out, r.escaping);
+        int(out, r.known_obstacles);
+        bit(out, r.moving);
+        opt(out, r.rpm, 1);
+        opt(out, r.rudder_deg, 3);
+        opt(out, r.u_mps, 4);
+        opt(out, r.v_mps, 4);
+        opt(out, r.r_deg_s, 3);
+        // The last field ends the line.
+        if let Some(last) = out.last_mut() {
+            *last = b'\n';
+        }
+    }
+}
+
 /// Rows per chunk that [`write_csv`] formats on one thread.
 const CSV_CHUNK_ROWS: usize = 2048;
 /// Chunks [`write_csv`] formats at once: the text held in memory stays near
@@ -323,23 +395,48 @@ const CSV_BATCH_CHUNKS: usize = 16;
 /// Writes `rows` as CSV (header first) to `out`: the same bytes as
 /// [`to_csv`] without the text whole in memory (a run's trajectories are
 /// ~10 MB; building them first cost page faults and a copy). Chunks of rows
-/// are formatted in parallel and written in order — the trajectories are
-/// the longest file of a run and were its slowest step on one thread.
-pub fn write_csv<T: Serialize + Sync>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
-    let format = |first: bool, chunk: &[T]| -> std::io::Result<Vec<u8>> {
-        // The csv writer emits the header before its first record: only the file's first chunk has one.
-        let mut w = csv::WriterBuilder::new().has_headers(first).from_writer(Vec::with_capacity(chunk.len() * 160));
-        for r in chunk {
-            w.serialize(r).map_err(std::io::Error::other)?;
-        }
-        w.into_inner().map_err(|e| std::io::Error::other(e.to_string()))
+/// are formatted in parallel and written in order, the next batch formatted
+/// while one is written, into the buffers of the batch before (fresh ones
+/// would fault their pages in again) — the trajectories are the longest file
+/// of a run and were its slowest step on one thread.
+pub fn write_csv<T: CsvRow>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
+    let batches: Vec<&[T]> = rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).collect();
+    // Batch `b`'s text, one buffer per chunk, reusing `spare`'s buffers.
+    let format = |b: usize, spare: Vec<Vec<u8>>| -> Vec<Vec<u8>> {
+        let mut spare = spare;
+        spare.resize_with(batches[b].len().div_ceil(CSV_CHUNK_ROWS), Vec::new);
+        batches[b]
+            .par_chunks(CSV_CHUNK_ROWS)
+            .zip(spare)
+            .enumerate()
+            .map(|(c, (chunk, mut text))| {
+                text.clear();
+                text.reserve(chunk.len() * 160);
+                // As the csv writer: the header before the first record (none for no rows).
+                if b == 0 && c == 0 {
+                    text.extend_from_slice(T::HEADER.as_bytes());
+                    text.push(b'\n');
+                }
+                for r in chunk {
+                    r.write_row(&mut text);
+                }
+                text
+            })
+            .collect()
     };
-    for (b, batch) in rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).enumerate() {
-        let texts: Vec<std::io::Result<Vec<u8>>> =
-            batch.par_chunks(CSV_CHUNK_ROWS).enumerate().map(|(c, chunk)| format(b == 0 && c == 0, chunk)).collect();
-        for text in texts {
-            out.write_all(&text?)?;
-        }
+    let mut texts = if batches.is_empty() { Vec::new() } else { format(0, Vec::new()) };
+    let mut spare = Vec::new();
+    for b in 0..batches.len() {
+        let mut next = None;
+        let written = rayon::in_place_scope(|scope| {
+            if b + 1 < batches.len() {
+                let (format, next, spare) = (&format, &mut next, std::mem::take(&mut spare));
+                scope.spawn(move |_| *next = Some(format(b + 1, spare)));
+            }
+            texts.iter().try_for_each(|t| out.write_all(t))
+        });
+        written?;
+        spare = std::mem::replace(&mut texts, next.unwrap_or_default());
     }
     out.flush()
 }
@@ -412,36 +509,12 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// The parallel chunked writer gives `to_csv`'s bytes at every size around
-    /// its chunk and batch boundaries, whatever the thread count.
-    #[test]
-    fn write_csv_is_to_csv_in_chunks() {
-        #[derive(Serialize)]
-        struct Row {
-            i: usize,
-            x: f64,
-            name: &'static str,
-        }
-        let rows: Vec<Row> =
-            (0..CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS * 2 + 3).map(|i| Row { i, x: i as f64 / 7.0, name: "a,b" }).collect();
-        let big = CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS;
-        for n in [0, 1, CSV_CHUNK_ROWS - 1, CSV_CHUNK_ROWS, CSV_CHUNK_ROWS + 1, big, big + 1, rows.len()] {
-            let expected = to_csv(&rows[..n]);
-            for threads in [1, 3] {
-                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-                let mut out = Vec::new();
-                pool.install(|| write_csv(&mut out, &rows[..n])).unwrap();
-                assert_eq!(String::from_utf8(out).unwrap(), expected, "{n} rows, {threads} threads");
-            }
-        }
-    }
-
-    /// `at_file_precision` is what writing and reading the file gives, for rows of every kind.
-    #[test]
-    fn file_precision_is_what_the_file_reads_back() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    /// Trajectory rows of every kind: dynamic and kinematic, on the Earth and
+    /// not, energies over 24 decades, negative noisy ones, flags and counts.
+    fn random_records(n: usize, seed: u64) -> Vec<TrajectoryRecord> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut x = |scale: f64| rng.random_range(-scale..scale);
-        let rows: Vec<TrajectoryRecord> = (0..5000)
+        (0..n)
             .map(|k| {
                 let dynamic = k % 2 == 0;
                 let tel = |v: f64| dynamic.then_some(v);
@@ -462,7 +535,7 @@ mod tests {
                     e_noisy: (k % 7 != 0).then(|| 10f64.powf(x(12.0)) * x(1.0).signum()),
                     detection: k % 11 == 0,
                     escaping: k % 13 == 0,
-                    known_obstacles: k % 4,
+                    known_obstacles: k % 4 + (k % 3) * 1000,
                     moving: k % 17 != 0,
                     rpm: tel(x(1600.0)),
                     rudder_deg: tel(x(15.0)),
@@ -471,7 +544,50 @@ mod tests {
                     r_deg_s: tel(x(10.0)),
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The direct row writer gives the csv crate's bytes for the same records
+    /// (serde's `serialize_with` columns), also for values std formats itself
+    /// (non-finite, huge, subnormal, −0).
+    #[test]
+    fn write_row_is_the_csv_crates_text() {
+        let mut rows = random_records(5000, 11);
+        let odd = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e-310, -0.0, 0.5, 2.5e-7, 123456.0];
+        for (i, &v) in odd.iter().enumerate() {
+            let r = &mut rows[i];
+            (r.t_s, r.x_m, r.course_deg, r.e_tot, r.e_noisy, r.lon_deg, r.rpm) =
+                (v, v, v, v, Some(v), Some(v), Some(v));
+        }
+        let mut direct = TRAJECTORY_HEADER.as_bytes().to_vec();
+        direct.push(b'\n');
+        for r in &rows {
+            r.write_row(&mut direct);
+        }
+        assert_eq!(String::from_utf8(direct).unwrap(), to_csv(&rows));
+    }
+
+    /// The parallel chunked writer gives `to_csv`'s bytes at every size around
+    /// its chunk and batch boundaries, whatever the thread count.
+    #[test]
+    fn write_csv_is_to_csv_in_chunks() {
+        let big = CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS;
+        let rows = random_records(big * 2 + 3, 5);
+        for n in [0, 1, CSV_CHUNK_ROWS - 1, CSV_CHUNK_ROWS, CSV_CHUNK_ROWS + 1, big, big + 1, rows.len()] {
+            let expected = to_csv(&rows[..n]);
+            for threads in [1, 3] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut out = Vec::new();
+                pool.install(|| write_csv(&mut out, &rows[..n])).unwrap();
+                assert_eq!(String::from_utf8(out).unwrap(), expected, "{n} rows, {threads} threads");
+            }
+        }
+    }
+
+    /// `at_file_precision` is what writing and reading the file gives, for rows of every kind.
+    #[test]
+    fn file_precision_is_what_the_file_reads_back() {
+        let rows = random_records(5000, 3);
         let back: Vec<TrajectoryRecord> = from_csv(&to_csv(&rows), TRAJECTORY_HEADER, "t.csv").unwrap();
         let rounded: Vec<TrajectoryRecord> = rows.iter().map(TrajectoryRecord::at_file_precision).collect();
         assert_eq!(rounded, back);

@@ -75,8 +75,12 @@ impl NumberText {
 
     /// The text.
     pub(crate) fn as_str(&self) -> &str {
-        let bytes = self.heap.as_deref().unwrap_or(&self.bytes[..self.len]);
-        std::str::from_utf8(bytes).unwrap_or_default()
+        std::str::from_utf8(self.as_bytes()).unwrap_or_default()
+    }
+
+    /// The text's bytes (ASCII or std's UTF-8).
+    pub(crate) fn as_bytes(&self) -> &[u8] {
+        self.heap.as_deref().unwrap_or(&self.bytes[..self.len])
     }
 
     fn push_bytes(&mut self, b: &[u8]) {
@@ -125,36 +129,11 @@ impl NumberText {
         self.push_uint(n.unsigned_abs());
     }
 
-    /// `[-]m / 10^decimals` with `decimals` digits after the point (at least
-    /// one before it), written right to left in one buffer: the files' hot
-    /// path, so one copy per number.
+    /// `[-]m / 10^decimals` (see [`decimal_fill`]).
     fn decimal(negative: bool, m: u64, decimals: u32) -> Self {
-        let mut buf = [b'0'; 24]; // 20 digits, a point, a sign
-        let mut k = buf.len();
-        let mut m = m;
-        for _ in 0..decimals {
-            k -= 1;
-            buf[k] = b'0' + (m % 10) as u8;
-            m /= 10;
-        }
-        if decimals > 0 {
-            k -= 1;
-            buf[k] = b'.';
-        }
-        loop {
-            k -= 1;
-            buf[k] = b'0' + (m % 10) as u8;
-            m /= 10;
-            if m == 0 {
-                break;
-            }
-        }
-        if negative {
-            k -= 1;
-            buf[k] = b'-';
-        }
         let mut t = Self::new();
-        t.push_bytes(&buf[k..]);
+        t.len = decimal_len(negative, m, decimals);
+        decimal_fill(&mut t.bytes[..t.len], m, decimals);
         t
     }
 
@@ -163,6 +142,49 @@ impl NumberText {
         let _ = t.write_fmt(args);
         t
     }
+}
+
+/// Length of the text of `[-]m / 10^decimals`: at most 21 bytes (a sign,
+/// 19 digits and the point; `decimals` ≤ 19).
+fn decimal_len(negative: bool, m: u64, decimals: u32) -> usize {
+    let digits = m.checked_ilog10().map_or(1, |l| l as usize + 1).max(decimals as usize + 1);
+    usize::from(negative) + digits + usize::from(decimals > 0)
+}
+
+/// Writes `[-]m / 10^decimals` with `decimals` digits after the point (at
+/// least one before it) into `buf`, which is [`decimal_len`] long, right to
+/// left. The files' hot path: digits go straight where they stay (built
+/// elsewhere and copied, the copy's wide loads of narrow stores stalled).
+fn decimal_fill(buf: &mut [u8], m: u64, decimals: u32) {
+    let mut m = m;
+    let mut k = buf.len();
+    for _ in 0..decimals {
+        k -= 1;
+        buf[k] = b'0' + (m % 10) as u8;
+        m /= 10;
+    }
+    if decimals > 0 {
+        k -= 1;
+        buf[k] = b'.';
+    }
+    loop {
+        k -= 1;
+        buf[k] = b'0' + (m % 10) as u8;
+        m /= 10;
+        if m == 0 {
+            break;
+        }
+    }
+    if k > 0 {
+        buf[0] = b'-';
+    }
+}
+
+/// Appends `[-]m / 10^decimals` to `out`.
+fn decimal_into(out: &mut Vec<u8>, negative: bool, m: u64, decimals: u32) {
+    let start = out.len();
+    out.resize(start + decimal_len(negative, m, decimals), b'0');
+    decimal_fill(&mut out[start..], m, decimals);
 }
 
 /// `v · 10^decimals` rounded half to even, exactly, with v's sign; None when
@@ -205,6 +227,14 @@ pub(crate) fn fixed(v: f64, decimals: u32) -> NumberText {
     };
     // std writes the sign of -0.0 and of values rounding to zero.
     NumberText::decimal(negative, m, decimals)
+}
+
+/// Appends `fixed(v, decimals)` to `out` (the CSV writers' path: no copy).
+pub(crate) fn fixed_into(out: &mut Vec<u8>, v: f64, decimals: u32) {
+    match scaled_integer(v, decimals) {
+        Some((negative, m)) => decimal_into(out, negative, m, decimals),
+        None => out.extend_from_slice(fixed(v, decimals).as_bytes()),
+    }
 }
 
 /// What `fixed(v, decimals)` reads back to (`str::parse::<f64>` of it).
@@ -324,6 +354,18 @@ pub(crate) fn scientific(v: f64, decimals: u32) -> NumberText {
     t.push(b'e');
     t.push_int(i64::from(exp10));
     t
+}
+
+/// Appends `scientific(v, decimals)` to `out` (the CSV writers' path: no copy).
+pub(crate) fn scientific_into(out: &mut Vec<u8>, v: f64, decimals: u32) {
+    match scientific_digits(v, decimals) {
+        Some((negative, m, exp10)) => {
+            decimal_into(out, negative, m, decimals);
+            out.push(b'e');
+            out.extend_from_slice(itoa::Buffer::new().format(exp10).as_bytes());
+        }
+        None => out.extend_from_slice(scientific(v, decimals).as_bytes()),
+    }
 }
 
 /// What `scientific(v, decimals)` reads back to.

@@ -21,7 +21,7 @@ use crate::planner::Strategy;
 use crate::potential::Potential;
 use crate::registry::Registry;
 use crate::scenario::{ScenarioSpec, resolve_named};
-use crate::sim::{RunOutcome, TrajectoryRow, World};
+use crate::sim::{Moved, Observer, RunOutcome, Stopped, TrajectoryLog, TrajectoryRow, World, simulate};
 use crate::units::{math_rad_to_course_deg, wrap_angle};
 use crate::vehicle::Telemetry;
 use rayon::prelude::*;
@@ -107,6 +107,54 @@ impl VehicleSeries {
     /// Whether the rows carry actuator telemetry (dynamic vehicle models).
     pub fn has_telemetry(&self) -> bool {
         self.rows.iter().any(|r| r.telemetry.is_some())
+    }
+}
+
+/// Rows [`RunOutput::simulate`] converts to records at a time (about a
+/// millisecond of geodesics: fine enough to follow the simulation closely).
+pub const RECORD_CHUNK_ROWS: usize = 1024;
+
+/// The rows of a run being simulated, handed to the rayon pool as records
+/// every [`RECORD_CHUNK_ROWS`] rows (see [`RunOutput::simulate`]).
+struct StreamedLog<'s, 'a> {
+    log: TrajectoryLog,
+    /// Chunks handed over so far (the next one's index).
+    chunks: usize,
+    scope: &'a rayon::Scope<'s>,
+    frame: Option<&'s RegionFrame>,
+    /// The converted chunks with their indices, in the order they finished.
+    converted: &'s std::sync::Mutex<Vec<(usize, Vec<TrajectoryRecord>)>>,
+}
+
+impl StreamedLog<'_, '_> {
+    /// Hands the rows logged so far to the pool.
+    fn convert(&mut self) {
+        if self.log.rows.is_empty() {
+            return;
+        }
+        let rows = std::mem::take(&mut self.log.rows);
+        let (index, frame, converted) = (self.chunks, self.frame, self.converted);
+        self.chunks += 1;
+        self.scope.spawn(move |_| {
+            let records: Vec<TrajectoryRecord> = rows.iter().map(|r| record_of(r, frame)).collect();
+            converted.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push((index, records));
+        });
+    }
+}
+
+impl Observer for StreamedLog<'_, '_> {
+    fn moved(&mut self, e: &Moved) {
+        self.log.moved(e);
+        if self.log.rows.len() >= RECORD_CHUNK_ROWS {
+            self.convert();
+        }
+    }
+
+    fn stopped(&mut self, e: &Stopped) {
+        self.log.stopped(e);
+        if self.log.rows.len() >= RECORD_CHUNK_ROWS {
+            self.convert();
+        }
     }
 }
 
@@ -347,16 +395,64 @@ impl RunOutput {
         scenario: &str,
         run: u64,
     ) -> Result<Self> {
+        let frame = world.geo_frame();
+        // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
+        let records = rows.par_iter().map(|r| record_of(r, frame.as_ref())).collect();
+        Self::from_records(world, strategy, records, outcome, scenario, run)
+    }
+
+    /// Simulates run `run` of `world` with `strategy` (telling `observer`
+    /// every event too) and keeps it as a run in memory, as
+    /// [`Self::from_simulation`] of the rows a [`TrajectoryLog`] records.
+    /// The rows become trajectories.csv's records while the simulation goes
+    /// on: every [`RECORD_CHUNK_ROWS`] rows are converted on the rayon pool
+    /// (their longitudes and latitudes are geodesics, as long as the
+    /// simulation itself), so the conversion runs beside it instead of after
+    /// it. The records do not depend on the pool's threads.
+    pub fn simulate(
+        world: World,
+        strategy: Arc<dyn Strategy>,
+        run: u64,
+        scenario: &str,
+        observer: &mut dyn Observer,
+    ) -> Result<(Self, RunOutcome)> {
+        let frame = world.geo_frame();
+        let converted: std::sync::Mutex<Vec<(usize, Vec<TrajectoryRecord>)>> = Default::default();
+        let outcome = rayon::in_place_scope(|scope| {
+            let mut log = StreamedLog {
+                log: TrajectoryLog::default(),
+                chunks: 0,
+                scope,
+                frame: frame.as_ref(),
+                converted: &converted,
+            };
+            let outcome = simulate(&world, strategy.as_ref(), run, &mut (&mut log, observer));
+            log.convert();
+            outcome
+        })?;
+        let mut chunks = converted.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+        chunks.sort_unstable_by_key(|c| c.0);
+        let records = chunks.into_iter().flat_map(|c| c.1).collect();
+        let output = Self::from_records(world, strategy, records, &outcome, scenario, run)?;
+        Ok((output, outcome))
+    }
+
+    /// A run in memory from its records (in row order).
+    fn from_records(
+        world: World,
+        strategy: Arc<dyn Strategy>,
+        records: Vec<TrajectoryRecord>,
+        outcome: &RunOutcome,
+        scenario: &str,
+        run: u64,
+    ) -> Result<Self> {
         let n = world.vehicles.len();
-        if let Some(r) = rows.iter().find(|r| r.vehicle >= n) {
+        if let Some(r) = records.iter().find(|r| r.vehicle >= n) {
             return Err(Error::Data {
                 file: "trajectories.csv".into(),
                 message: format!("a row of vehicle {}, but the world has {n} vehicles", r.vehicle),
             });
         }
-        let frame = world.geo_frame();
-        // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
-        let records = rows.par_iter().map(|r| record_of(r, frame.as_ref())).collect();
         let metrics = RunMetrics::new(&world, outcome, scenario, run);
         Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), metrics })
     }

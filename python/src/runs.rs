@@ -11,7 +11,7 @@ use silentrun::output::csv_rows::to_csv;
 use silentrun::output::{Existing, RunOutput, StagedFolder, geo};
 use silentrun::registry::Registry;
 use silentrun::scenario::{ScenarioSpec, resolve_named};
-use silentrun::sim::{RunOutcome, TrajectoryLog, World, simulate};
+use silentrun::sim::{RunOutcome, World};
 use std::path::{Path, PathBuf};
 
 /// Writes a folder as every command does: staged beside `path`, locked, refused when it
@@ -57,10 +57,7 @@ pub(crate) fn simulate_run(
     let explicit = resolve_named(spec, run_index, file)?;
     let world = World::build_with(&explicit, current.field.clone())?;
     let strategy = world.strategy_in(&Registry::builtin())?;
-    let mut log = TrajectoryLog::default();
-    let outcome = simulate(&world, strategy.as_ref(), run_index, &mut log)?;
-    let run = RunOutput::from_simulation(world, strategy, &log.rows, &outcome, file, run_index)?;
-    Ok((run, outcome))
+    RunOutput::simulate(world, strategy, run_index, file, &mut ())
 }
 
 /// Writes the run folder `dir` as `silentrun run` does: the data files, then with `plots`

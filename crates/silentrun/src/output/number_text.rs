@@ -151,6 +151,19 @@ fn decimal_len(negative: bool, m: u64, decimals: u32) -> usize {
     usize::from(negative) + digits + usize::from(decimals > 0)
 }
 
+/// "00", "01", …, "99": two digits per division (the chain of divisions is
+/// what the numbers' text waits on).
+const DIGIT_PAIRS: [u8; 200] = {
+    let mut t = [0u8; 200];
+    let mut i = 0;
+    while i < 100 {
+        t[2 * i] = b'0' + (i / 10) as u8;
+        t[2 * i + 1] = b'0' + (i % 10) as u8;
+        i += 1;
+    }
+    t
+};
+
 /// Writes `[-]m / 10^decimals` with `decimals` digits after the point (at
 /// least one before it) into `buf`, which is [`decimal_len`] long, right to
 /// left. The files' hot path: digits go straight where they stay (built
@@ -158,7 +171,18 @@ fn decimal_len(negative: bool, m: u64, decimals: u32) -> usize {
 fn decimal_fill(buf: &mut [u8], m: u64, decimals: u32) {
     let mut m = m;
     let mut k = buf.len();
-    for _ in 0..decimals {
+    fn pair(buf: &mut [u8], k: &mut usize, m: &mut u64) {
+        let d = (*m % 100) as usize;
+        *m /= 100;
+        *k -= 2;
+        buf[*k..*k + 2].copy_from_slice(&DIGIT_PAIRS[2 * d..2 * d + 2]);
+    }
+    let mut fraction = decimals;
+    while fraction >= 2 {
+        pair(buf, &mut k, &mut m);
+        fraction -= 2;
+    }
+    if fraction == 1 {
         k -= 1;
         buf[k] = b'0' + (m % 10) as u8;
         m /= 10;
@@ -167,13 +191,12 @@ fn decimal_fill(buf: &mut [u8], m: u64, decimals: u32) {
         k -= 1;
         buf[k] = b'.';
     }
-    loop {
+    while m >= 10 {
+        pair(buf, &mut k, &mut m);
+    }
+    if m > 0 || k == buf.len() || buf[k] == b'.' {
         k -= 1;
-        buf[k] = b'0' + (m % 10) as u8;
-        m /= 10;
-        if m == 0 {
-            break;
-        }
+        buf[k] = b'0' + m as u8;
     }
     if k > 0 {
         buf[0] = b'-';
@@ -509,6 +532,26 @@ mod tests {
     fn plain_is_std_text() {
         for v in adversarial().into_iter().chain(random(100_000)).chain((0..2000).map(|k| k as f64 * 25.0)) {
             assert_eq!(plain(v).as_str(), format!("{v}"), "{v:e}");
+        }
+    }
+
+    /// The CSV writers' appending forms give std's text too, at every number of decimals (the
+    /// digit pairs' even and odd counts, a zero integer part, 19 decimals).
+    #[test]
+    fn appended_text_is_std_text() {
+        let mut out = Vec::new();
+        for v in adversarial().into_iter().chain(random(20_000)) {
+            for d in 0..=19usize {
+                out.clear();
+                out.extend_from_slice(b"x,");
+                fixed_into(&mut out, v, d as u32);
+                assert_eq!(std::str::from_utf8(&out).unwrap(), format!("x,{v:.d$}"), "{v:e}, {d} decimals");
+            }
+            for d in 0..=14usize {
+                out.clear();
+                scientific_into(&mut out, v, d as u32);
+                assert_eq!(std::str::from_utf8(&out).unwrap(), format!("{v:.d$e}"), "{v:e}, {d} decimals");
+            }
         }
     }
 

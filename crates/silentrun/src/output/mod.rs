@@ -50,8 +50,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Writes what `write` writes to `path` atomically (temporary file + rename),
 /// through a buffer: a large text (a scenario of many sensors) goes to the
-/// file as it is produced, never whole in memory.
+/// file as it is produced, never whole in memory. The file is on disk
+/// before it takes its name.
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    write_file(path, true, write)
+}
+
+/// [`write_atomic_with`] without flushing the file to disk: for the files of
+/// a folder that [`sync_files`] flushes together before the manifest that
+/// lists them is written (one flush of the file system's journal instead of
+/// one per file; a folder without its manifest is refused by every reader).
+pub(crate) fn write_unsynced_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    write_file(path, false, write)
+}
+
+fn write_file(path: &Path, sync: bool, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
@@ -59,12 +75,29 @@ pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut dyn Write) -> std:
         let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
         write(&mut f)?;
         let f = f.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
+        if sync {
+            f.sync_all()?;
+        }
         std::fs::rename(&tmp, path)
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, "write the output file", e)
+    })
+}
+
+/// Flushes the files `names` of `dir` to disk, side by side (their flushes
+/// then share the file system's journal commits).
+pub(crate) fn sync_files(dir: &Path, names: &[String]) -> Result<()> {
+    use rayon::prelude::*;
+    names.par_iter().try_for_each(|name| {
+        let path = dir.join(name);
+        // Opened for writing (nothing is truncated): some systems flush only such handles.
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| Error::io(&path, "flush the output file to disk", e))
     })
 }
 
@@ -90,11 +123,22 @@ pub fn json_text<T: serde::Serialize>(value: &T, order: KeyOrder) -> Result<Stri
 
 /// Writes `value` as pretty JSON with a final newline, atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) -> Result<()> {
-    let text = json_text(value, order).map_err(|e| match e {
+    let text = json_text_of(path, value, order)?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// [`write_json`] without flushing to disk (see [`write_unsynced_with`]).
+pub(crate) fn write_json_unsynced<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) -> Result<()> {
+    let text = json_text_of(path, value, order)?;
+    write_unsynced_with(path, |w| w.write_all(text.as_bytes()))
+}
+
+/// [`json_text`], its errors naming `path`.
+fn json_text_of<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) -> Result<String> {
+    json_text(value, order).map_err(|e| match e {
         Error::Data { message, .. } => Error::Data { file: path.display().to_string(), message },
         other => other,
-    })?;
-    write_atomic(path, text.as_bytes())
+    })
 }
 
 /// Reads and parses a JSON file; `what` says what it should be, in errors.
@@ -124,5 +168,18 @@ mod tests {
         let bad = dir.path().join("missing-folder").join("x.txt");
         let err = write_atomic(&bad, b"x").unwrap_err().to_string();
         assert!(err.contains("missing-folder"), "{err}");
+    }
+
+    #[test]
+    fn unsynced_files_are_complete_and_flushed_together() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, text) in [("a.csv", "1,2\n"), ("b.json", "{}\n")] {
+            write_unsynced_with(&dir.path().join(name), |w| w.write_all(text.as_bytes())).unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(dir.path().join("a.csv")).unwrap(), "1,2\n");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary left");
+        sync_files(dir.path(), &["a.csv".into(), "b.json".into()]).unwrap();
+        let err = sync_files(dir.path(), &["a.csv".into(), "gone.csv".into()]).unwrap_err().to_string();
+        assert!(err.contains("gone.csv") && err.contains("flush"), "{err}");
     }
 }

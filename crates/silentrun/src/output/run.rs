@@ -12,7 +12,7 @@ use super::csv_rows::{
     OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
     to_csv, write_csv,
 };
-use super::{KeyOrder, create_dir, read_json, write_atomic, write_atomic_with, write_json};
+use super::{KeyOrder, create_dir, read_json, sync_files, write_json_unsynced, write_unsynced_with};
 use crate::error::{Error, Result};
 use crate::frames::RegionFrame;
 use crate::geometry::Vec2;
@@ -534,27 +534,32 @@ impl RunOutput {
     }
 
     /// Writes the run folder `dir` (created if missing; every file atomically,
-    /// manifest.json last).
+    /// manifest.json last). The files are flushed to disk together before the
+    /// manifest is written (and the manifest itself before it takes its name):
+    /// a folder whose manifest is there is on disk whole, and one without it
+    /// is refused by [`Self::load`].
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
         // Two halves side by side, each writing its files as soon as they are
         // made: the CSV's numbers, and the GeoJSON's geodesics with the
         // current model (the largest texts, most of the time of a run).
         let (trajectories, rest) = rayon::join(
-            || write_atomic_with(&dir.join("trajectories.csv"), |w| write_csv(w, &self.records)),
+            || write_unsynced_with(&dir.join("trajectories.csv"), |w| write_csv(w, &self.records)),
             || -> Result<bool> {
                 let geo = super::geo::run_geojson(self);
                 if let Some(geo) = &geo {
-                    write_atomic_with(&dir.join(GEOJSON_FILE), |w| {
+                    write_unsynced_with(&dir.join(GEOJSON_FILE), |w| {
                         serde_json::to_writer(&mut *w, geo)?;
                         w.write_all(b"\n")
                     })?;
                 }
-                write_json(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-                write_atomic(&dir.join("sensors.csv"), to_csv(&sensor_records(&self.world)).as_bytes())?;
-                write_atomic(&dir.join("obstacles.csv"), to_csv(&obstacle_records(&self.world)).as_bytes())?;
-                write_json(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
-                write_atomic_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
+                write_json_unsynced(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
+                let csv =
+                    |name: &str, text: String| write_unsynced_with(&dir.join(name), |w| w.write_all(text.as_bytes()));
+                csv("sensors.csv", to_csv(&sensor_records(&self.world)))?;
+                csv("obstacles.csv", to_csv(&obstacle_records(&self.world)))?;
+                write_json_unsynced(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
+                write_unsynced_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
                 Ok(geo.is_some())
             },
         );
@@ -563,6 +568,7 @@ impl RunOutput {
         if rest? {
             files.push(GEOJSON_FILE.to_string());
         }
+        sync_files(dir, &files)?;
         // Last: the folder is complete only once its manifest lists it.
         super::write_manifest(dir, "run", &files)
     }

@@ -29,3 +29,44 @@ fn sensor_and_obstacle_records_are_the_folders_csv_files() {
     assert_eq!(to_csv(&run.obstacle_records()), read("obstacles.csv"));
     assert_eq!(to_csv(run.records()), read("trajectories.csv"));
 }
+
+/// Counts the steps an observer is told of.
+#[derive(Default)]
+struct Steps(usize);
+
+impl silentrun::sim::Observer for Steps {
+    fn stepped(&mut self, _: &silentrun::sim::Stepped<'_>) {
+        self.0 += 1;
+    }
+}
+
+/// `RunOutput::simulate` (records converted on the pool while the simulation
+/// goes on) gives the records, outcome and folder bytes of a `TrajectoryLog`
+/// turned into records afterwards, whatever the pool's threads, and tells its
+/// observer every step.
+#[test]
+fn records_made_beside_the_simulation_are_the_logs() {
+    // On the Earth, so every record carries a geodesic; long enough for several chunks.
+    let mut spec = ScenarioSpec::from_toml_str(include_str!("fixtures/small.toml"), "small.toml").unwrap();
+    spec.region.centre_lat_deg = Some(39.05);
+    spec.region.centre_lon_deg = Some(-73.4);
+    let explicit = resolve_named(&spec, 0, "small.toml").unwrap();
+    let world = World::build(&explicit).unwrap();
+    let mut log = TrajectoryLog::default();
+    let outcome = simulate(&world, &PotentialField, 0, &mut log).unwrap();
+    assert!(log.rows.len() > 3 * silentrun::output::RECORD_CHUNK_ROWS, "{} rows", log.rows.len());
+    let logged =
+        RunOutput::from_simulation(world, Arc::new(PotentialField), &log.rows, &outcome, "small.toml", 0).unwrap();
+    assert!(logged.records().iter().all(|r| r.lon_deg.is_some()));
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let world = World::build(&explicit).unwrap();
+        let mut steps = Steps::default();
+        let (streamed, o) =
+            pool.install(|| RunOutput::simulate(world, Arc::new(PotentialField), 0, "small.toml", &mut steps)).unwrap();
+        assert_eq!(streamed.records(), logged.records(), "{threads} threads");
+        assert_eq!(o, outcome);
+        assert!(steps.0 > 0);
+        assert_eq!(to_csv(streamed.records()), to_csv(logged.records()));
+    }
+}

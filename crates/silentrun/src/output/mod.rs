@@ -37,7 +37,7 @@ pub use folder::{
 };
 pub use progress::{PROGRESS_DIR, ProgressStore};
 pub use provenance::{Provenance, WithProvenance, sha256_hex};
-pub use run::{GEOJSON_FILE, RUN_FILES, RunMetrics, RunOutput, VehicleSeries};
+pub use run::{GEOJSON_FILE, RECORD_CHUNK_ROWS, RUN_FILES, RunMetrics, RunOutput, VehicleSeries};
 
 use crate::error::{Error, Result};
 use std::io::Write;

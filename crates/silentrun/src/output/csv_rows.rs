@@ -1,5 +1,6 @@
 //! The rows of every CSV file silentrun writes, as serde records read and
-//! written by the `csv` crate. Numbers are written at a fixed precision per
+//! written by the `csv` crate (trajectories.csv, the long one, written by its
+//! [`CsvRow`] to the same bytes). Numbers are written at a fixed precision per
 //! column (positions to the millimetre, E_tot to 7 significant digits), so
 //! files are short, diff cleanly and read back to the same text.
 //!

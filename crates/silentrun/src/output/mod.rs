@@ -9,14 +9,16 @@
 //! - [`Provenance`]: the version and scenario digest every output records;
 //! - [`CompareOutput`]: a compare folder (compare.json, compare.md,
 //!   optimal.json, scenario.toml, scenarios/run-NNN.resolved.toml);
-//! - [`csv_rows`]: the CSV records, through the `csv` crate and serde, their
+//! - [`csv_rows`]: the CSV records, through the `csv` crate and serde (the
+//!   trajectories' rows through [`csv_rows::CsvRow`], the same text), their
 //!   numbers written by `number_text` (std's text, without std's float formatting);
 //! - [`StagedFolder`]: a command writes into a locked staging folder beside
 //!   its target and renames it into place when complete; every folder ends
 //!   with a [`Manifest`] that readers check ([`check_manifest`]);
 //! - [`write_atomic`] / [`write_atomic_with`] (streamed) / [`write_json`]: every file goes to a temporary name in
 //!   its folder and is renamed into place, so a failed or interrupted run
-//!   never leaves a partial file.
+//!   never leaves a partial file (a run folder's files are flushed to disk
+//!   together before its manifest, the others each before its rename).
 //!
 //! Figures are drawn from these types (see [`crate::figures`]), so drawing
 //! right after a run and drawing later from its folder give the same bytes.

@@ -432,7 +432,11 @@ impl RunOutput {
         })?;
         let mut chunks = converted.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
         chunks.sort_unstable_by_key(|c| c.0);
-        let records = chunks.into_iter().flat_map(|c| c.1).collect();
+        // Sized once: growing by doubling would copy the records (≈ 250 bytes a row) several times.
+        let mut records = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+        for (_, chunk) in chunks {
+            records.extend(chunk);
+        }
         let output = Self::from_records(world, strategy, records, &outcome, scenario, run)?;
         Ok((output, outcome))
     }

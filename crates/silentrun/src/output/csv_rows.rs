@@ -396,48 +396,27 @@ const CSV_BATCH_CHUNKS: usize = 16;
 /// Writes `rows` as CSV (header first) to `out`: the same bytes as
 /// [`to_csv`] without the text whole in memory (a run's trajectories are
 /// ~10 MB; building them first cost page faults and a copy). Chunks of rows
-/// are formatted in parallel and written in order, the next batch formatted
-/// while one is written, into the buffers of the batch before (fresh ones
-/// would fault their pages in again) — the trajectories are the longest file
-/// of a run and were its slowest step on one thread.
+/// are formatted in parallel and written in order — the trajectories are
+/// the longest file of a run and were its slowest step on one thread.
 pub fn write_csv<T: CsvRow>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io::Result<()> {
-    let batches: Vec<&[T]> = rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).collect();
-    // Batch `b`'s text, one buffer per chunk, reusing `spare`'s buffers.
-    let format = |b: usize, spare: Vec<Vec<u8>>| -> Vec<Vec<u8>> {
-        let mut spare = spare;
-        spare.resize_with(batches[b].len().div_ceil(CSV_CHUNK_ROWS), Vec::new);
-        batches[b]
-            .par_chunks(CSV_CHUNK_ROWS)
-            .zip(spare)
-            .enumerate()
-            .map(|(c, (chunk, mut text))| {
-                text.clear();
-                text.reserve(chunk.len() * 160);
-                // As the csv writer: the header before the first record (none for no rows).
-                if b == 0 && c == 0 {
-                    text.extend_from_slice(T::HEADER.as_bytes());
-                    text.push(b'\n');
-                }
-                for r in chunk {
-                    r.write_row(&mut text);
-                }
-                text
-            })
-            .collect()
+    let format = |first: bool, chunk: &[T]| -> Vec<u8> {
+        let mut text = Vec::with_capacity(chunk.len() * 160 + T::HEADER.len() + 1);
+        // As the csv writer: the header before the first record (none for no rows).
+        if first {
+            text.extend_from_slice(T::HEADER.as_bytes());
+            text.push(b'\n');
+        }
+        for r in chunk {
+            r.write_row(&mut text);
+        }
+        text
     };
-    let mut texts = if batches.is_empty() { Vec::new() } else { format(0, Vec::new()) };
-    let mut spare = Vec::new();
-    for b in 0..batches.len() {
-        let mut next = None;
-        let written = rayon::in_place_scope(|scope| {
-            if b + 1 < batches.len() {
-                let (format, next, spare) = (&format, &mut next, std::mem::take(&mut spare));
-                scope.spawn(move |_| *next = Some(format(b + 1, spare)));
-            }
-            texts.iter().try_for_each(|t| out.write_all(t))
-        });
-        written?;
-        spare = std::mem::replace(&mut texts, next.unwrap_or_default());
+    for (b, batch) in rows.chunks(CSV_CHUNK_ROWS * CSV_BATCH_CHUNKS).enumerate() {
+        let texts: Vec<Vec<u8>> =
+            batch.par_chunks(CSV_CHUNK_ROWS).enumerate().map(|(c, chunk)| format(b == 0 && c == 0, chunk)).collect();
+        for text in texts {
+            out.write_all(&text)?;
+        }
     }
     out.flush()
 }

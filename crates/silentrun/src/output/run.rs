@@ -127,6 +127,13 @@ struct StreamedLog<'s, 'a> {
 }
 
 impl StreamedLog<'_, '_> {
+    /// Hands a full chunk to the pool.
+    fn convert_full(&mut self) {
+        if self.log.rows.len() >= RECORD_CHUNK_ROWS {
+            self.convert();
+        }
+    }
+
     /// Hands the rows logged so far to the pool.
     fn convert(&mut self) {
         if self.log.rows.is_empty() {
@@ -145,16 +152,12 @@ impl StreamedLog<'_, '_> {
 impl Observer for StreamedLog<'_, '_> {
     fn moved(&mut self, e: &Moved) {
         self.log.moved(e);
-        if self.log.rows.len() >= RECORD_CHUNK_ROWS {
-            self.convert();
-        }
+        self.convert_full();
     }
 
     fn stopped(&mut self, e: &Stopped) {
         self.log.stopped(e);
-        if self.log.rows.len() >= RECORD_CHUNK_ROWS {
-            self.convert();
-        }
+        self.convert_full();
     }
 }
 

@@ -10,9 +10,12 @@
 //! discards.
 //!
 //! Each folder type ([`super::RunOutput`], [`super::CompareOutput`]) writes a
-//! [`Manifest`] last: its kind and every data file with its length. Readers
-//! call [`check_manifest`] first, so a folder cut short, truncated or mixed
-//! afterwards is refused instead of read.
+//! [`Manifest`] last: its kind and every data file with its length and
+//! SHA-256. Readers call [`check_manifest`] first, so a folder cut short,
+//! truncated, edited or mixed afterwards is refused instead of read — and so
+//! is one whose files had not all reached the disk when the power went (the
+//! data files need no flush of their own before the manifest: the digests
+//! tell a whole folder from a broken one).
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -34,7 +37,8 @@ pub struct Manifest {
     /// scenario.resolved.toml of a run, scenario.toml of a compare (None: the folder has neither).
     #[serde(default)]
     pub scenario_sha256: Option<String>,
-    /// Every data file, relative to the folder (`/`-separated), sorted, with its length in bytes.
+    /// Every data file, relative to the folder (`/`-separated), sorted, with its length in bytes
+    /// and its SHA-256.
     pub files: Vec<ManifestFile>,
 }
 
@@ -46,26 +50,53 @@ pub struct ManifestFile {
     pub path: String,
     /// Length, bytes.
     pub bytes: u64,
+    /// SHA-256 of the file's bytes (hex, as `sha256sum` prints it).
+    pub sha256: String,
 }
 
-/// Writes `dir/manifest.json` listing `files` (relative paths) as they are now on disk.
-pub fn write_manifest(dir: &Path, kind: &str, files: &[String]) -> Result<()> {
-    let mut listed = Vec::with_capacity(files.len());
-    for f in files {
-        let path = dir.join(f);
-        let meta = std::fs::metadata(&path).map_err(|e| Error::io(&path, "list the output file", e))?;
-        listed.push(ManifestFile { path: f.clone(), bytes: meta.len() });
-    }
-    listed.sort_by(|a, b| a.path.cmp(&b.path));
-    let scenario = ["scenario.resolved.toml", "scenario.toml"].iter().find(|f| files.iter().any(|x| x == *f));
-    let scenario_sha256 = match scenario {
-        Some(f) => {
-            let path = dir.join(f);
-            let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, "read the scenario to digest it", e))?;
-            Some(super::sha256_hex(&bytes))
+/// SHA-256 (hex) of the file at `path`, read through a buffer.
+fn file_sha256(path: &Path) -> std::io::Result<String> {
+    use sha2::Digest;
+    use std::io::Read;
+    let mut file = File::open(path)?;
+    let mut hasher = sha2::Sha256::new();
+    let mut buf = vec![0u8; 1 << 18];
+    loop {
+        match file.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => hasher.update(&buf[..n]),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
         }
-        None => None,
-    };
+    }
+    Ok(super::hex(&hasher.finalize()))
+}
+
+/// Writes `dir/manifest.json` listing `files` (relative paths) as they are
+/// now: length and SHA-256 of each (the files digested side by side). The
+/// manifest itself is flushed to disk before it takes its name.
+pub fn write_manifest(dir: &Path, kind: &str, files: &[String]) -> Result<()> {
+    use rayon::prelude::*;
+    let listed = files
+        .par_iter()
+        .map(|f| {
+            let path = dir.join(f);
+            let meta = std::fs::metadata(&path).map_err(|e| Error::io(&path, "list the output file", e))?;
+            let sha256 = file_sha256(&path).map_err(|e| Error::io(&path, "read the output file to digest it", e))?;
+            Ok(ManifestFile { path: f.clone(), bytes: meta.len(), sha256 })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    write_manifest_of(dir, kind, listed)
+}
+
+/// Writes `dir/manifest.json` listing `files` as given (their digests taken
+/// as they were written), sorted by path.
+pub(crate) fn write_manifest_of(dir: &Path, kind: &str, mut listed: Vec<ManifestFile>) -> Result<()> {
+    listed.sort_by(|a, b| a.path.cmp(&b.path));
+    let scenario_sha256 = ["scenario.resolved.toml", "scenario.toml"]
+        .iter()
+        .find_map(|name| listed.iter().find(|f| f.path == *name))
+        .map(|f| f.sha256.clone());
     let manifest = Manifest {
         kind: kind.to_string(),
         silentrun_version: crate::VERSION.to_string(),
@@ -76,7 +107,8 @@ pub fn write_manifest(dir: &Path, kind: &str, files: &[String]) -> Result<()> {
 }
 
 /// Checks that `dir` is a complete folder of `kind`: its manifest is there and
-/// every file it lists has the listed length.
+/// every file it lists has the listed length and SHA-256 (the files read side
+/// by side).
 pub fn check_manifest(dir: &Path, kind: &str) -> Result<Manifest> {
     let path = dir.join(MANIFEST);
     let incomplete = |why: String| Error::Data {
@@ -109,6 +141,25 @@ pub fn check_manifest(dir: &Path, kind: &str) -> Result<Manifest> {
             Ok(m) if m.len() == f.bytes => {}
             Ok(m) => return Err(incomplete(format!("{} is {} bytes, its manifest says {}", f.path, m.len(), f.bytes))),
             Err(_) => return Err(incomplete(format!("{} is missing", f.path))),
+        }
+    }
+    {
+        use rayon::prelude::*;
+        // The first file in the manifest's order that differs, whatever the thread count.
+        let digests: Vec<std::io::Result<String>> =
+            manifest.files.par_iter().map(|f| file_sha256(&dir.join(&f.path))).collect();
+        for (f, digest) in manifest.files.iter().zip(digests) {
+            match digest {
+                Ok(d) if d == f.sha256 => {}
+                Ok(_) => {
+                    return Err(incomplete(format!(
+                        "{} does not have the SHA-256 its manifest lists (its bytes changed, or never all \
+                         reached the disk)",
+                        f.path
+                    )));
+                }
+                Err(e) => return Err(Error::io(dir.join(&f.path), "read the file to check its digest", e)),
+            }
         }
     }
     Ok(manifest)
@@ -368,6 +419,12 @@ mod tests {
         check_manifest(d, "run").unwrap();
         let err = check_manifest(d, "compare").unwrap_err().to_string();
         assert!(err.contains("not a `silentrun compare` one"), "{err}");
+        // The same length, other bytes (an edit, or blocks that never reached the disk).
+        std::fs::write(d.join("a.csv"), b"1,2,3\n4,5,7\n").unwrap();
+        let err = check_manifest(d, "run").unwrap_err().to_string();
+        assert!(err.contains("a.csv does not have the SHA-256 its manifest lists"), "{err}");
+        std::fs::write(d.join("a.csv"), b"\0\0\0\0\0\0\0\0\0\0\0\0").unwrap();
+        assert!(check_manifest(d, "run").unwrap_err().to_string().contains("SHA-256"));
         std::fs::write(d.join("a.csv"), b"1,2,3\n").unwrap();
         let err = check_manifest(d, "run").unwrap_err().to_string();
         assert!(err.contains("a.csv is 6 bytes, its manifest says 12"), "{err}");

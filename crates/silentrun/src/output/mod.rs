@@ -55,32 +55,68 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// file as it is produced, never whole in memory. The file is on disk
 /// before it takes its name.
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    write_file(path, true, write)
+    write_file(path, true, write).map(|_| ())
 }
 
-/// [`write_atomic_with`] without flushing the file to disk: for the files of
-/// a folder that [`sync_files`] flushes together before the manifest that
-/// lists them is written (one flush of the file system's journal instead of
-/// one per file; a folder without its manifest is refused by every reader).
+/// [`write_atomic_with`] without flushing the file to disk: for the data files
+/// of a folder whose manifest lists their SHA-256 (a file that had not
+/// reached the disk whole when the power went fails its digest, and every
+/// reader refuses the folder), so that a run's files are not each waited for.
+/// Returns the file's length and SHA-256, digested as the bytes go out (no
+/// second read).
 pub(crate) fn write_unsynced_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<()> {
+) -> Result<FileDigest> {
     write_file(path, false, write)
 }
 
-fn write_file(path: &Path, sync: bool, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+/// A written file's length and SHA-256 (hex).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct FileDigest {
+    pub bytes: u64,
+    pub sha256: String,
+}
+
+/// A file that digests what is written to it: under the buffer, so the
+/// hasher sees large blocks still in cache.
+struct DigestingFile {
+    file: std::fs::File,
+    hasher: sha2::Sha256,
+    bytes: u64,
+}
+
+impl Write for DigestingFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        sha2::Digest::update(&mut self.hasher, &buf[..n]);
+        self.bytes += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+fn write_file(
+    path: &Path,
+    sync: bool,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<FileDigest> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        let file = DigestingFile { file: std::fs::File::create(&tmp)?, hasher: sha2::Digest::new(), bytes: 0 };
+        let mut f = std::io::BufWriter::with_capacity(1 << 16, file);
         write(&mut f)?;
         let f = f.into_inner().map_err(|e| e.into_error())?;
         if sync {
-            f.sync_all()?;
+            f.file.sync_all()?;
         }
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        Ok(FileDigest { bytes: f.bytes, sha256: hex(&sha2::Digest::finalize(f.hasher)) })
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
@@ -88,19 +124,15 @@ fn write_file(path: &Path, sync: bool, write: impl FnOnce(&mut dyn Write) -> std
     })
 }
 
-/// Flushes the files `names` of `dir` to disk, side by side (their flushes
-/// then share the file system's journal commits).
-pub(crate) fn sync_files(dir: &Path, names: &[String]) -> Result<()> {
-    use rayon::prelude::*;
-    names.par_iter().try_for_each(|name| {
-        let path = dir.join(name);
-        // Opened for writing (nothing is truncated): some systems flush only such handles.
-        std::fs::OpenOptions::new()
-            .write(true)
-            .open(&path)
-            .and_then(|f| f.sync_all())
-            .map_err(|e| Error::io(&path, "flush the output file to disk", e))
-    })
+/// Lower-case hex of `bytes`, as `sha256sum` prints a digest.
+pub(crate) fn hex(bytes: &[u8]) -> String {
+    const DIGITS: &[u8; 16] = b"0123456789abcdef";
+    let mut text = String::with_capacity(2 * bytes.len());
+    for b in bytes {
+        text.push(DIGITS[usize::from(b >> 4)] as char);
+        text.push(DIGITS[usize::from(b & 15)] as char);
+    }
+    text
 }
 
 /// How a JSON report orders its keys.
@@ -130,7 +162,7 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) 
 }
 
 /// [`write_json`] without flushing to disk (see [`write_unsynced_with`]).
-pub(crate) fn write_json_unsynced<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) -> Result<()> {
+pub(crate) fn write_json_unsynced<T: serde::Serialize>(path: &Path, value: &T, order: KeyOrder) -> Result<FileDigest> {
     let text = json_text_of(path, value, order)?;
     write_unsynced_with(path, |w| w.write_all(text.as_bytes()))
 }
@@ -173,15 +205,17 @@ mod tests {
     }
 
     #[test]
-    fn unsynced_files_are_complete_and_flushed_together() {
+    fn unsynced_files_are_complete_and_leave_no_temporary() {
         let dir = tempfile::tempdir().unwrap();
         for (name, text) in [("a.csv", "1,2\n"), ("b.json", "{}\n")] {
-            write_unsynced_with(&dir.path().join(name), |w| w.write_all(text.as_bytes())).unwrap();
+            let digest = write_unsynced_with(&dir.path().join(name), |w| w.write_all(text.as_bytes())).unwrap();
+            assert_eq!(digest.bytes, text.len() as u64);
+            assert_eq!(digest.sha256, sha256_hex(text.as_bytes()), "the digest of the bytes written");
         }
         assert_eq!(std::fs::read_to_string(dir.path().join("a.csv")).unwrap(), "1,2\n");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary left");
-        sync_files(dir.path(), &["a.csv".into(), "b.json".into()]).unwrap();
-        let err = sync_files(dir.path(), &["a.csv".into(), "gone.csv".into()]).unwrap_err().to_string();
-        assert!(err.contains("gone.csv") && err.contains("flush"), "{err}");
+        let bad = dir.path().join("missing-folder").join("x.csv");
+        let err = write_unsynced_with(&bad, |w| w.write_all(b"x")).unwrap_err().to_string();
+        assert!(err.contains("missing-folder") && err.contains("write the output file"), "{err}");
     }
 }

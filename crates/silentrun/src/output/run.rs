@@ -12,7 +12,7 @@ use super::csv_rows::{
     OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
     to_csv, write_csv,
 };
-use super::{KeyOrder, create_dir, read_json, sync_files, write_json_unsynced, write_unsynced_with};
+use super::{FileDigest, KeyOrder, ManifestFile, create_dir, read_json, write_json_unsynced, write_unsynced_with};
 use crate::error::{Error, Result};
 use crate::frames::RegionFrame;
 use crate::geometry::Vec2;
@@ -541,43 +541,46 @@ impl RunOutput {
     }
 
     /// Writes the run folder `dir` (created if missing; every file atomically,
-    /// manifest.json last). The files are flushed to disk together before the
-    /// manifest is written (and the manifest itself before it takes its name):
-    /// a folder whose manifest is there is on disk whole, and one without it
-    /// is refused by [`Self::load`].
+    /// manifest.json last, with each file's length and SHA-256). The data files
+    /// are not flushed to disk one by one: a folder without its manifest, or
+    /// with a file that does not match it (cut short, edited, or not all on
+    /// disk after a power cut), is refused by [`Self::load`].
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
         // Two halves side by side, each writing its files as soon as they are
         // made: the CSV's numbers, and the GeoJSON's geodesics with the
         // current model (the largest texts, most of the time of a run).
+        let listed = |name: &str, d: FileDigest| ManifestFile { path: name.into(), bytes: d.bytes, sha256: d.sha256 };
+        let put = |name: &str, write: &dyn Fn(&mut dyn std::io::Write) -> std::io::Result<()>| {
+            write_unsynced_with(&dir.join(name), write).map(|d| listed(name, d))
+        };
         let (trajectories, rest) = rayon::join(
-            || write_unsynced_with(&dir.join("trajectories.csv"), |w| write_csv(w, &self.records)),
-            || -> Result<bool> {
-                let geo = super::geo::run_geojson(self);
-                if let Some(geo) = &geo {
-                    write_unsynced_with(&dir.join(GEOJSON_FILE), |w| {
-                        serde_json::to_writer(&mut *w, geo)?;
+            || put("trajectories.csv", &|w| write_csv(w, &self.records)),
+            || -> Result<Vec<ManifestFile>> {
+                let mut files = Vec::with_capacity(RUN_FILES.len() + 1);
+                if let Some(geo) = super::geo::run_geojson(self) {
+                    files.push(put(GEOJSON_FILE, &|w| {
+                        serde_json::to_writer(&mut *w, &geo)?;
                         w.write_all(b"\n")
-                    })?;
+                    })?);
                 }
-                write_json_unsynced(&dir.join("currents.json"), &self.world.current.model(), KeyOrder::Declared)?;
-                let csv =
-                    |name: &str, text: String| write_unsynced_with(&dir.join(name), |w| w.write_all(text.as_bytes()));
-                csv("sensors.csv", to_csv(&sensor_records(&self.world)))?;
-                csv("obstacles.csv", to_csv(&obstacle_records(&self.world)))?;
-                write_json_unsynced(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
-                write_unsynced_with(&dir.join("scenario.resolved.toml"), |w| self.world.spec.write_toml(w))?;
-                Ok(geo.is_some())
+                let current = self.world.current.model();
+                let digest = write_json_unsynced(&dir.join("currents.json"), &current, KeyOrder::Declared)?;
+                files.push(listed("currents.json", digest));
+                let sensors = to_csv(&sensor_records(&self.world));
+                files.push(put("sensors.csv", &|w| w.write_all(sensors.as_bytes()))?);
+                let obstacles = to_csv(&obstacle_records(&self.world));
+                files.push(put("obstacles.csv", &|w| w.write_all(obstacles.as_bytes()))?);
+                let digest = write_json_unsynced(&dir.join("metrics.json"), &self.metrics, KeyOrder::Sorted)?;
+                files.push(listed("metrics.json", digest));
+                files.push(put("scenario.resolved.toml", &|w| self.world.spec.write_toml(w))?);
+                Ok(files)
             },
         );
-        trajectories?;
-        let mut files = RUN_FILES.map(String::from).to_vec();
-        if rest? {
-            files.push(GEOJSON_FILE.to_string());
-        }
-        sync_files(dir, &files)?;
+        let mut files = rest?;
+        files.push(trajectories?);
         // Last: the folder is complete only once its manifest lists it.
-        super::write_manifest(dir, "run", &files)
+        super::folder::write_manifest_of(dir, "run", files)
     }
 
     /// The last time in the trajectories (tf of the run), s.

@@ -6,6 +6,10 @@
 //! (east, north) = (s·sin α, s·cos α). Distances and bearings from the origin
 //! are exact; across a 100 km region the scale error elsewhere is below 10⁻⁴,
 //! far better than a flat-earth (equirectangular) approximation.
+//!
+//! [`GeoTable`] converts many points of S at once (every output row): the
+//! geodesic at the nodes of a 2 km grid, cubic interpolation between them,
+//! within [`TABLE_TOLERANCE_DEG`] of the geodesic (checked when it is built).
 
 use crate::geometry::Vec2;
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
@@ -87,6 +91,126 @@ impl RegionFrame {
     }
 }
 
+/// Node spacing of a [`GeoTable`], m. Measured over the default S (39° N,
+/// 90 × 82.5 km) the interpolation is within 10⁻¹³ degrees of the geodesic
+/// at every spacing up to 4 km; 2 km keeps a wide margin for regions nearer
+/// the poles, where the error is checked at build time all the same.
+const TABLE_SPACING_M: f64 = 2_000.0;
+/// How far beyond S the table reaches, m (points outside it are computed exactly).
+const TABLE_MARGIN_M: f64 = 10_000.0;
+/// The largest error a [`GeoTable`] may have, degrees (10⁻¹¹ degrees is
+/// about 1 µm; trajectories.csv keeps 10⁻⁸).
+pub const TABLE_TOLERANCE_DEG: f64 = 1e-11;
+
+/// S's longitudes and latitudes tabulated, for converting many points (every
+/// row of trajectories.csv, the GeoJSON's dense lines): exact geodesic nodes
+/// every 2 km over S and a margin, cubic Lagrange interpolation in each
+/// direction between them (fourth order: the error is far below the
+/// tolerance for the slowly curving map of a region). At build the
+/// interpolation is checked against the geodesic at the middle of every cell
+/// of a sparse subset; should it exceed [`TABLE_TOLERANCE_DEG`] (a region at
+/// a pole, or across the antimeridian's seam) the table is not used and
+/// every point is computed exactly, as it is outside the table's reach.
+#[derive(Debug, Clone)]
+pub struct GeoTable {
+    frame: RegionFrame,
+    /// S's coordinates of node (0, 0), m.
+    first: Vec2,
+    nx: usize,
+    ny: usize,
+    /// Latitude and longitude less the frame's origin's, degrees, row after row (x fastest);
+    /// empty when the table failed its check.
+    nodes: Vec<[f64; 2]>,
+}
+
+/// The cubic Lagrange weights of nodes −1, 0, 1, 2 at `t` ∈ [0, 1).
+fn cubic_weights(t: f64) -> [f64; 4] {
+    let (a, b, c) = (t + 1.0, t - 1.0, t - 2.0);
+    [-t * b * c / 6.0, a * b * c / 2.0, -a * t * c / 2.0, a * t * b / 6.0]
+}
+
+impl GeoTable {
+    /// The table of `frame` over S and its margin.
+    pub fn new(frame: &RegionFrame) -> Self {
+        let h = TABLE_SPACING_M;
+        let extent = frame.centre * 2.0;
+        // One node before the margin and two after it: a cubic's stencil of any point within.
+        let first = Vec2::new(-TABLE_MARGIN_M - h, -TABLE_MARGIN_M - h);
+        let count = |side: f64| ((side + 2.0 * TABLE_MARGIN_M) / h).ceil() as usize + 4;
+        let (nx, ny) = (count(extent.x), count(extent.y));
+        let origin = frame.local.origin();
+        let offset = |p: LatLon| [p.lat_deg - origin.lat_deg, wrap_deg(p.lon_deg - origin.lon_deg)];
+        let nodes: Vec<[f64; 2]> = (0..nx * ny)
+            .map(|k| offset(frame.to_geographic(first + Vec2::new((k % nx) as f64 * h, (k / nx) as f64 * h))))
+            .collect();
+        let mut table = Self { frame: frame.clone(), first, nx, ny, nodes };
+        // The check: the middle of every 4th cell each way, exact against interpolated.
+        let mut worst = 0.0f64;
+        for j in (1..ny - 2).step_by(4) {
+            for i in (1..nx - 2).step_by(4) {
+                let q = first + Vec2::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
+                let (exact, fast) = (
+                    frame.to_geographic(q),
+                    table.interpolate(q).unwrap_or(LatLon { lat_deg: f64::NAN, lon_deg: f64::NAN }),
+                );
+                let err = (exact.lat_deg - fast.lat_deg).abs().max(wrap_deg(exact.lon_deg - fast.lon_deg).abs());
+                // A NaN on either side (`f64::max` would skip it) fails the table.
+                let nan = [exact.lat_deg, exact.lon_deg, fast.lat_deg, fast.lon_deg].iter().any(|v| v.is_nan());
+                worst = if nan { f64::INFINITY } else { worst.max(err) };
+            }
+        }
+        if worst > TABLE_TOLERANCE_DEG {
+            table.nodes.clear();
+        }
+        table
+    }
+    /// Latitude/longitude of the point `q` of S (m): interpolated within the
+    /// table's reach, the geodesic elsewhere (and everywhere when the table
+    /// failed its check).
+    pub fn to_geographic(&self, q: Vec2) -> LatLon {
+        self.interpolate(q).unwrap_or_else(|| self.frame.to_geographic(q))
+    }
+
+    /// The exact frame the table interpolates.
+    pub fn frame(&self) -> &RegionFrame {
+        &self.frame
+    }
+
+    /// Whether the table passed its check (else every point is computed exactly).
+    pub fn is_tabulated(&self) -> bool {
+        !self.nodes.is_empty()
+    }
+
+    fn interpolate(&self, q: Vec2) -> Option<LatLon> {
+        let u = (q - self.first) * (1.0 / TABLE_SPACING_M);
+        let (i, j) = (u.x.floor(), u.y.floor());
+        // The stencil i − 1 ..= i + 2 must lie in the table (NaN fails too).
+        if !(i >= 1.0 && j >= 1.0 && i + 2.0 < self.nx as f64 && j + 2.0 < self.ny as f64) || self.nodes.is_empty() {
+            return None;
+        }
+        let (wx, wy) = (cubic_weights(u.x - i), cubic_weights(u.y - j));
+        let (i, j) = (i as usize - 1, j as usize - 1);
+        let mut sum = [0.0f64; 2];
+        for (b, wy) in wy.iter().enumerate() {
+            let row = &self.nodes[(j + b) * self.nx + i..][..4];
+            let mut line = [0.0f64; 2];
+            for (node, wx) in row.iter().zip(wx) {
+                line[0] += wx * node[0];
+                line[1] += wx * node[1];
+            }
+            sum[0] += wy * line[0];
+            sum[1] += wy * line[1];
+        }
+        let origin = self.frame.local.origin();
+        Some(LatLon { lat_deg: origin.lat_deg + sum[0], lon_deg: wrap_deg(origin.lon_deg + sum[1]) })
+    }
+}
+
+/// `deg` in [−180, 180).
+fn wrap_deg(deg: f64) -> f64 {
+    if (-180.0..180.0).contains(&deg) { deg } else { (deg + 180.0).rem_euclid(360.0) - 180.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,5 +244,37 @@ mod tests {
         let sw = f.to_geographic(Vec2::new(0.0, 0.0));
         assert!(sw.lat_deg < 39.05 && sw.lon_deg < -73.4);
         assert!(f.to_region(sw).norm() < 1e-6);
+    }
+
+    #[test]
+    fn the_table_is_the_geodesic_within_its_tolerance() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        // The default S; a large region far north; one across the antimeridian; one at a pole.
+        let cases = [
+            (39.05, -73.4, 90_000.0, 82_510.0),
+            (70.0, 20.0, 400_000.0, 300_000.0),
+            (-60.0, 179.9, 200_000.0, 200_000.0),
+            (89.9, 0.0, 100_000.0, 100_000.0),
+        ];
+        for (lat, lon, w, h) in cases {
+            let frame = RegionFrame::new(LatLon { lat_deg: lat, lon_deg: lon }, w, h);
+            let table = GeoTable::new(&frame);
+            let mut worst = 0.0f64;
+            for _ in 0..20_000 {
+                // S and its margin, and a little beyond (computed exactly there).
+                let q = Vec2::new(rng.random_range(-15e3..w + 15e3), rng.random_range(-15e3..h + 15e3));
+                let (exact, fast) = (frame.to_geographic(q), table.to_geographic(q));
+                let err = (exact.lat_deg - fast.lat_deg).abs().max(wrap_deg(exact.lon_deg - fast.lon_deg).abs());
+                // Point by point: a NaN fails here (`f64::max` would skip it).
+                assert!(err <= TABLE_TOLERANCE_DEG, "({lat}, {lon}) at {q:?}: {err:e}°");
+                worst = worst.max(err);
+            }
+            println!("({lat}, {lon}) {w}×{h} m: tabulated {}, worst {worst:e}°", table.is_tabulated());
+            assert!(worst <= TABLE_TOLERANCE_DEG, "({lat}, {lon}): {worst:e}°");
+            if lat.abs() < 80.0 {
+                assert!(table.is_tabulated(), "({lat}, {lon})");
+            }
+        }
     }
 }

@@ -70,6 +70,8 @@ pub struct World {
     pub vehicle_model: Arc<dyn VehicleModel>,
     /// Integration sub-step of dynamic models, s.
     pub sub_step: f64,
+    /// S's longitude/latitude table, built on first use ([`World::geo_table`]).
+    geo_table: std::sync::OnceLock<Option<crate::frames::GeoTable>>,
 }
 
 fn vehicle_setups(s: &ScenarioSpec) -> Vec<VehicleSetup> {
@@ -186,6 +188,7 @@ impl World {
             collision_distance: s.vehicles.collision_distance_m,
             vehicle_model,
             sub_step: s.vehicles.sub_step_s,
+            geo_table: std::sync::OnceLock::new(),
         };
         for j in 0..world.vehicles.len() {
             world.vehicle_model.validate(&world.vehicle_init(j)).map_err(invalid)?;
@@ -201,6 +204,13 @@ impl World {
             self.region.width,
             self.region.height,
         ))
+    }
+
+    /// S's longitudes and latitudes tabulated for converting many points (the
+    /// outputs' lon/lat columns and GeoJSON), when the scenario places S on
+    /// the Earth: built once, on first use (see [`crate::frames::GeoTable`]).
+    pub fn geo_table(&self) -> Option<&crate::frames::GeoTable> {
+        self.geo_table.get_or_init(|| self.geo_frame().map(|f| crate::frames::GeoTable::new(&f))).as_ref()
     }
 
     /// tf, s.

@@ -74,7 +74,11 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let staged = stage(&a.out, a.force)?;
     let current = build_current_shown(&spec, &file)?;
     let extras = Extras { replay: a.replay, plots: a.plots };
-    write_run(&spec, &file, &current, a.run_index, staged.path(), &a.out, extras, true)?;
+    // On a worker of the pool, not beside it: the simulation then holds one of
+    // the pool's threads and the records are made on the others, instead of a
+    // third thread contending for the cores with them.
+    let path = staged.path().to_path_buf();
+    pool(None)?.install(|| write_run(&spec, &file, &current, a.run_index, &path, &a.out, extras, true))?;
     Ok(staged.commit()?)
 }
 

@@ -68,5 +68,24 @@ fn records_made_beside_the_simulation_are_the_logs() {
         assert_eq!(o, outcome);
         assert!(steps.0 > 0);
         assert_eq!(to_csv(streamed.records()), to_csv(logged.records()));
+        // The folders: trajectories.csv from the lines formatted beside the simulation, the
+        // other from the records when written; the GeoJSON's features serialised in parallel.
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        pool.install(|| streamed.write(a.path())).unwrap();
+        logged.write(b.path()).unwrap();
+        for name in ["trajectories.csv", "run.geojson", "manifest.json"] {
+            let (x, y) = (std::fs::read(a.path().join(name)).unwrap(), std::fs::read(b.path().join(name)).unwrap());
+            assert!(x == y, "{name} differs with {threads} threads");
+        }
+        let text = std::fs::read_to_string(a.path().join("trajectories.csv")).unwrap();
+        assert_eq!(text, to_csv(logged.records()), "the csv crate's text");
+        let geo: geojson::FeatureCollection = std::fs::read_to_string(a.path().join("run.geojson"))
+            .unwrap()
+            .parse::<geojson::GeoJson>()
+            .unwrap()
+            .try_into()
+            .unwrap();
+        let whole = serde_json::to_string(&geo).unwrap() + "\n";
+        assert_eq!(std::fs::read_to_string(a.path().join("run.geojson")).unwrap(), whole, "serde_json's own text");
     }
 }

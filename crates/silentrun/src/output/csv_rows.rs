@@ -421,6 +421,30 @@ pub fn write_csv<T: CsvRow>(out: &mut dyn std::io::Write, rows: &[T]) -> std::io
     out.flush()
 }
 
+/// The rows' lines of CSV text, without the header: a piece of what
+/// [`write_csv`] writes, for [`write_csv_lines`] to write later (a run's
+/// trajectories are formatted beside the simulation, on the core it leaves).
+pub fn csv_lines<T: CsvRow>(rows: &[T]) -> Vec<u8> {
+    let mut text = Vec::with_capacity(rows.len() * 160);
+    for r in rows {
+        r.write_row(&mut text);
+    }
+    text
+}
+
+/// Writes the pieces of [`csv_lines`] in order, the header of `T` first
+/// when there is any row: the bytes [`write_csv`] writes of those rows.
+pub fn write_csv_lines<T: CsvRow>(out: &mut dyn std::io::Write, pieces: &[Vec<u8>]) -> std::io::Result<()> {
+    if pieces.iter().any(|p| !p.is_empty()) {
+        out.write_all(T::HEADER.as_bytes())?;
+        out.write_all(b"\n")?;
+        for piece in pieces {
+            out.write_all(piece)?;
+        }
+    }
+    out.flush()
+}
+
 /// The rows as CSV text, header first.
 pub fn to_csv<T: Serialize>(rows: &[T]) -> String {
     let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(rows.len() * 96 + 256));
@@ -561,6 +585,12 @@ mod tests {
                 pool.install(|| write_csv(&mut out, &rows[..n])).unwrap();
                 assert_eq!(String::from_utf8(out).unwrap(), expected, "{n} rows, {threads} threads");
             }
+            // The same rows formatted in uneven pieces beforehand (and empty ones among them).
+            let pieces: Vec<Vec<u8>> =
+                [0, n / 3, n / 3, n / 2, n].windows(2).map(|w| csv_lines(&rows[w[0]..w[1]])).collect();
+            let mut out = Vec::new();
+            write_csv_lines::<TrajectoryRecord>(&mut out, &pieces).unwrap();
+            assert_eq!(String::from_utf8(out).unwrap(), expected, "{n} rows in pieces");
         }
     }
 

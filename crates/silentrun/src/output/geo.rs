@@ -20,9 +20,10 @@
 use super::csv_rows::TrajectoryRecord;
 use super::number_text::{fixed_value, scientific_value};
 use super::run::RunOutput;
-use crate::frames::RegionFrame;
+use crate::frames::GeoTable;
 use crate::geometry::Vec2;
 use geojson::{Feature, FeatureCollection, Geometry, JsonObject, JsonValue, Position, Value};
+use rayon::prelude::*;
 
 /// Sampling step of sensor tracks, s.
 const SENSOR_TRACK_STEP_S: f64 = 60.0;
@@ -30,7 +31,7 @@ const SENSOR_TRACK_STEP_S: f64 = 60.0;
 const REGION_SIDE_STEP_M: f64 = 1000.0;
 
 /// Longitude, latitude of `q`, rounded to 10⁻⁸ degrees.
-fn position(frame: &RegionFrame, q: Vec2) -> Position {
+fn position(frame: &GeoTable, q: Vec2) -> Position {
     let p = frame.to_geographic(q);
     let round = |d: f64| (d * 1e8).round() / 1e8;
     vec![round(p.lon_deg), round(p.lat_deg)]
@@ -56,7 +57,7 @@ fn props(kind: &str, pairs: impl IntoIterator<Item = (&'static str, JsonValue)>)
 }
 
 /// A closed ring through `vertices`, counter-clockwise as RFC 7946 asks of exterior rings.
-fn ring(frame: &RegionFrame, vertices: &[Vec2]) -> Vec<Position> {
+fn ring(frame: &GeoTable, vertices: &[Vec2]) -> Vec<Position> {
     let area2: f64 = (0..vertices.len())
         .map(|i| {
             let (a, b) = (vertices[i], vertices[(i + 1) % vertices.len()]);
@@ -81,20 +82,20 @@ fn densify(a: Vec2, b: Vec2, step: f64) -> impl Iterator<Item = Vec2> {
 /// The run's GeoJSON, or None when the scenario does not place S on the Earth.
 pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
     let world = &run.world;
-    let frame = world.geo_frame()?;
+    let frame = world.geo_table()?;
     let mut features = Vec::new();
 
     let (w, h) = (world.region.width, world.region.height);
     let corners = [Vec2::new(0.0, 0.0), Vec2::new(w, 0.0), Vec2::new(w, h), Vec2::new(0.0, h)];
     let side: Vec<Vec2> = (0..4).flat_map(|i| densify(corners[i], corners[(i + 1) % 4], REGION_SIDE_STEP_M)).collect();
     features.push(feature(
-        Value::Polygon(vec![ring(&frame, &side)]),
+        Value::Polygon(vec![ring(frame, &side)]),
         props("region", [("width_m", w.into()), ("height_m", h.into())]),
     ));
 
     for (i, o) in world.obstacles.iter().enumerate() {
         features.push(feature(
-            Value::Polygon(vec![ring(&frame, o.vertices())]),
+            Value::Polygon(vec![ring(frame, o.vertices())]),
             props("obstacle", [("obstacle", i.into())]),
         ));
     }
@@ -103,7 +104,7 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
     let steps = ((tf - t0) / SENSOR_TRACK_STEP_S).ceil().max(1.0) as usize;
     let times: Vec<f64> = (0..=steps).map(|k| (t0 + k as f64 * SENSOR_TRACK_STEP_S).min(tf)).collect();
     for (i, sensor) in world.network.sensors().iter().enumerate() {
-        let line = times.iter().map(|&t| position(&frame, sensor.trajectory.position(t))).collect();
+        let line = times.iter().map(|&t| position(frame, sensor.trajectory.position(t))).collect();
         features.push(feature(
             Value::LineString(line),
             props("sensor_track", [("sensor", i.into()), ("times_s", times.clone().into())]),
@@ -120,45 +121,55 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
     }
     let file_position = |r: &TrajectoryRecord| match (r.lon_deg, r.lat_deg) {
         (Some(lon), Some(lat)) => vec![fixed_value(lon, 8), fixed_value(lat, 8)],
-        _ => position(&frame, Vec2::new(fixed_value(r.x_m, 3), fixed_value(r.y_m, 3))),
+        _ => position(frame, Vec2::new(fixed_value(r.x_m, 3), fixed_value(r.y_m, 3))),
     };
-    for (j, (rows, m)) in rows_of.iter().zip(&run.metrics.vehicles).enumerate() {
-        let line: Vec<Position> = rows.iter().map(|r| file_position(r)).collect();
-        let times: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
-        // A line string needs two positions; a vehicle that never moved is its start point.
-        let geometry = if line.len() >= 2 { Value::LineString(line) } else { Value::Point(line[0].clone()) };
-        features.push(feature(
-            geometry,
-            props(
-                "vehicle_path",
-                [
-                    ("vehicle", j.into()),
-                    ("strategy", run.metrics.strategy.clone().into()),
-                    ("arrived", m.arrived.into()),
-                    ("exposure_e_m", m.exposure_e_m.into()),
-                    ("detected", m.detected.into()),
-                    ("path_length_m", m.path_length_m.into()),
-                    ("times_s", times.into()),
-                ],
-            ),
-        ));
-        let setup = &world.vehicles[j];
-        features.push(feature(Value::Point(position(&frame, setup.start)), props("start", [("vehicle", j.into())])));
-        if let Some(goal) = setup.goal {
-            features.push(feature(Value::Point(position(&frame, goal)), props("goal", [("vehicle", j.into())])));
-        }
-        if let Some(r) = rows.iter().find(|r| r.detection) {
-            let e_noisy = r.e_noisy.map(|e| scientific_value(e, 6));
+    // Vehicle by vehicle on the pool, in order (the paths are most of the file).
+    let per_vehicle: Vec<Vec<Feature>> = rows_of
+        .par_iter()
+        .zip(&run.metrics.vehicles)
+        .enumerate()
+        .map(|(j, (rows, m))| {
+            let mut features = Vec::with_capacity(4);
+            let line: Vec<Position> = rows.iter().map(|r| file_position(r)).collect();
+            let times: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
+            // A line string needs two positions; a vehicle that never moved is its start point.
+            let geometry = if line.len() >= 2 { Value::LineString(line) } else { Value::Point(line[0].clone()) };
             features.push(feature(
-                Value::Point(file_position(r)),
-                props("detection", [("vehicle", j.into()), ("t_s", r.t_s.into()), ("e_noisy", e_noisy.into())]),
+                geometry,
+                props(
+                    "vehicle_path",
+                    [
+                        ("vehicle", j.into()),
+                        ("strategy", run.metrics.strategy.clone().into()),
+                        ("arrived", m.arrived.into()),
+                        ("exposure_e_m", m.exposure_e_m.into()),
+                        ("detected", m.detected.into()),
+                        ("path_length_m", m.path_length_m.into()),
+                        ("times_s", times.into()),
+                    ],
+                ),
             ));
-        }
-    }
+            let setup = &world.vehicles[j];
+            features.push(feature(Value::Point(position(frame, setup.start)), props("start", [("vehicle", j.into())])));
+            if let Some(goal) = setup.goal {
+                features.push(feature(Value::Point(position(frame, goal)), props("goal", [("vehicle", j.into())])));
+            }
+            if let Some(r) = rows.iter().find(|r| r.detection) {
+                let e_noisy = r.e_noisy.map(|e| scientific_value(e, 6));
+                features.push(feature(
+                    Value::Point(file_position(r)),
+                    props("detection", [("vehicle", j.into()), ("t_s", r.t_s.into()), ("e_noisy", e_noisy.into())]),
+                ));
+            }
+            features
+        })
+        .collect();
+    features.extend(per_vehicle.into_iter().flatten());
 
     let mut foreign = JsonObject::new();
     foreign.insert("silentrun_version".into(), crate::VERSION.into());
-    let c = frame.to_geographic(Vec2::new(w / 2.0, h / 2.0));
+    // S's centre exactly (it is the frame's origin), not through the table.
+    let c = frame.frame().to_geographic(Vec2::new(w / 2.0, h / 2.0));
     foreign.insert(
         "frame".into(),
         serde_json::json!({
@@ -169,4 +180,31 @@ pub fn run_geojson(run: &RunOutput) -> Option<FeatureCollection> {
         }),
     );
     Some(FeatureCollection { bbox: None, features, foreign_members: Some(foreign) })
+}
+
+/// Writes `collection` as serde_json writes it, compact, with the features
+/// serialised side by side on the pool (the same bytes: each feature's text is
+/// spliced into the collection's own, written without them).
+pub fn write_geojson(out: &mut dyn std::io::Write, collection: &FeatureCollection) -> std::io::Result<()> {
+    let features: Vec<Vec<u8>> = collection.features.par_iter().map(serde_json::to_vec).collect::<Result<_, _>>()?;
+    let shell = FeatureCollection {
+        bbox: collection.bbox.clone(),
+        features: Vec::new(),
+        foreign_members: collection.foreign_members.clone(),
+    };
+    let shell = serde_json::to_vec(&shell)?;
+    const EMPTY: &[u8] = b"\"features\":[]";
+    let at = shell
+        .windows(EMPTY.len())
+        .position(|w| w == EMPTY)
+        .map(|i| i + EMPTY.len() - 1)
+        .ok_or_else(|| std::io::Error::other("the GeoJSON collection's text has no feature list"))?;
+    out.write_all(&shell[..at])?;
+    for (i, f) in features.iter().enumerate() {
+        if i > 0 {
+            out.write_all(b",")?;
+        }
+        out.write_all(f)?;
+    }
+    out.write_all(&shell[at..])
 }

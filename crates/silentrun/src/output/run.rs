@@ -9,12 +9,12 @@
 //! from either are the same. `load` then `write` gives the same bytes.
 
 use super::csv_rows::{
-    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, from_csv,
-    to_csv, write_csv,
+    OBSTACLE_HEADER, ObstacleRecord, SENSOR_HEADER, SensorRecord, TRAJECTORY_HEADER, TrajectoryRecord, csv_lines,
+    from_csv, to_csv, write_csv, write_csv_lines,
 };
 use super::{FileDigest, KeyOrder, ManifestFile, create_dir, read_json, write_json_unsynced, write_unsynced_with};
 use crate::error::{Error, Result};
-use crate::frames::RegionFrame;
+use crate::frames::GeoTable;
 use crate::geometry::Vec2;
 use crate::metrics::{FleetMetrics, VehicleMetrics};
 use crate::planner::Strategy;
@@ -121,9 +121,16 @@ struct StreamedLog<'s, 'a> {
     /// Chunks handed over so far (the next one's index).
     chunks: usize,
     scope: &'a rayon::Scope<'s>,
-    frame: Option<&'s RegionFrame>,
+    frame: Option<&'s GeoTable>,
     /// The converted chunks with their indices, in the order they finished.
-    converted: &'s std::sync::Mutex<Vec<(usize, Vec<TrajectoryRecord>)>>,
+    converted: &'s std::sync::Mutex<Vec<ConvertedChunk>>,
+}
+
+/// A chunk of rows made records, and those records as trajectories.csv's lines.
+struct ConvertedChunk {
+    index: usize,
+    records: Vec<TrajectoryRecord>,
+    lines: Vec<u8>,
 }
 
 impl StreamedLog<'_, '_> {
@@ -144,7 +151,9 @@ impl StreamedLog<'_, '_> {
         self.chunks += 1;
         self.scope.spawn(move |_| {
             let records: Vec<TrajectoryRecord> = rows.iter().map(|r| record_of(r, frame)).collect();
-            converted.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push((index, records));
+            let lines = csv_lines(&records);
+            let chunk = ConvertedChunk { index, records, lines };
+            converted.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(chunk);
         });
     }
 }
@@ -176,17 +185,21 @@ pub struct RunOutput {
     /// The rows at the file's precision, one series per vehicle: read with
     /// the folder, or derived from the simulated rows when first needed.
     series: OnceLock<Vec<VehicleSeries>>,
+    /// The records as trajectories.csv's lines (no header), in pieces in
+    /// file order, when they were formatted beside the simulation
+    /// ([`Self::simulate`]); None: formatted when written.
+    lines: Option<Vec<Vec<u8>>>,
     /// metrics.json.
     pub metrics: RunMetrics,
 }
 
 /// Longitude and latitude of `q`, when S is placed on the Earth.
-fn lon_lat(frame: Option<&RegionFrame>, q: Vec2) -> (Option<f64>, Option<f64>) {
+fn lon_lat(frame: Option<&GeoTable>, q: Vec2) -> (Option<f64>, Option<f64>) {
     frame.map(|f| f.to_geographic(q)).map_or((None, None), |p| (Some(p.lon_deg), Some(p.lat_deg)))
 }
 
 /// The record of a simulated row, at the precision trajectories.csv keeps.
-fn record_of(r: &TrajectoryRow, frame: Option<&RegionFrame>) -> TrajectoryRecord {
+fn record_of(r: &TrajectoryRow, frame: Option<&GeoTable>) -> TrajectoryRecord {
     let tel = r.telemetry;
     let (lon_deg, lat_deg) = lon_lat(frame, r.position);
     TrajectoryRecord {
@@ -297,7 +310,7 @@ fn read(dir: &Path, name: &str) -> Result<(PathBuf, String)> {
 /// reproduce its trajectory over [t0, tf] by linear interpolation.
 fn sensor_records(world: &World) -> Vec<SensorRecord> {
     let tf = world.t_final();
-    let frame = world.geo_frame();
+    let frame = world.geo_table();
     let mut out = Vec::new();
     for (i, sensor) in world.network.sensors().iter().enumerate() {
         let model = &world.spec.sensors.list[i];
@@ -310,8 +323,8 @@ fn sensor_records(world: &World) -> Vec<SensorRecord> {
                 t_s: t,
                 x_m: p.x,
                 y_m: p.y,
-                lon_deg: lon_lat(frame.as_ref(), p).0,
-                lat_deg: lon_lat(frame.as_ref(), p).1,
+                lon_deg: lon_lat(frame, p).0,
+                lat_deg: lon_lat(frame, p).1,
             });
         }
     }
@@ -320,11 +333,11 @@ fn sensor_records(world: &World) -> Vec<SensorRecord> {
 
 /// obstacles.csv of `world`: the vertices of each obstacle, counter-clockwise.
 fn obstacle_records(world: &World) -> Vec<ObstacleRecord> {
-    let frame = world.geo_frame();
+    let frame = world.geo_table();
     let mut out = Vec::new();
     for (i, o) in world.obstacles.iter().enumerate() {
         for (k, v) in o.vertices().iter().enumerate() {
-            let (lon_deg, lat_deg) = lon_lat(frame.as_ref(), *v);
+            let (lon_deg, lat_deg) = lon_lat(frame, *v);
             out.push(ObstacleRecord { obstacle: i, vertex: k, x_m: v.x, y_m: v.y, lon_deg, lat_deg });
         }
     }
@@ -398,9 +411,9 @@ impl RunOutput {
         scenario: &str,
         run: u64,
     ) -> Result<Self> {
-        let frame = world.geo_frame();
+        let frame = world.geo_table();
         // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
-        let records = rows.par_iter().map(|r| record_of(r, frame.as_ref())).collect();
+        let records = rows.par_iter().map(|r| record_of(r, frame)).collect();
         Self::from_records(world, strategy, records, outcome, scenario, run)
     }
 
@@ -419,28 +432,25 @@ impl RunOutput {
         scenario: &str,
         observer: &mut dyn Observer,
     ) -> Result<(Self, RunOutcome)> {
-        let frame = world.geo_frame();
-        let converted: std::sync::Mutex<Vec<(usize, Vec<TrajectoryRecord>)>> = Default::default();
+        let frame = world.geo_table();
+        let converted: std::sync::Mutex<Vec<ConvertedChunk>> = Default::default();
         let outcome = rayon::in_place_scope(|scope| {
-            let mut log = StreamedLog {
-                log: TrajectoryLog::default(),
-                chunks: 0,
-                scope,
-                frame: frame.as_ref(),
-                converted: &converted,
-            };
+            let mut log = StreamedLog { log: TrajectoryLog::default(), chunks: 0, scope, frame, converted: &converted };
             let outcome = simulate(&world, strategy.as_ref(), run, &mut (&mut log, observer));
             log.convert();
             outcome
         })?;
         let mut chunks = converted.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
-        chunks.sort_unstable_by_key(|c| c.0);
+        chunks.sort_unstable_by_key(|c| c.index);
         // Sized once: growing by doubling would copy the records (≈ 250 bytes a row) several times.
-        let mut records = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
-        for (_, chunk) in chunks {
-            records.extend(chunk);
+        let mut records = Vec::with_capacity(chunks.iter().map(|c| c.records.len()).sum());
+        let mut lines = Vec::with_capacity(chunks.len());
+        for chunk in chunks {
+            records.extend(chunk.records);
+            lines.push(chunk.lines);
         }
-        let output = Self::from_records(world, strategy, records, &outcome, scenario, run)?;
+        let mut output = Self::from_records(world, strategy, records, &outcome, scenario, run)?;
+        output.lines = Some(lines);
         Ok((output, outcome))
     }
 
@@ -461,7 +471,7 @@ impl RunOutput {
             });
         }
         let metrics = RunMetrics::new(&world, outcome, scenario, run);
-        Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), metrics })
+        Ok(Self { dir: None, world, strategy, records, series: OnceLock::new(), lines: None, metrics })
     }
 
     /// The rows of trajectories.csv, in file order.
@@ -537,7 +547,7 @@ impl RunOutput {
         let (path, text) = read(dir, "obstacles.csv")?;
         check_obstacles(&world, &text, &path)?;
         let series = OnceLock::from(vehicles);
-        Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, series, metrics })
+        Ok(Self { dir: Some(dir.to_path_buf()), world, strategy, records, series, lines: None, metrics })
     }
 
     /// Writes the run folder `dir` (created if missing; every file atomically,
@@ -555,12 +565,17 @@ impl RunOutput {
             write_unsynced_with(&dir.join(name), write).map(|d| listed(name, d))
         };
         let (trajectories, rest) = rayon::join(
-            || put("trajectories.csv", &|w| write_csv(w, &self.records)),
+            || {
+                put("trajectories.csv", &|w| match &self.lines {
+                    Some(lines) => write_csv_lines::<TrajectoryRecord>(w, lines),
+                    None => write_csv(w, &self.records),
+                })
+            },
             || -> Result<Vec<ManifestFile>> {
                 let mut files = Vec::with_capacity(RUN_FILES.len() + 1);
                 if let Some(geo) = super::geo::run_geojson(self) {
                     files.push(put(GEOJSON_FILE, &|w| {
-                        serde_json::to_writer(&mut *w, &geo)?;
+                        super::geo::write_geojson(&mut *w, &geo)?;
                         w.write_all(b"\n")
                     })?);
                 }

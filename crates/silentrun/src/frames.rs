@@ -91,11 +91,12 @@ impl RegionFrame {
     }
 }
 
-/// Node spacing of a [`GeoTable`], m. Measured over the default S (39° N,
-/// 90 × 82.5 km) the interpolation is within 10⁻¹³ degrees of the geodesic
-/// at every spacing up to 4 km; 2 km keeps a wide margin for regions nearer
-/// the poles, where the error is checked at build time all the same.
+/// Node spacing of a [`GeoTable`], m, for regions of up to [`TABLE_MAX_NODES`]
+/// nodes (larger ones are spaced wider so that building stays a few tens of
+/// milliseconds; the build-time check still holds them to the tolerance).
 const TABLE_SPACING_M: f64 = 2_000.0;
+/// The most nodes a [`GeoTable`] computes (each a geodesic, about 1 µs).
+const TABLE_MAX_NODES: f64 = 40_000.0;
 /// How far beyond S the table reaches, m (points outside it are computed exactly).
 const TABLE_MARGIN_M: f64 = 10_000.0;
 /// The largest error a [`GeoTable`] may have, degrees (10⁻¹¹ degrees is
@@ -104,18 +105,24 @@ pub const TABLE_TOLERANCE_DEG: f64 = 1e-11;
 
 /// S's longitudes and latitudes tabulated, for converting many points (every
 /// row of trajectories.csv, the GeoJSON's dense lines): exact geodesic nodes
-/// every 2 km over S and a margin, cubic Lagrange interpolation in each
-/// direction between them (fourth order: the error is far below the
-/// tolerance for the slowly curving map of a region). At build the
-/// interpolation is checked against the geodesic at the middle of every cell
-/// of a sparse subset; should it exceed [`TABLE_TOLERANCE_DEG`] (a region at
-/// a pole, or across the antimeridian's seam) the table is not used and
-/// every point is computed exactly, as it is outside the table's reach.
+/// every 2 km over S and a margin (wider for regions of more than 40 000
+/// nodes), cubic Lagrange interpolation in each direction between them.
+/// The error is fourth order in the spacing; measured on 20 000 random
+/// points (test `spacing_and_error`): over the default S at 39° N, 5.7·10⁻¹⁴°
+/// at 2 km (the doubles' own rounding), 5.3·10⁻¹³° at 4 km, 8.3·10⁻¹²° at
+/// 8 km; over 400 × 300 km at 70° N, 4.5·10⁻¹²° at 2 km. When built, the
+/// interpolation is checked against the geodesic at the middle of every
+/// fourth cell each way (where a cubic's error peaks); should it exceed
+/// [`TABLE_TOLERANCE_DEG`] (a region at a pole, a large one spaced wide) the
+/// table is not used and every point is computed exactly, as it is outside
+/// the table's reach.
 #[derive(Debug, Clone)]
 pub struct GeoTable {
     frame: RegionFrame,
     /// S's coordinates of node (0, 0), m.
     first: Vec2,
+    /// Node spacing, m.
+    spacing: f64,
     nx: usize,
     ny: usize,
     /// Latitude and longitude less the frame's origin's, degrees, row after row (x fastest);
@@ -132,7 +139,12 @@ fn cubic_weights(t: f64) -> [f64; 4] {
 impl GeoTable {
     /// The table of `frame` over S and its margin.
     pub fn new(frame: &RegionFrame) -> Self {
-        let h = TABLE_SPACING_M;
+        let reach = frame.centre * 2.0 + Vec2::new(2.0 * TABLE_MARGIN_M, 2.0 * TABLE_MARGIN_M);
+        Self::with_spacing(frame, TABLE_SPACING_M.max((reach.x * reach.y / TABLE_MAX_NODES).sqrt()))
+    }
+
+    /// The table with nodes every `h` metres.
+    fn with_spacing(frame: &RegionFrame, h: f64) -> Self {
         let extent = frame.centre * 2.0;
         // One node before the margin and two after it: a cubic's stencil of any point within.
         let first = Vec2::new(-TABLE_MARGIN_M - h, -TABLE_MARGIN_M - h);
@@ -143,7 +155,7 @@ impl GeoTable {
         let nodes: Vec<[f64; 2]> = (0..nx * ny)
             .map(|k| offset(frame.to_geographic(first + Vec2::new((k % nx) as f64 * h, (k / nx) as f64 * h))))
             .collect();
-        let mut table = Self { frame: frame.clone(), first, nx, ny, nodes };
+        let mut table = Self { frame: frame.clone(), first, spacing: h, nx, ny, nodes };
         // The check: the middle of every 4th cell each way, exact against interpolated.
         let mut worst = 0.0f64;
         for j in (1..ny - 2).step_by(4) {
@@ -182,7 +194,7 @@ impl GeoTable {
     }
 
     fn interpolate(&self, q: Vec2) -> Option<LatLon> {
-        let u = (q - self.first) * (1.0 / TABLE_SPACING_M);
+        let u = (q - self.first) * (1.0 / self.spacing);
         let (i, j) = (u.x.floor(), u.y.floor());
         // The stencil i − 1 ..= i + 2 must lie in the table (NaN fails too).
         if !(i >= 1.0 && j >= 1.0 && i + 2.0 < self.nx as f64 && j + 2.0 < self.ny as f64) || self.nodes.is_empty() {
@@ -274,6 +286,47 @@ mod tests {
             assert!(worst <= TABLE_TOLERANCE_DEG, "({lat}, {lon}): {worst:e}°");
             if lat.abs() < 80.0 {
                 assert!(table.is_tabulated(), "({lat}, {lon})");
+            }
+        }
+    }
+
+    #[test]
+    fn a_large_region_gets_a_bounded_table_and_exact_points_if_it_fails() {
+        let frame = RegionFrame::new(LatLon { lat_deg: 45.0, lon_deg: 10.0 }, 3_000_000.0, 2_000_000.0);
+        let table = GeoTable::new(&frame);
+        // Spaced wider, never more than about TABLE_MAX_NODES geodesics.
+        assert!(((table.nx * table.ny) as f64) < 1.1 * TABLE_MAX_NODES, "{} × {}", table.nx, table.ny);
+        for q in [Vec2::new(1e5, 2e5), Vec2::new(2.9e6, 1.9e6), Vec2::new(1.5e6, 1e6)] {
+            let (exact, fast) = (frame.to_geographic(q), table.to_geographic(q));
+            let err = (exact.lat_deg - fast.lat_deg).abs().max((exact.lon_deg - fast.lon_deg).abs());
+            assert!(err <= TABLE_TOLERANCE_DEG, "{q:?}: {err:e}° (tabulated {})", table.is_tabulated());
+        }
+    }
+
+    /// Not a check: the interpolation's error against the node spacing (`cargo test --release
+    /// -p silentrun --lib spacing_and_error -- --ignored --nocapture`), for the docs.
+    #[test]
+    #[ignore]
+    fn spacing_and_error() {
+        use rand::{Rng, SeedableRng};
+        for (lat, lon, w, h) in [(39.05, -73.4, 90_000.0, 82_510.0), (70.0, 20.0, 400_000.0, 300_000.0)] {
+            let frame = RegionFrame::new(LatLon { lat_deg: lat, lon_deg: lon }, w, h);
+            for spacing in [1_000.0, 2_000.0, 4_000.0, 8_000.0, 16_000.0] {
+                let table = GeoTable::with_spacing(&frame, spacing);
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+                let mut worst = 0.0f64;
+                for _ in 0..20_000 {
+                    let q = Vec2::new(rng.random_range(0.0..w), rng.random_range(0.0..h));
+                    let (exact, fast) = (frame.to_geographic(q), table.interpolate(q));
+                    if let Some(fast) = fast {
+                        worst =
+                            worst.max((exact.lat_deg - fast.lat_deg).abs()).max((exact.lon_deg - fast.lon_deg).abs());
+                    }
+                }
+                println!(
+                    "({lat}, {lon}) {w}x{h} m, spacing {spacing} m: tabulated {}, worst {worst:e} deg",
+                    table.is_tabulated()
+                );
             }
         }
     }

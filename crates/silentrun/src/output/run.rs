@@ -564,12 +564,27 @@ impl RunOutput {
         let put = |name: &str, write: &dyn Fn(&mut dyn std::io::Write) -> std::io::Result<()>| {
             write_unsynced_with(&dir.join(name), write).map(|d| listed(name, d))
         };
-        let (trajectories, rest) = rayon::join(
+        // Three parts side by side: trajectories.csv then currents.json on one
+        // side, the GeoJSON (its features themselves in parallel) and the small
+        // files on the other — about equal halves of a default run's writing.
+        let ((trajectories, current), rest) = rayon::join(
             || {
-                put("trajectories.csv", &|w| match &self.lines {
-                    Some(lines) => write_csv_lines::<TrajectoryRecord>(w, lines),
-                    None => write_csv(w, &self.records),
-                })
+                rayon::join(
+                    || {
+                        put("trajectories.csv", &|w| match &self.lines {
+                            Some(lines) => write_csv_lines::<TrajectoryRecord>(w, lines),
+                            None => write_csv(w, &self.records),
+                        })
+                    },
+                    || {
+                        let digest = write_json_unsynced(
+                            &dir.join("currents.json"),
+                            &self.world.current.model(),
+                            KeyOrder::Declared,
+                        )?;
+                        Ok(listed("currents.json", digest))
+                    },
+                )
             },
             || -> Result<Vec<ManifestFile>> {
                 let mut files = Vec::with_capacity(RUN_FILES.len() + 1);
@@ -579,9 +594,6 @@ impl RunOutput {
                         w.write_all(b"\n")
                     })?);
                 }
-                let current = self.world.current.model();
-                let digest = write_json_unsynced(&dir.join("currents.json"), &current, KeyOrder::Declared)?;
-                files.push(listed("currents.json", digest));
                 let sensors = to_csv(&sensor_records(&self.world));
                 files.push(put("sensors.csv", &|w| w.write_all(sensors.as_bytes()))?);
                 let obstacles = to_csv(&obstacle_records(&self.world));
@@ -594,6 +606,7 @@ impl RunOutput {
         );
         let mut files = rest?;
         files.push(trajectories?);
+        files.push(current?);
         // Last: the folder is complete only once its manifest lists it.
         super::folder::write_manifest_of(dir, "run", files)
     }

@@ -122,8 +122,8 @@ struct StreamedLog<'s, 'a> {
     chunks: usize,
     scope: &'a rayon::Scope<'s>,
     frame: Option<&'s GeoTable>,
-    /// The converted chunks with their indices, in the order they finished.
-    converted: &'s std::sync::Mutex<Vec<ConvertedChunk>>,
+    /// Where the converted chunks are put together.
+    converted: &'s std::sync::Mutex<Assembly>,
 }
 
 /// A chunk of rows made records, and those records as trajectories.csv's lines.
@@ -131,6 +131,41 @@ struct ConvertedChunk {
     index: usize,
     records: Vec<TrajectoryRecord>,
     lines: Vec<u8>,
+}
+
+/// The converted chunks put together in order as they finish, by the tasks
+/// that convert them (not after the simulation, on its thread: appending a
+/// run's records is a copy of ≈ 20 MB into fresh memory).
+struct Assembly {
+    /// The index of the next chunk to append.
+    next: usize,
+    /// Chunks that finished before one of a lower index.
+    waiting: std::collections::BTreeMap<usize, ConvertedChunk>,
+    records: Vec<TrajectoryRecord>,
+    lines: Vec<Vec<u8>>,
+}
+
+impl Assembly {
+    /// Room for `rows` records (capped: a bound, not a promise, for huge fleets).
+    fn with_capacity(rows: usize) -> Self {
+        let rows = rows.min(1 << 20);
+        Self {
+            next: 0,
+            waiting: Default::default(),
+            records: Vec::with_capacity(rows),
+            lines: Vec::with_capacity(rows.div_ceil(RECORD_CHUNK_ROWS)),
+        }
+    }
+
+    /// Takes a finished chunk, and appends every chunk now in order.
+    fn put(&mut self, chunk: ConvertedChunk) {
+        self.waiting.insert(chunk.index, chunk);
+        while let Some(chunk) = self.waiting.remove(&self.next) {
+            self.records.extend(chunk.records);
+            self.lines.push(chunk.lines);
+            self.next += 1;
+        }
+    }
 }
 
 impl StreamedLog<'_, '_> {
@@ -146,14 +181,16 @@ impl StreamedLog<'_, '_> {
         if self.log.rows.is_empty() {
             return;
         }
-        let rows = std::mem::take(&mut self.log.rows);
+        // The next chunk's rows sized at once: growing from empty would copy them
+        // into fresh memory several times over (page faults, most of a run's).
+        let rows = std::mem::replace(&mut self.log.rows, Vec::with_capacity(RECORD_CHUNK_ROWS));
         let (index, frame, converted) = (self.chunks, self.frame, self.converted);
         self.chunks += 1;
         self.scope.spawn(move |_| {
             let records: Vec<TrajectoryRecord> = rows.iter().map(|r| record_of(r, frame)).collect();
             let lines = csv_lines(&records);
             let chunk = ConvertedChunk { index, records, lines };
-            converted.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(chunk);
+            converted.lock().unwrap_or_else(std::sync::PoisonError::into_inner).put(chunk);
         });
     }
 }
@@ -433,22 +470,18 @@ impl RunOutput {
         observer: &mut dyn Observer,
     ) -> Result<(Self, RunOutcome)> {
         let frame = world.geo_table();
-        let converted: std::sync::Mutex<Vec<ConvertedChunk>> = Default::default();
+        // Every vehicle on the water from t0 to tf: the most rows a run has.
+        let most_rows = (world.steps + 1).saturating_mul(world.vehicles.len());
+        let converted = std::sync::Mutex::new(Assembly::with_capacity(most_rows));
         let outcome = rayon::in_place_scope(|scope| {
             let mut log = StreamedLog { log: TrajectoryLog::default(), chunks: 0, scope, frame, converted: &converted };
             let outcome = simulate(&world, strategy.as_ref(), run, &mut (&mut log, observer));
             log.convert();
             outcome
         })?;
-        let mut chunks = converted.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
-        chunks.sort_unstable_by_key(|c| c.index);
-        // Sized once: growing by doubling would copy the records (≈ 250 bytes a row) several times.
-        let mut records = Vec::with_capacity(chunks.iter().map(|c| c.records.len()).sum());
-        let mut lines = Vec::with_capacity(chunks.len());
-        for chunk in chunks {
-            records.extend(chunk.records);
-            lines.push(chunk.lines);
-        }
+        let assembly = converted.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+        debug_assert!(assembly.waiting.is_empty(), "every chunk was converted and appended");
+        let (records, lines) = (assembly.records, assembly.lines);
         let mut output = Self::from_records(world, strategy, records, &outcome, scenario, run)?;
         output.lines = Some(lines);
         Ok((output, outcome))

@@ -110,8 +110,9 @@ impl VehicleSeries {
     }
 }
 
-/// Rows [`RunOutput::simulate`] converts to records at a time (about a
-/// millisecond of geodesics: fine enough to follow the simulation closely).
+/// Rows [`RunOutput::simulate`] converts to records and lines at a time
+/// (about half a millisecond of work: fine enough to follow the simulation
+/// closely).
 pub const RECORD_CHUNK_ROWS: usize = 1024;
 
 /// The rows of a run being simulated, handed to the rayon pool as records
@@ -449,7 +450,7 @@ impl RunOutput {
         run: u64,
     ) -> Result<Self> {
         let frame = world.geo_table();
-        // In parallel (in order): each row's lon/lat is a geodesic, most of this function's time.
+        // In parallel (in order): the records are most of this function's time.
         let records = rows.par_iter().map(|r| record_of(r, frame)).collect();
         Self::from_records(world, strategy, records, outcome, scenario, run)
     }
@@ -457,11 +458,13 @@ impl RunOutput {
     /// Simulates run `run` of `world` with `strategy` (telling `observer`
     /// every event too) and keeps it as a run in memory, as
     /// [`Self::from_simulation`] of the rows a [`TrajectoryLog`] records.
-    /// The rows become trajectories.csv's records while the simulation goes
-    /// on: every [`RECORD_CHUNK_ROWS`] rows are converted on the rayon pool
-    /// (their longitudes and latitudes are geodesics, as long as the
-    /// simulation itself), so the conversion runs beside it instead of after
-    /// it. The records do not depend on the pool's threads.
+    /// The rows become trajectories.csv's records and lines while the
+    /// simulation goes on: every [`RECORD_CHUNK_ROWS`] rows are converted on
+    /// the rayon pool and appended in order by the task that finishes them,
+    /// so the conversion runs beside the simulation instead of after it (call
+    /// it on a worker of the pool, as the CLI does, for the simulation to
+    /// share the pool's threads rather than contend with them). The records
+    /// and lines do not depend on the pool's threads.
     pub fn simulate(
         world: World,
         strategy: Arc<dyn Strategy>,
@@ -590,9 +593,6 @@ impl RunOutput {
     /// disk after a power cut), is refused by [`Self::load`].
     pub fn write(&self, dir: &Path) -> Result<()> {
         create_dir(dir)?;
-        // Two halves side by side, each writing its files as soon as they are
-        // made: the CSV's numbers, and the GeoJSON's geodesics with the
-        // current model (the largest texts, most of the time of a run).
         let listed = |name: &str, d: FileDigest| ManifestFile { path: name.into(), bytes: d.bytes, sha256: d.sha256 };
         let put = |name: &str, write: &dyn Fn(&mut dyn std::io::Write) -> std::io::Result<()>| {
             write_unsynced_with(&dir.join(name), write).map(|d| listed(name, d))

@@ -216,6 +216,18 @@ fn scaled_integer(v: f64, decimals: u32) -> Option<(bool, u64)> {
     if !v.is_finite() || decimals > 19 {
         return None;
     }
+    // The fast path: |v|·10^d as one rounded product, whose integer is the
+    // exact one unless the product lies near a half (the exact path decides
+    // those). 10^d ≤ 10^19 is exact as a double; below 2^40 the product is
+    // within 2^-13 of |v|·10^d, so a product more than 0.5 − 2^-12 from a half
+    // integer rounds as the exact value does.
+    let p = v.abs() * POW10[decimals as usize];
+    if p < (1u64 << 40) as f64 {
+        let r = p.round();
+        if (p - r).abs() < 0.5 - 1.0 / 4096.0 {
+            return Some((v.is_sign_negative(), r as u64));
+        }
+    }
     let bits = v.to_bits();
     let negative = bits >> 63 == 1;
     let biased = ((bits >> 52) & 0x7ff) as i32;
@@ -456,6 +468,11 @@ mod tests {
             4.35,
             2.675,
             1.0000005,
+            // Around the fast path's bound (|v|·10^d < 2^40) at 3 decimals.
+            1_099_511_627.775_5,
+            1_099_511_627.776,
+            1_099_511_627.776_5,
+            (2f64.powi(40) - 0.5) / 1000.0,
             9.9999995,
             9.9999996,
             f64::MIN_POSITIVE,

@@ -125,7 +125,22 @@ pub fn check_manifest(dir: &Path, kind: &str) -> Result<Manifest> {
     if !path.is_file() {
         return Err(incomplete(format!("it has no {MANIFEST}")));
     }
-    let manifest: Manifest = super::read_json(&path, "a silentrun folder manifest")?;
+    let value: serde_json::Value = super::read_json(&path, "a silentrun folder manifest")?;
+    // A manifest of the versions before file digests lists lengths only: say so, not just what is missing.
+    let files = value.get("files").and_then(|f| f.as_array());
+    if files.is_some_and(|files| files.iter().any(|f| f.get("sha256").is_none())) {
+        return Err(Error::Data {
+            file: path.display().to_string(),
+            message: format!(
+                "lists its files without their SHA-256: the folder was written by an earlier silentrun; \
+                 run the `silentrun {kind}` command again to rewrite it"
+            ),
+        });
+    }
+    let manifest: Manifest = serde_json::from_value(value).map_err(|e| Error::Data {
+        file: path.display().to_string(),
+        message: format!("not a silentrun folder manifest: {e}"),
+    })?;
     if manifest.kind != kind {
         return Err(Error::Data {
             file: path.display().to_string(),
@@ -419,6 +434,20 @@ mod tests {
         check_manifest(d, "run").unwrap();
         let err = check_manifest(d, "compare").unwrap_err().to_string();
         assert!(err.contains("not a `silentrun compare` one"), "{err}");
+        // A manifest of an earlier version (lengths only) is refused with what to do.
+        let text = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
+        let mut old: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for f in old["files"].as_array_mut().unwrap() {
+            f.as_object_mut().unwrap().remove("sha256");
+        }
+        std::fs::write(d.join(MANIFEST), serde_json::to_string_pretty(&old).unwrap()).unwrap();
+        let err = check_manifest(d, "run").unwrap_err().to_string();
+        assert!(
+            err.contains("written by an earlier silentrun") && err.contains("`silentrun run` command again"),
+            "{err}"
+        );
+        std::fs::write(d.join(MANIFEST), text).unwrap();
+        check_manifest(d, "run").unwrap();
         // The same length, other bytes (an edit, or blocks that never reached the disk).
         std::fs::write(d.join("a.csv"), b"1,2,3\n4,5,7\n").unwrap();
         let err = check_manifest(d, "run").unwrap_err().to_string();

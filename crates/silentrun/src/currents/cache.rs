@@ -99,7 +99,7 @@ pub struct CacheKey([u8; DIGEST]);
 impl CacheKey {
     /// Lowercase hex, as `sha256sum` prints it.
     pub fn hex(&self) -> String {
-        self.0.iter().map(|b| format!("{b:02x}")).collect()
+        crate::output::hex(&self.0)
     }
 }
 

@@ -17,8 +17,9 @@
 //!   with a [`Manifest`] that readers check ([`check_manifest`]);
 //! - [`write_atomic`] / [`write_atomic_with`] (streamed) / [`write_json`]: every file goes to a temporary name in
 //!   its folder and is renamed into place, so a failed or interrupted run
-//!   never leaves a partial file (a run folder's files are flushed to disk
-//!   together before its manifest, the others each before its rename).
+//!   never leaves a partial file (each flushed to disk before its rename,
+//!   except a run folder's data files: its manifest keeps their SHA-256
+//!   instead, digested as they are written).
 //!
 //! Figures are drawn from these types (see [`crate::figures`]), so drawing
 //! right after a run and drawing later from its folder give the same bytes.
@@ -124,7 +125,8 @@ fn write_file(
     })
 }
 
-/// Lower-case hex of `bytes`, as `sha256sum` prints a digest.
+/// Lower-case hex of `bytes`, as `sha256sum` prints a digest (the one hex
+/// encoder of the crate: manifests, provenance, the currents cache's keys).
 pub(crate) fn hex(bytes: &[u8]) -> String {
     const DIGITS: &[u8; 16] = b"0123456789abcdef";
     let mut text = String::with_capacity(2 * bytes.len());

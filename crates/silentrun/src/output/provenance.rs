@@ -27,7 +27,7 @@ impl Provenance {
 
 /// SHA-256 of `bytes`, lower-case hex.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    super::hex(&Sha256::digest(bytes))
 }
 
 /// A JSON document with its provenance first: `{silentrun_version,

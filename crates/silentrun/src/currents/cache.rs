@@ -99,7 +99,7 @@ pub struct CacheKey([u8; DIGEST]);
 impl CacheKey {
     /// Lowercase hex, as `sha256sum` prints it.
     pub fn hex(&self) -> String {
-        crate::output::hex(&self.0)
+        self.0.iter().map(|b| format!("{b:02x}")).collect()
     }
 }
 

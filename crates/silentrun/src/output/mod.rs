@@ -125,8 +125,8 @@ fn write_file(
     })
 }
 
-/// Lower-case hex of `bytes`, as `sha256sum` prints a digest (the one hex
-/// encoder of the crate: manifests, provenance, the currents cache's keys).
+/// Lower-case hex of `bytes`, as `sha256sum` prints a digest (manifests and
+/// provenance; the currents cache keeps its own, below this module).
 pub(crate) fn hex(bytes: &[u8]) -> String {
     const DIGITS: &[u8; 16] = b"0123456789abcdef";
     let mut text = String::with_capacity(2 * bytes.len());

@@ -72,7 +72,7 @@ mod steering;
 pub use local_minima::{EscapeMode, EscapeState, LocalMinimaSpec, LocalMinimumMonitor, MonitorVerdict};
 pub use potential_field::PotentialFieldSpec;
 pub use settings::PlannerSpec;
-pub use steering::{Navigator, TermSteering, attraction, safety_terms, safety_terms_with_walls};
+pub use steering::{ExposureFade, Navigator, TermSteering, attraction, safety_terms, safety_terms_with_walls};
 
 use crate::geometry::{Region, Vec2};
 use crate::potential::{Potential, Situation};

@@ -18,16 +18,27 @@
 //! - `deadline_slack_km`: deadline awareness — once the spare distance
 //!   (tf − t)·v − ρ_goal falls below this, the attraction grows as
 //!   slack / spare, so a vehicle that can still reach its goal turns to it;
+//! - `deadline_fade_km`: the other side of deadline awareness — as the spare
+//!   distance falls from this to zero, the exposure term's weight (and its
+//!   barrier's) falls in proportion, so a vehicle that has spent its spare
+//!   distance on detours goes to its goal instead of on fleeing a sensor
+//!   (silentrun's addition: a vehicle herded by a sensor as fast as itself
+//!   otherwise runs out of time, however strong the attraction grows);
 //! - `sensor_lookahead_s`: anticipation — the exposure term averages E_tot
 //!   over the sensors' positions from now to this far ahead (their paths are
 //!   known, paper Sec. II), so a vehicle keeps out of a moving sensor's way;
+//! - `sensor_encounter_s`: anticipation by encounters — each sensor counts
+//!   with its energy at its closest approach within this horizon, the vehicle
+//!   heading for its goal and the sensor keeping its velocity (see
+//!   [`ShapedExposure`]), so a sensor on a collision course pushes the vehicle
+//!   across its way early;
 //! - `detection_margin_sigma` (with `detection_weight`): a barrier —
 //!   above θ − k·σ (σ the network's noise) the exposure's potential rises
 //!   quadratically, so the vehicle keeps E_tot where the noise is unlikely to
 //!   trip θ (the guided planner's alarm level, as a potential).
 
 use super::navigation::NavigationCost;
-use super::{Navigator, Steering, SteeringSetup, Strategy, TermSteering, safety_terms};
+use super::{ExposureFade, Navigator, Steering, SteeringSetup, Strategy, TermSteering, safety_terms};
 use crate::checks::{Check, non_negative, positive};
 use crate::potential::{
     CourseKeeping, CurrentFollowing, Deadline, ExposureTerm, GoalAttraction, ShapedExposure, ShapedGoalAttraction,
@@ -86,9 +97,16 @@ pub struct PotentialFieldSpec {
     /// The attraction grows once the spare distance falls below this, km (0: off).
     #[serde(default = "default_deadline_slack")]
     pub deadline_slack_km: f64,
+    /// The exposure term's weight falls to zero with the spare distance below this, km (0: off).
+    #[serde(default = "default_deadline_fade")]
+    pub deadline_fade_km: f64,
     /// The exposure term looks this far ahead along the sensors' paths, s (0: off).
     #[serde(default = "default_sensor_lookahead")]
     pub sensor_lookahead_s: f64,
+    /// Each sensor counts with its energy at its closest approach within this
+    /// horizon, s (0: off; replaces `sensor_lookahead_s` when both are set).
+    #[serde(default = "default_sensor_encounter")]
+    pub sensor_encounter_s: f64,
     /// Later times averaged with now when looking ahead.
     #[serde(default = "default_lookahead_samples")]
     pub lookahead_samples: usize,
@@ -118,7 +136,9 @@ impl PotentialFieldSpec {
         goal_fade_km: 0.0,
         goal_pull_floor_km: 0.0,
         deadline_slack_km: 0.0,
+        deadline_fade_km: 0.0,
         sensor_lookahead_s: 0.0,
+        sensor_encounter_s: 0.0,
         lookahead_samples: 0,
         detection_margin_sigma: 0.0,
         detection_weight: 0.0,
@@ -141,7 +161,9 @@ impl PotentialFieldSpec {
         non_negative(&format!("{f}.goal_fade_km"), self.goal_fade_km)?;
         non_negative(&format!("{f}.goal_pull_floor_km"), self.goal_pull_floor_km)?;
         non_negative(&format!("{f}.deadline_slack_km"), self.deadline_slack_km)?;
+        non_negative(&format!("{f}.deadline_fade_km"), self.deadline_fade_km)?;
         non_negative(&format!("{f}.sensor_lookahead_s"), self.sensor_lookahead_s)?;
+        non_negative(&format!("{f}.sensor_encounter_s"), self.sensor_encounter_s)?;
         non_negative(&format!("{f}.detection_margin_sigma"), self.detection_margin_sigma)?;
         non_negative(&format!("{f}.detection_weight"), self.detection_weight)?;
         if self.sensor_lookahead_s > 0.0 && !(1..=20).contains(&self.lookahead_samples) {
@@ -179,6 +201,12 @@ fn default_goal_pull_floor() -> f64 {
 fn default_deadline_slack() -> f64 {
     30.0
 }
+fn default_deadline_fade() -> f64 {
+    0.0
+}
+fn default_sensor_encounter() -> f64 {
+    0.0
+}
 fn default_sensor_lookahead() -> f64 {
     0.0
 }
@@ -215,22 +243,36 @@ impl Strategy for PotentialField {
             // Also the navigation attraction's stand-in until its first field is built.
             Some(_) => u.push(ShapedGoalAttraction { gain: p.goal_gain, floor_km: pf.goal_pull_floor_km, deadline }),
         }
-        let fade_km = if setup.goal.is_some() { pf.goal_fade_km } else { 0.0 };
+        let has_goal = setup.goal.is_some();
+        let fade_km = if has_goal { pf.goal_fade_km } else { 0.0 };
+        let encounter_s = if has_goal { pf.sensor_encounter_s } else { 0.0 };
         let barrier = pf.detection_margin_sigma > 0.0 && pf.detection_weight > 0.0;
-        if fade_km == 0.0 && pf.sensor_lookahead_s == 0.0 && !barrier {
+        let exposure_slot = u.terms().len();
+        let mut exposure_fade = None;
+        let fades = pf.deadline_fade_km > 0.0 && has_goal;
+        if fade_km == 0.0 && pf.sensor_lookahead_s == 0.0 && encounter_s == 0.0 && !barrier && !fades {
             u.push(ExposureTerm { weight: p.w_exposure });
         } else {
             let level = (setup.threshold - pf.detection_margin_sigma * setup.network.total_noise_sigma()).max(0.0);
-            u.push(ShapedExposure {
+            let exposure = ShapedExposure {
                 weight: p.w_exposure,
                 fade_km,
                 lookahead_s: pf.sensor_lookahead_s,
                 lookahead_samples: pf.lookahead_samples,
                 alarm_level: barrier.then_some(level.max(0.0)),
                 alarm_weight: pf.detection_weight,
-            });
+                encounter_s,
+                speed: setup.speed,
+            };
+            if fades {
+                exposure_fade = Some(ExposureFade::new(exposure_slot, exposure, pf.deadline_fade_km, setup));
+            }
+            u.push(exposure);
         }
-        let steering = TermSteering::new(setup, u, vec![Box::new(CurrentFollowing { weight: p.w_current })]);
+        let mut steering = TermSteering::new(setup, u, vec![Box::new(CurrentFollowing { weight: p.w_current })]);
+        if let Some(fade) = exposure_fade {
+            steering = steering.with_exposure_fade(fade);
+        }
         if pf.attraction == AttractionKind::Navigation && setup.goal.is_some() {
             Box::new(steering.with_navigator(Navigator {
                 slot,
@@ -253,5 +295,90 @@ impl Strategy for PotentialField {
         } else {
             Box::new(steering)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Region, Vec2, vec2};
+    use crate::planner::PlannerSpec;
+    use crate::potential::{Situation, TermKind};
+    use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
+    use std::sync::Arc;
+
+    /// The exposure term's weight in the potential the steering shows, and the force it commands.
+    fn steer_at(steering: &mut dyn Steering, q: Vec2, t: f64, network: &SensorNetwork, goal: Vec2) -> (f64, Vec2) {
+        let snap = network.snapshot(t);
+        let s = Situation {
+            t,
+            sensors: &snap,
+            known_obstacles: &[],
+            others: &[],
+            goal: Some(goal),
+            current: Vec2::zeros(),
+            reading: None,
+        };
+        let force = steering.steer(q, 0.0, &s).force;
+        let weight = steering
+            .potential()
+            .terms()
+            .iter()
+            .find_map(|term| match term.kind() {
+                TermKind::Exposure { weight } => Some(weight),
+                _ => None,
+            })
+            .expect("an exposure term");
+        (weight, force)
+    }
+
+    #[test]
+    fn the_exposure_fades_as_the_spare_distance_runs_out() {
+        let network = SensorNetwork::new(vec![Sensor {
+            model: Arc::new(PowerLawSensor { k: 1500.0, alpha: 4.0, noise_sigma: 0.03 }),
+            trajectory: SensorTrajectory::Fixed(vec2(40_000.0, 24_000.0)),
+        }]);
+        let mut settings = PlannerSpec::default();
+        settings.potential_field.deadline_fade_km = 4.0;
+        settings.local_minima.window_s = 1e9; // no escape in this test
+        let goal = vec2(60_000.0, 20_000.0);
+        let setup = SteeringSetup {
+            vehicle: 0,
+            goal: Some(goal),
+            course: vec2(1.0, 0.0),
+            speed: 2.0,
+            settings: &settings,
+            region: Region { width: 90_000.0, height: 80_000.0 },
+            network: &network,
+            threshold: 1.0,
+            exposure_cap: 1.5,
+            goal_tolerance: 500.0,
+            t0: 0.0,
+            t_final: 21_600.0,
+            dt: 1.0,
+            seed: 1,
+            run: 0,
+        };
+        let w = settings.w_exposure;
+        let mut steering = PotentialField.steering(&setup);
+        let q = vec2(40_000.0, 20_000.0); // 20 km from the goal, 4 km from the sensor
+        // 43.2 km of reach at t0: 23.2 km to spare, the full weight.
+        let (full, _) = steer_at(steering.as_mut(), q, 0.0, &network, goal);
+        assert_eq!(full, w);
+        // 2 km to spare (11 000 s left: 22 km): half the weight.
+        let (half, _) = steer_at(steering.as_mut(), q, 21_600.0 - 11_000.0, &network, goal);
+        assert!((half - 0.5 * w).abs() < 1e-9 * w, "{half}");
+        // None to spare: the exposure pushes no more, and the vehicle heads for its goal.
+        let (none, force) = steer_at(steering.as_mut(), q, 21_600.0 - 9_000.0, &network, goal);
+        assert_eq!(none, 0.0);
+        let to_goal = (goal - q).normalize();
+        assert!(force.normalize().dot(&to_goal) > 0.999, "{force:?}");
+        // Without the fade the same vehicle is pushed off its way by the sensor.
+        let mut plain = settings.clone();
+        plain.potential_field.deadline_fade_km = 0.0;
+        let setup = SteeringSetup { settings: &plain, ..setup };
+        let mut steering = PotentialField.steering(&setup);
+        let (_, force) = steer_at(steering.as_mut(), q, 21_600.0 - 9_000.0, &network, goal);
+        assert!(force.normalize().dot(&to_goal) < 0.99, "{force:?}");
     }
 }

@@ -7,7 +7,7 @@ use super::{Escapes, Steer, Steering, SteeringSetup};
 use crate::geometry::{Region, Vec2};
 use crate::potential::{
     BoundaryRepulsion, CourseKeeping, Deadline, ForceTerm, GoalAttraction, ObstacleRepulsion, Potential, PotentialTerm,
-    RepulsionParams, Situation, VehicleRepulsion,
+    RepulsionParams, ShapedExposure, Situation, VehicleRepulsion,
 };
 use std::sync::Arc;
 
@@ -52,19 +52,72 @@ pub struct TermSteering {
     goal: Option<Vec2>,
     course: Vec2,
     navigator: Option<Navigator>,
+    exposure_fade: Option<ExposureFade>,
 }
 
 impl TermSteering {
     /// Steers by `potential` and `forces` (summed in that order) for the vehicle of `setup`.
     pub fn new(setup: &SteeringSetup<'_>, potential: Potential, forces: Vec<Box<dyn ForceTerm>>) -> Self {
         let escape = LocalMinima::new(setup);
-        Self { potential, forces, escape, goal: setup.goal, course: setup.course, navigator: None }
+        Self { potential, forces, escape, goal: setup.goal, course: setup.course, navigator: None, exposure_fade: None }
     }
 
     /// Keeps term `navigator.slot` of the potential a current navigation attraction.
     pub fn with_navigator(mut self, navigator: Navigator) -> Self {
         self.navigator = Some(navigator);
         self
+    }
+
+    /// Fades term `fade.slot`, an exposure term, as the vehicle's spare distance runs out.
+    pub fn with_exposure_fade(mut self, fade: ExposureFade) -> Self {
+        self.exposure_fade = Some(fade);
+        self
+    }
+}
+
+/// Deadline awareness on the exposure's side: with the spare distance
+/// s = (tf − t)·v − ρ_goal of the vehicle where it is, the exposure term
+/// (and its barrier) is weighed by clamp(s / `fade_km`, 0, 1).
+///
+/// The factor is the vehicle's state, not a function over space: as a
+/// function of q it would lower U away from the goal (less spare, less
+/// exposure) and push the vehicle that way. So the steering sets the term's
+/// weights at each step, and [`Steering::potential`] shows the weights in force.
+#[derive(Debug, Clone)]
+pub struct ExposureFade {
+    slot: usize,
+    full: ShapedExposure,
+    fade_km: f64,
+    speed: f64,
+    t_final: f64,
+    factor: f64,
+}
+
+impl ExposureFade {
+    /// Fades `full`, term `slot` of the vehicle of `setup`, below `fade_km` (> 0) of spare distance.
+    pub fn new(slot: usize, full: ShapedExposure, fade_km: f64, setup: &SteeringSetup<'_>) -> Self {
+        Self { slot, full, fade_km, speed: setup.speed, t_final: setup.t_final, factor: 1.0 }
+    }
+
+    /// The weight factor for a vehicle at `q` at time `t` bound for `goal`.
+    pub fn factor(&self, q: Vec2, t: f64, goal: Vec2) -> f64 {
+        let spare_km = ((self.t_final - t).max(0.0) * self.speed - (q - goal).norm()) / 1000.0;
+        (spare_km / self.fade_km).clamp(0.0, 1.0)
+    }
+
+    fn refresh(&mut self, potential: &mut Potential, q: Vec2, s: &Situation<'_>) {
+        let Some(goal) = s.goal else { return };
+        let factor = self.factor(q, s.t, goal);
+        // Replaced only when the factor moves: it stays 1 for most of a run.
+        if factor != self.factor {
+            let term = ShapedExposure {
+                weight: self.full.weight * factor,
+                alarm_weight: self.full.alarm_weight * factor,
+                ..self.full
+            };
+            potential.replace(self.slot, Box::new(term));
+            self.factor = factor;
+        }
     }
 }
 
@@ -117,6 +170,9 @@ impl Steering for TermSteering {
     fn steer(&mut self, q: Vec2, heading: f64, s: &Situation<'_>) -> Steer {
         if let Some(nav) = self.navigator.as_mut() {
             nav.refresh(&mut self.potential, q, s);
+        }
+        if let Some(fade) = self.exposure_fade.as_mut() {
+            fade.refresh(&mut self.potential, q, s);
         }
         let escaping = self.escape.escaping();
         let mut force = self.potential.force(q, s, escaping);

@@ -164,6 +164,8 @@ mod tests {
                 lookahead_samples: 3,
                 alarm_level: Some(0.01),
                 alarm_weight: 50.0,
+                encounter_s: 0.0,
+                speed: 2.0,
             }),
             Box::new(ShapedGoalAttraction {
                 gain: 0.5,

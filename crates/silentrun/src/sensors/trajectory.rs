@@ -44,6 +44,24 @@ impl SensorTrajectory {
         }
     }
 
+    /// Velocity at time `t`, m/s (on a waypoint path, that of the piece
+    /// `t` lies on; zero before the first and after the last point).
+    pub fn velocity(&self, t: f64) -> Vec2 {
+        match self {
+            SensorTrajectory::Fixed(_) => Vec2::zeros(),
+            SensorTrajectory::Linear { velocity, .. } => *velocity,
+            SensorTrajectory::Waypoints(points) => {
+                let i = points.partition_point(|(tw, _)| *tw <= t);
+                if i == 0 || i == points.len() {
+                    return Vec2::zeros();
+                }
+                let (t0, p0) = points[i - 1];
+                let (t1, p1) = points[i];
+                (p1 - p0) / (t1 - t0)
+            }
+        }
+    }
+
     /// The largest squared distance from `q` to the sensor over `[ta, tb]`, m².
     /// The distance to a point moving on a straight line is convex in time,
     /// so on every straight piece it is largest at one of the piece's ends:
@@ -119,6 +137,22 @@ mod tests {
         for t in [0.0, 5.0, 12.0, 20.0, 25.0, 30.0] {
             let re = SensorTrajectory::Waypoints(w.clone());
             assert!((re.position(t) - tr.position(t)).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn velocity_is_the_slope_of_the_position() {
+        let paths = [
+            SensorTrajectory::Fixed(Vec2::new(-1.0, 2.0)),
+            SensorTrajectory::Linear { origin: Vec2::new(0.0, 0.0), velocity: Vec2::new(0.5, 0.1), t_ref: 2.0 },
+            SensorTrajectory::Waypoints(vec![(1.0, Vec2::new(0.0, 0.0)), (4.0, Vec2::new(9.0, 3.0))]),
+        ];
+        for tr in &paths {
+            for t in [-1.0, 0.5, 2.0, 3.3, 5.0] {
+                let h = 1e-4;
+                let slope = (tr.position(t + h) - tr.position(t - h)) / (2.0 * h);
+                assert!((tr.velocity(t) - slope).norm() < 1e-9, "{tr:?} at {t}");
+            }
         }
     }
 

@@ -24,8 +24,9 @@
 //! turns the vehicle to port (negative `r`).
 //!
 //! The hydrodynamic and rigid-body terms use velocities through the water; the
-//! local current `υ` (looked up at the vehicle's position and time at every
-//! RK4 stage) enters only the position kinematics.
+//! local current `υ` (looked up at the vehicle's position and time once per
+//! planner step, and held over its sub-steps) enters only the position
+//! kinematics.
 //!
 //! Assumption (not in the thesis, which gives a single test point): the
 //! propeller thrust scales with the square of the shaft speed,
@@ -48,7 +49,9 @@
 //!   rate, conditional integration, rudder limited to `±δ_max`.
 //!
 //! The actuator commands are held over each sub-step (zero-order hold); the
-//! dynamics are integrated with classical RK4.
+//! dynamics are integrated with classical RK4. The heading's sine and cosine
+//! come from libm once per planner step and are then rotated through the
+//! stages' and sub-steps' small turns (within 10⁻¹⁵ of libm's, tested).
 
 use serde::{Deserialize, Serialize};
 
@@ -462,6 +465,26 @@ fn math_to_compass(a: f64) -> f64 {
     (FRAC_PI_2 - a).rem_euclid(TAU)
 }
 
+/// Turns below this use the Taylor series in [`turned_by`], rad: their
+/// remainders, δ⁹/9! and δ¹⁰/10!, are then below 6·10⁻¹⁸.
+const SERIES_TURN_RAD: f64 = 0.05;
+
+/// (sin(ψ + δ), cos(ψ + δ)) from (sin ψ, cos ψ): the rotation by δ, whose
+/// sine and cosine come from their Taylor series when δ is small (as an RK4
+/// stage's turn is) and from libm otherwise.
+#[inline]
+fn turned_by((s, c): (f64, f64), delta: f64) -> (f64, f64) {
+    let (sd, cd) = if delta.abs() <= SERIES_TURN_RAD {
+        let d2 = delta * delta;
+        let sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        (sd, cd)
+    } else {
+        delta.sin_cos()
+    };
+    (s * cd + c * sd, c * cd - s * sd)
+}
+
 impl Remus100 {
     /// A vehicle described by `params`.
     pub fn new(params: Remus100Params) -> Self {
@@ -511,12 +534,7 @@ impl Remus100 {
         (x / (m - p.x_udot), v_dot, r_dot)
     }
 
-    /// Time derivative of the integrated state.
-    fn derivative(&self, x: &X, act: Actuation, c: Vec2) -> X {
-        self.derivative_turned(x, act, c, x[PSI].sin_cos())
-    }
-
-    /// [`Self::derivative`] given (sin ψ, cos ψ) of the state's heading.
+    /// Time derivative of the integrated state, given (sin ψ, cos ψ) of its heading.
     fn derivative_turned(&self, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
         let p = &self.params;
         let (u_dot, v_dot, r_dot) = self.accelerations(x[U], x[V], x[R], x[RPM], x[RUD]);
@@ -539,11 +557,17 @@ impl Remus100 {
     /// 2 m, far below the scale on which any current field varies). Actuators
     /// without a lag take their command at once.
     fn rk4(&self, x: X, act: Actuation, c: Vec2, h: f64) -> X {
-        self.rk4_turned(x, act, c, h, x[PSI].sin_cos())
+        self.rk4_turned(x, act, c, h, x[PSI].sin_cos()).0
     }
 
-    /// [`Self::rk4`] given (sin ψ, cos ψ) of `x`'s heading (the autopilot has them already).
-    fn rk4_turned(&self, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> X {
+    /// [`Self::rk4`] given (sin ψ, cos ψ) of `x`'s heading; returns the new
+    /// state and (sin, cos) of its heading.
+    ///
+    /// Each later stage's heading is ψ turned by a few hundredths of a radian
+    /// (h/2·r), and so is the new state's: their sines and cosines come from
+    /// rotating (sin ψ, cos ψ) by that angle ([`turned_by`]) rather than from
+    /// libm's `sincos`, which took a quarter of a REMUS run's time.
+    fn rk4_turned(&self, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
         if self.params.rpm_time_constant_s <= 0.0 {
             x[RPM] = act.rpm;
         }
@@ -551,15 +575,19 @@ impl Remus100 {
             x[RUD] = act.rudder_rad;
         }
         let k1 = self.derivative_turned(&x, act, c, sc);
-        let k2 = self.derivative(&(x + k1 * (0.5 * h)), act, c);
-        let k3 = self.derivative(&(x + k2 * (0.5 * h)), act, c);
-        let k4 = self.derivative(&(x + k3 * h), act, c);
-        x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+        let d2 = k1 * (0.5 * h);
+        let k2 = self.derivative_turned(&(x + d2), act, c, turned_by(sc, d2[PSI]));
+        let d3 = k2 * (0.5 * h);
+        let k3 = self.derivative_turned(&(x + d3), act, c, turned_by(sc, d3[PSI]));
+        let d4 = k3 * h;
+        let k4 = self.derivative_turned(&(x + d4), act, c, turned_by(sc, d4[PSI]));
+        let step = (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        (x + step, turned_by(sc, step[PSI]))
     }
 
-    /// Velocity over ground (x = east, y = north) of the integrated state.
-    fn ground_velocity_of(&self, x: &X, c: Vec2) -> Vec2 {
-        let (s, co) = x[PSI].sin_cos();
+    /// Velocity over ground (x = east, y = north) of the integrated state,
+    /// given (sin ψ, cos ψ) of its heading.
+    fn ground_velocity_turned(&self, x: &X, c: Vec2, (s, co): (f64, f64)) -> Vec2 {
         Vec2::new(x[U] * s + x[V] * co + c.x, x[U] * co - x[V] * s + c.y)
     }
 
@@ -743,7 +771,7 @@ impl Remus100 {
 
     /// Runs the autopilots and RK4 at `params.sub_step_s` over `dt` (whole
     /// sub-steps, then a partial one for the remainder); the current is looked
-    /// up at every RK4 stage.
+    /// up once, where the step starts.
     pub fn step(&self, st: &mut Remus100State, command: Command, current: &dyn CurrentField, t: f64, dt: f64) {
         self.step_believing(st, command, current, current, t, dt);
     }
@@ -776,20 +804,23 @@ impl Remus100 {
         let c_believed = if same { c } else { believed.velocity(at, t) };
         let guide = Guidance::of(self, command, c_believed);
         let mut last = None;
+        // sin and cos of the heading, shared by the autopilot and RK4's first stage: from
+        // libm once per planner step, then carried through the sub-steps' turns.
+        let mut turned = st.psi_rad.sin_cos();
+        let top_speed = self.steady_speed(self.params.max_rpm);
         for h in sub_steps(dt, self.params.sub_step_s) {
-            // sin and cos of the heading, shared by the autopilot and RK4's first stage.
-            let turned = st.psi_rad.sin_cos();
             let (act, saturated) = self.autopilot(st, &guide, c, h, turned);
-            let x = self.rk4_turned(Self::to_x(st), act, c, h, turned);
+            let (x, next) = self.rk4_turned(Self::to_x(st), act, c, h, turned);
             tk += h;
-            if let Some(why) = self.unsound(&x) {
+            if let Some(why) = self.unsound(&x, top_speed) {
                 // Keep the last sound state: no NaN leaves the vehicle.
                 st.diverged = Some(format!("at t = {tk:.2} s {why}"));
-                if let Some((x, c)) = last {
-                    st.ground_velocity = self.ground_velocity_of(&x, c);
+                if let Some((x, c, sc)) = last {
+                    st.ground_velocity = self.ground_velocity_turned(&x, c, sc);
                 }
                 return;
             }
+            turned = next;
             st.north_m = x[N];
             st.east_m = x[E];
             st.psi_rad = x[PSI].rem_euclid(TAU);
@@ -798,14 +829,14 @@ impl Remus100 {
             st.r = x[R];
             st.rpm = x[RPM];
             st.rudder_rad = x[RUD];
-            // The ground velocity is read after the step only: its trigonometry once, at the end.
-            last = Some((x, c));
+            // The ground velocity is read after the step only, at the end.
+            last = Some((x, c, turned));
             if saturated {
                 st.saturated_s += h;
             }
         }
-        if let Some((x, c)) = last {
-            st.ground_velocity = self.ground_velocity_of(&x, c);
+        if let Some((x, c, sc)) = last {
+            st.ground_velocity = self.ground_velocity_turned(&x, c, sc);
         }
     }
 
@@ -813,13 +844,15 @@ impl Remus100 {
     /// when it can): a non-finite value, a speed through the water above
     /// [`DIVERGED_SPEED_FACTOR`] × top speed, or a yaw rate above
     /// [`DIVERGED_YAW_RATE_RAD_S`]. Either is RK4 blowing up, not physics.
-    fn unsound(&self, x: &X) -> Option<String> {
+    /// `top` is the top speed through the water, [`Remus100::steady_speed`] at the rpm limit.
+    fn unsound(&self, x: &X, top: f64) -> Option<String> {
         if x.iter().any(|v| !v.is_finite()) {
             return Some("the state became non-finite (NaN or infinite)".to_string());
         }
-        let top = self.steady_speed(self.params.max_rpm);
-        let speed = x[U].hypot(x[V]);
-        if speed > DIVERGED_SPEED_FACTOR * top {
+        let limit = DIVERGED_SPEED_FACTOR * top;
+        // Squares first: the root only for the message.
+        if x[U] * x[U] + x[V] * x[V] > limit * limit {
+            let speed = x[U].hypot(x[V]);
             return Some(format!(
                 "the speed through the water reached {speed:.3e} m/s, over {DIVERGED_SPEED_FACTOR} x the top speed of {top:.2} m/s"
             ));
@@ -1178,6 +1211,17 @@ mod tests {
         let before = v.position(&st);
         v.step(&mut st, north, &NoCurrent, 180.0, 0.33);
         assert!(((v.position(&st) - before).norm() - 0.66).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_small_turn_rotates_sine_and_cosine_as_libm_does() {
+        for psi in [0.0, 0.3, 1.2, 2.9, -2.0, 5.5] {
+            for delta in [0.0, 1e-9, -3e-4, 0.01, -0.03, 0.05, -0.0501, 0.2, -1.5] {
+                let (s, c) = turned_by(f64::sin_cos(psi), delta);
+                let (s_ref, c_ref) = (psi + delta).sin_cos();
+                assert!((s - s_ref).abs() < 1e-15 && (c - c_ref).abs() < 1e-15, "{psi} + {delta}");
+            }
+        }
     }
 
     #[test]

@@ -535,6 +535,10 @@ impl Remus100 {
     }
 
     /// Time derivative of the integrated state, given (sin ψ, cos ψ) of its heading.
+    // Inlined into RK4: returned through memory, the state's eight values were
+    // stored one by one and loaded two at a time, a store-forwarding stall
+    // that cost more than the arithmetic (perf annotate).
+    #[inline(always)]
     fn derivative_turned(&self, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
         let p = &self.params;
         let (u_dot, v_dot, r_dot) = self.accelerations(x[U], x[V], x[R], x[RPM], x[RUD]);

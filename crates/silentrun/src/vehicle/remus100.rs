@@ -485,6 +485,47 @@ fn turned_by((s, c): (f64, f64), delta: f64) -> (f64, f64) {
     (s * cd + c * sd, c * cd - s * sd)
 }
 
+/// The model's constant factors, computed once per planner step (the
+/// parameters are public and may change between steps): RK4 multiplies by
+/// them instead of dividing at each of its 40 evaluations a step.
+#[derive(Debug, Clone, Copy)]
+struct Factors {
+    mass: f64,
+    /// X_prop,ref / n_ref²: X_prop(n) = this·n·|n|.
+    thrust_per_rpm2: f64,
+    /// 1 / (m − X_u̇).
+    inv_surge_mass: f64,
+    /// The sway–yaw added-mass system [a b; c d]·[v̇; ṙ] = [Y; N] solved once:
+    /// v̇ = (d/det)·Y − (b/det)·N, ṙ = (a/det)·N − (c/det)·Y.
+    v_per_y: f64,
+    v_per_n: f64,
+    r_per_n: f64,
+    r_per_y: f64,
+    /// 1/τ of the actuators' lags (0: no lag, the command is taken at once).
+    inv_rpm_tau: f64,
+    inv_rudder_tau: f64,
+}
+
+impl Factors {
+    fn of(p: &Remus100Params) -> Factors {
+        let m = p.mass_kg();
+        let (a, b, c, d) = (m - p.y_vdot, -p.y_rdot, -p.n_vdot, p.izz_kg_m2 - p.n_rdot);
+        let det = a * d - b * c;
+        let inv = |tau: f64| if tau > 0.0 { 1.0 / tau } else { 0.0 };
+        Factors {
+            mass: m,
+            thrust_per_rpm2: p.prop_ref_thrust_n / (p.prop_ref_rpm * p.prop_ref_rpm),
+            inv_surge_mass: 1.0 / (m - p.x_udot),
+            v_per_y: d / det,
+            v_per_n: b / det,
+            r_per_n: a / det,
+            r_per_y: c / det,
+            inv_rpm_tau: inv(p.rpm_time_constant_s),
+            inv_rudder_tau: inv(p.rudder_time_constant_s),
+        }
+    }
+}
+
 impl Remus100 {
     /// A vehicle described by `params`.
     pub fn new(params: Remus100Params) -> Self {
@@ -513,9 +554,15 @@ impl Remus100 {
     /// Body accelerations (u̇, v̇, ṙ) through the water for velocities `u, v, r`
     /// and actuators `rpm`, `rudder_rad`.
     pub fn accelerations(&self, u: f64, v: f64, r: f64, rpm: f64, rudder_rad: f64) -> (f64, f64, f64) {
+        self.accelerations_with(&Factors::of(&self.params), u, v, r, rpm, rudder_rad)
+    }
+
+    /// [`Self::accelerations`] with the model's constant factors given.
+    #[inline(always)]
+    fn accelerations_with(&self, k: &Factors, u: f64, v: f64, r: f64, rpm: f64, rudder_rad: f64) -> (f64, f64, f64) {
         let p = &self.params;
-        let m = p.mass_kg();
-        let x = p.x_uu * u * u.abs() + (p.x_vr + m) * v * r + p.x_rr * r * r + p.thrust_n(rpm);
+        let m = k.mass;
+        let x = p.x_uu * u * u.abs() + (p.x_vr + m) * v * r + p.x_rr * r * r + k.thrust_per_rpm2 * rpm * rpm.abs();
         let y = p.y_vv * v * v.abs()
             + p.y_rr * r * r.abs()
             + p.y_uv * u * v
@@ -526,12 +573,7 @@ impl Remus100 {
             + p.n_uv * u * v
             + p.n_ur * u * r
             + p.n_uu_delta * u * u * rudder_rad;
-        // [a b; c d]·[v̇; ṙ] = [y; n]
-        let (a, b, c, d) = (m - p.y_vdot, -p.y_rdot, -p.n_vdot, p.izz_kg_m2 - p.n_rdot);
-        let det = a * d - b * c;
-        let v_dot = (d * y - b * n) / det;
-        let r_dot = (a * n - c * y) / det;
-        (x / (m - p.x_udot), v_dot, r_dot)
+        (x * k.inv_surge_mass, k.v_per_y * y - k.v_per_n * n, k.r_per_n * n - k.r_per_y * y)
     }
 
     /// Time derivative of the integrated state, given (sin ψ, cos ψ) of its heading.
@@ -539,10 +581,9 @@ impl Remus100 {
     // stored one by one and loaded two at a time, a store-forwarding stall
     // that cost more than the arithmetic (perf annotate).
     #[inline(always)]
-    fn derivative_turned(&self, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
-        let p = &self.params;
-        let (u_dot, v_dot, r_dot) = self.accelerations(x[U], x[V], x[R], x[RPM], x[RUD]);
-        let lag = |cmd: f64, now: f64, tau: f64| if tau > 0.0 { (cmd - now) / tau } else { 0.0 };
+    fn derivative_turned(&self, k: &Factors, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
+        let (u_dot, v_dot, r_dot) = self.accelerations_with(k, x[U], x[V], x[R], x[RPM], x[RUD]);
+        let lag = |cmd: f64, now: f64, inv_tau: f64| (cmd - now) * inv_tau;
         X::from([
             x[U] * co - x[V] * s + c.y,
             x[U] * s + x[V] * co + c.x,
@@ -550,8 +591,8 @@ impl Remus100 {
             u_dot,
             v_dot,
             r_dot,
-            lag(act.rpm, x[RPM], p.rpm_time_constant_s),
-            lag(act.rudder_rad, x[RUD], p.rudder_time_constant_s),
+            lag(act.rpm, x[RPM], k.inv_rpm_tau),
+            lag(act.rudder_rad, x[RUD], k.inv_rudder_tau),
         ])
     }
 
@@ -561,7 +602,7 @@ impl Remus100 {
     /// 2 m, far below the scale on which any current field varies). Actuators
     /// without a lag take their command at once.
     fn rk4(&self, x: X, act: Actuation, c: Vec2, h: f64) -> X {
-        self.rk4_turned(x, act, c, h, x[PSI].sin_cos()).0
+        self.rk4_turned(&Factors::of(&self.params), x, act, c, h, x[PSI].sin_cos()).0
     }
 
     /// [`Self::rk4`] given (sin ψ, cos ψ) of `x`'s heading; returns the new
@@ -571,20 +612,20 @@ impl Remus100 {
     /// (h/2·r), and so is the new state's: their sines and cosines come from
     /// rotating (sin ψ, cos ψ) by that angle ([`turned_by`]) rather than from
     /// libm's `sincos`, which took a quarter of a REMUS run's time.
-    fn rk4_turned(&self, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
+    fn rk4_turned(&self, k: &Factors, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
         if self.params.rpm_time_constant_s <= 0.0 {
             x[RPM] = act.rpm;
         }
         if self.params.rudder_time_constant_s <= 0.0 {
             x[RUD] = act.rudder_rad;
         }
-        let k1 = self.derivative_turned(&x, act, c, sc);
+        let k1 = self.derivative_turned(k, &x, act, c, sc);
         let d2 = k1 * (0.5 * h);
-        let k2 = self.derivative_turned(&(x + d2), act, c, turned_by(sc, d2[PSI]));
+        let k2 = self.derivative_turned(k, &(x + d2), act, c, turned_by(sc, d2[PSI]));
         let d3 = k2 * (0.5 * h);
-        let k3 = self.derivative_turned(&(x + d3), act, c, turned_by(sc, d3[PSI]));
+        let k3 = self.derivative_turned(k, &(x + d3), act, c, turned_by(sc, d3[PSI]));
         let d4 = k3 * h;
-        let k4 = self.derivative_turned(&(x + d4), act, c, turned_by(sc, d4[PSI]));
+        let k4 = self.derivative_turned(k, &(x + d4), act, c, turned_by(sc, d4[PSI]));
         let step = (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         (x + step, turned_by(sc, step[PSI]))
     }
@@ -812,9 +853,10 @@ impl Remus100 {
         // libm once per planner step, then carried through the sub-steps' turns.
         let mut turned = st.psi_rad.sin_cos();
         let top_speed = self.steady_speed(self.params.max_rpm);
+        let factors = Factors::of(&self.params);
         for h in sub_steps(dt, self.params.sub_step_s) {
             let (act, saturated) = self.autopilot(st, &guide, c, h, turned);
-            let (x, next) = self.rk4_turned(Self::to_x(st), act, c, h, turned);
+            let (x, next) = self.rk4_turned(&factors, Self::to_x(st), act, c, h, turned);
             tk += h;
             if let Some(why) = self.unsound(&x, top_speed) {
                 // Keep the last sound state: no NaN leaves the vehicle.

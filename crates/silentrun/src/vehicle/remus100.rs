@@ -612,6 +612,8 @@ impl Remus100 {
     /// (h/2·r), and so is the new state's: their sines and cosines come from
     /// rotating (sin ψ, cos ψ) by that angle ([`turned_by`]) rather than from
     /// libm's `sincos`, which took a quarter of a REMUS run's time.
+    // Inlined into the step for the same reason as the derivative: its state returned through memory.
+    #[inline(always)]
     fn rk4_turned(&self, k: &Factors, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
         if self.params.rpm_time_constant_s <= 0.0 {
             x[RPM] = act.rpm;

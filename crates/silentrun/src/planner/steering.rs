@@ -7,8 +7,9 @@ use super::{Escapes, Steer, Steering, SteeringSetup};
 use crate::geometry::{Region, Vec2};
 use crate::potential::{
     BoundaryRepulsion, CourseKeeping, Deadline, ForceTerm, GoalAttraction, ObstacleRepulsion, Potential, PotentialTerm,
-    RepulsionParams, ShapedExposure, Situation, VehicleRepulsion,
+    RepulsionParams, ShapedExposure, Situation, VehicleRepulsion, spare_km,
 };
+use crate::units::m_to_km;
 use std::sync::Arc;
 
 /// The repulsion every built-in strategy keeps: obstacles sensed, the
@@ -101,8 +102,8 @@ impl ExposureFade {
 
     /// The weight factor for a vehicle at `q` at time `t` bound for `goal`.
     pub fn factor(&self, q: Vec2, t: f64, goal: Vec2) -> f64 {
-        let spare_km = ((self.t_final - t).max(0.0) * self.speed - (q - goal).norm()) / 1000.0;
-        (spare_km / self.fade_km).clamp(0.0, 1.0)
+        let spare = spare_km(self.t_final, self.speed, t, m_to_km((q - goal).norm()));
+        (spare / self.fade_km).clamp(0.0, 1.0)
     }
 
     fn refresh(&mut self, potential: &mut Potential, q: Vec2, s: &Situation<'_>) {
@@ -156,8 +157,8 @@ impl Navigator {
         }
         let mut cost = self.cost;
         if self.slack_km > 0.0 {
-            let spare_km = ((self.t_final - s.t).max(0.0) * cost.speed - (q - goal).norm()) / 1000.0;
-            cost.lambda *= (spare_km / self.slack_km).clamp(0.0, 1.0);
+            let spare = spare_km(self.t_final, cost.speed, s.t, m_to_km((q - goal).norm()));
+            cost.lambda *= (spare / self.slack_km).clamp(0.0, 1.0);
         }
         let field = NavigationField::new(self.region, &cost, q, goal, s);
         let term = NavigationAttraction { gain: self.gain, field: Arc::new(field), deadline: self.deadline };

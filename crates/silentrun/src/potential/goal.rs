@@ -43,10 +43,17 @@ pub struct Deadline {
     pub slack_km: f64,
 }
 
+/// The spare distance (t_final − t)·speed − ρ_goal, km, of a vehicle at
+/// `rho_km` from its goal at time `t` (speed in m/s): what it can still
+/// spend on detours before tf. Every deadline-aware piece reads it here.
+pub fn spare_km(t_final: f64, speed: f64, t: f64, rho_km: f64) -> f64 {
+    m_to_km((t_final - t).max(0.0) * speed) - rho_km
+}
+
 impl Deadline {
     /// The factor m and its derivative dm/dρ (per km) at goal distance `rho_km` and time `t`.
     pub fn factor(&self, rho_km: f64, t: f64) -> (f64, f64) {
-        let spare = m_to_km((self.t_final - t).max(0.0) * self.speed) - rho_km;
+        let spare = spare_km(self.t_final, self.speed, t, rho_km);
         if spare >= self.slack_km {
             (1.0, 0.0)
         } else if spare > MIN_SLACK_KM {

@@ -17,7 +17,7 @@ mod repulsion;
 
 pub use exposure::{ExposureTerm, ShapedExposure};
 pub use flow::{CourseKeeping, CurrentFollowing};
-pub use goal::{Deadline, GoalAttraction, ShapedGoalAttraction};
+pub use goal::{Deadline, GoalAttraction, ShapedGoalAttraction, spare_km};
 pub use repulsion::{BoundaryRepulsion, ObstacleRepulsion, RepulsionParams, VehicleRepulsion};
 
 use crate::geometry::{ConvexPolygon, Vec2};

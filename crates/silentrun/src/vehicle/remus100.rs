@@ -491,7 +491,7 @@ fn turned_by((s, c): (f64, f64), delta: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Copy)]
 struct Factors {
     mass: f64,
-    /// X_prop,ref / n_ref²: X_prop(n) = this·n·|n|.
+    /// X_prop,ref / n_ref²: X_prop(n) = this·n·|n| ([`Remus100Params::thrust_n`]'s law).
     thrust_per_rpm2: f64,
     /// 1 / (m − X_u̇).
     inv_surge_mass: f64,
@@ -615,10 +615,11 @@ impl Remus100 {
     // Inlined into the step for the same reason as the derivative: its state returned through memory.
     #[inline(always)]
     fn rk4_turned(&self, k: &Factors, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
-        if self.params.rpm_time_constant_s <= 0.0 {
+        // An actuator without a lag (1/τ = 0) takes its command at once.
+        if k.inv_rpm_tau == 0.0 {
             x[RPM] = act.rpm;
         }
-        if self.params.rudder_time_constant_s <= 0.0 {
+        if k.inv_rudder_tau == 0.0 {
             x[RUD] = act.rudder_rad;
         }
         let k1 = self.derivative_turned(k, &x, act, c, sc);

@@ -356,9 +356,10 @@ pub struct PlotArgs {
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// What to time: compare, remus (compare with REMUS 100 vehicles), currents, eikonal,
-    /// scale (planner steps per second over a grid of network and fleet sizes) or all
-    /// (every suite but scale).
+    /// What to time: compare, remus (compare with REMUS 100 vehicles), references (the
+    /// optimal references of `compare --optimal`), currents, eikonal, scale (planner steps
+    /// per second over a grid of network and fleet sizes) or all (every suite but
+    /// references and scale).
     #[arg(long, default_value = "all")]
     pub suite: String,
     /// scale: network sizes, comma-separated.

@@ -1,6 +1,6 @@
 //! `silentrun bench`: speed of the default compare (kinematic and REMUS 100
-//! vehicles), of the current models and of the static eikonal solver; the
-//! scale suite is [`crate::scale_bench`]'s.
+//! vehicles), of the optimal references, of the current models and of the
+//! static eikonal solver; the scale suite is [`crate::scale_bench`]'s.
 
 use crate::args::BenchArgs;
 use crate::run_cmd::run_compare;
@@ -126,6 +126,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         "remus" => compare(runs, repeat, jobs, "remus100"),
         "currents" => currents(),
         "eikonal" => eikonal(2048),
+        "references" => references(runs, repeat, jobs),
         "scale" => crate::scale_bench::scale(&crate::scale_bench::ScaleOptions {
             sensors: a.sensors.iter().copied().filter(|&n| !a.quick || n <= 100_000).collect(),
             vehicles: a.vehicles.iter().copied().filter(|&m| !a.quick || m <= 1_000).collect(),
@@ -137,8 +138,73 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
             .and_then(|_| compare(runs, repeat, jobs, "remus100"))
             .and_then(|_| currents())
             .and_then(|_| eikonal(2048)),
-        other => anyhow::bail!("--suite {other}: use compare, remus, currents, eikonal, scale or all"),
+        other => anyhow::bail!("--suite {other}: use compare, remus, references, currents, eikonal, scale or all"),
     }
+}
+
+/// Times the goal-reaching references of the default's first `runs` draws, as
+/// `compare --optimal` solves them (each vehicle's optimum at 500 m with its
+/// lower bound from 1000 m, both polished by 5 refinement sweeps), on `jobs`
+/// threads: the whole, then the solves alone (no refinement), best of `repeat`.
+fn references(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
+    use rayon::prelude::*;
+    use silentrun::optimal::reference::{ReferenceOptions, vehicle_optimum_with_bound};
+    let spec = ScenarioSpec::paper_default();
+    let registry = Registry::builtin();
+    // Exposure does not depend on the currents (as in `compare --optimal`).
+    let still: std::sync::Arc<dyn CurrentField> = std::sync::Arc::new(silentrun::currents::NoCurrent);
+    let worlds = (0..runs as u64)
+        .map(|r| {
+            silentrun::scenario::resolve_named(&spec, r, DEFAULT_SCENARIO_NAME)
+                .and_then(|e| silentrun::sim::World::build_in(&e, still.clone(), &registry))
+        })
+        .collect::<silentrun::Result<Vec<_>>>()?;
+    let pairs: Vec<(usize, usize)> =
+        worlds.iter().enumerate().flat_map(|(p, w)| (0..w.vehicles.len()).map(move |j| (p, j))).collect();
+    let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let time = |options: ReferenceOptions| -> (f64, usize, f64) {
+        let mut best = f64::INFINITY;
+        let (mut labels, mut total) = (0, 0.0);
+        for _ in 0..repeat.max(1) {
+            let start = Instant::now();
+            let solved: Vec<(usize, f64)> = pool.install(|| {
+                pairs
+                    .par_iter()
+                    .map(|&(p, j)| {
+                        let w = &worlds[p];
+                        vehicle_optimum_with_bound(&w.reference_scene(), &w.reference_vehicles()[j], options)
+                            .map_or((0, 0.0), |(o, _)| (o.path.nodes_expanded, o.exposure_e_m))
+                    })
+                    .collect()
+            });
+            best = best.min(start.elapsed().as_secs_f64());
+            labels = solved.iter().map(|s| s.0).sum();
+            total = solved.iter().map(|s| s.1).sum();
+        }
+        (best, labels, total)
+    };
+    let whole = ReferenceOptions::default();
+    let (t_whole, labels, exposure) = time(whole);
+    let (t_solves, _, _) = time(ReferenceOptions { refine_sweeps: 0, ..whole });
+    println!(
+        "silentrun bench: the goal-reaching references of the default's runs 0..{runs} ({} vehicles, h = {} m, \
+         {} refinement sweeps), {threads} threads, best of {}",
+        pairs.len(),
+        whole.h,
+        whole.refine_sweeps,
+        repeat.max(1)
+    );
+    println!(
+        "  whole: {t_whole:.3} s; the solves alone (no refinement): {t_solves:.3} s; the refinement: {:.3} s",
+        t_whole - t_solves
+    );
+    println!(
+        "  labels expanded at h: {labels} ({:.0} ns per label × {threads} threads, the solves at 2h included); \
+         exposure summed over the optima: {exposure:.6} E·m",
+        t_solves * threads as f64 * 1e9 / labels.max(1) as f64
+    );
+    Ok(())
 }
 
 /// Times the default compare twice: Table I's three strategies (the paper's

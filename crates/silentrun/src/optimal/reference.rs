@@ -53,7 +53,8 @@ fn reference_cost_floor<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2, f64,
 
 /// What the references avoid: outside S and every obstacle (all known in advance).
 fn reference_blocked<'a>(scene: &'a ReferenceScene<'a>) -> impl Fn(Vec2) -> bool + Sync + 'a {
-    move |q| !scene.region.contains(q) || scene.obstacles.iter().any(|b| b.contains(q))
+    // The bounding box first: a point outside it is outside the polygon, and most points are.
+    move |q| !scene.region.contains(q) || scene.obstacles.iter().any(|b| b.may_be_within(q, 0.0) && b.contains(q))
 }
 
 /// One vehicle's optimum.

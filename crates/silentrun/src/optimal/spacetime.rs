@@ -298,6 +298,22 @@ impl Field<'_, '_> {
     }
 }
 
+/// One of the 16 moves, with what every expansion along it needs.
+struct Move {
+    /// Index offset of its end node.
+    node_offset: isize,
+    /// Its displacement, m.
+    offset: Vec2,
+    /// Its unit direction.
+    tau: Vec2,
+    /// Its length over the speed, s.
+    duration: f64,
+    /// Half its length over the speed, s: when the vehicle passes the midpoint.
+    half_duration: f64,
+    /// Simpson's weight: its length over 6, m.
+    simpson: f64,
+}
+
 /// A label waiting in a time slot.
 #[derive(Clone, Copy, Debug)]
 struct Label {
@@ -318,7 +334,7 @@ struct Label {
     sampled: bool,
 }
 
-/// The cheapest candidate made so far for each (slot, node) key (`w·N + node`)
+/// The cheapest candidate made so far for each (node, slot) key (`node·width + w`)
 /// within one chunk of expansions: a small open-addressing table, reset per
 /// chunk.
 #[derive(Default)]
@@ -374,6 +390,21 @@ impl ChunkBest {
             self.costs[i] = cost;
         }
     }
+}
+
+/// The label waiting at one node in one slot of the ring: its position in
+/// the slot's list and its cost (kept beside it: the candidates compare
+/// with it, one load instead of two).
+#[derive(Clone, Copy, Debug)]
+struct Waiting {
+    /// Position in the slot's list, or [`NONE`].
+    pos: u32,
+    /// Its cost (∞ when there is none).
+    cost: f64,
+}
+
+impl Waiting {
+    const NONE: Self = Self { pos: NONE, cost: f64::INFINITY };
 }
 
 /// A settled label, kept for path reconstruction.
@@ -600,17 +631,20 @@ fn solve_sharing<const SHARE: bool>(
         });
     }
 
-    // Free nodes and allowed moves (bit d of `moves[k]`), in parallel by row.
+    // Free nodes and allowed moves (bit d of `moves[k]`), in parallel by row; bit d of
+    // `exact_ends[k]` says that move d's end point (the node's position plus the move's offset)
+    // is its end node's position bit for bit, so the move's end sample is that node's sample at
+    // the label's time (see `Label::sampled`).
     let free: Vec<bool> = (0..n_nodes).into_par_iter().map(|k| !(p.blocked)(grid.node_at(k))).collect();
-    let moves: Vec<u16> = (0..n_nodes)
+    let (moves, exact_ends): (Vec<u16>, Vec<u16>) = (0..n_nodes)
         .into_par_iter()
         .map(|k| {
             if !free[k] {
-                return 0;
+                return (0, 0);
             }
             let (i, j) = ((k % nx) as i64, (k / nx) as i64);
             let q = grid.node_at(k);
-            let mut mask = 0u16;
+            let (mut mask, mut exact) = (0u16, 0u16);
             for (d, &(di, dj)) in MOVES.iter().enumerate() {
                 let (i1, j1) = (i + di as i64, j + dj as i64);
                 if i1 < 0 || j1 < 0 || i1 >= nx as i64 || j1 >= ny as i64 {
@@ -620,14 +654,17 @@ fn solve_sharing<const SHARE: bool>(
                 if !free[k1] {
                     continue;
                 }
-                let mid = q + Vec2::new(di as f64, dj as f64) * (0.5 * h);
-                if !(p.blocked)(mid) {
+                let off = Vec2::new(di as f64, dj as f64);
+                if !(p.blocked)(q + off * (0.5 * h)) {
                     mask |= 1 << d;
+                    if q + off * h == grid.node_at(k1) {
+                        exact |= 1 << d;
+                    }
                 }
             }
-            mask
+            (mask, exact)
         })
-        .collect();
+        .unzip();
 
     let start_node = nearest_free(&grid, &free, p.blocked, p.start)
         .ok_or(SpaceTimeError::StartBlocked { x: p.start.x, y: p.start.y })?;
@@ -638,26 +675,40 @@ fn solve_sharing<const SHARE: bool>(
     let m = p.time_refinement;
     let dt_slot = h / (v * m as f64);
     let width = (5f64.sqrt() * m as f64).ceil() as usize + 3;
-    let slot_of = |t: f64| ((t - p.t0) / dt_slot).floor().max(0.0) as usize;
+    // The slot of time t: ⌊(t − t0)/Δt⌋, and 0 before t0. The conversion truncates towards
+    // zero and saturates (negative and NaN to 0), which is that floor for every input
+    // without a call to libm's `floor` (not an instruction on baseline x86-64).
+    let slot_of = |t: f64| ((t - p.t0) / dt_slot) as usize;
     let t_max = p.t_max;
     let goal = p.goal;
     // Lower bound on the time still needed from q.
     let remaining = move |q: Vec2| ((q - goal).norm() - tol).max(0.0) / v;
+    // ... from each node (a label's position is its node's).
+    let remaining_from: Vec<f64> = (0..n_nodes).into_par_iter().map(|k| remaining(grid.node_at(k))).collect();
     let at_goal = |k: usize| (grid.node_at(k) - goal).norm() <= tol;
 
-    let offsets: Vec<(isize, Vec2, f64, Vec2)> = MOVES
+    let offsets: Vec<Move> = MOVES
         .iter()
         .map(|&(di, dj)| {
             let off = Vec2::new(di as f64, dj as f64);
             let len = off.norm() * h;
-            (dj as isize * nx as isize + di as isize, off * h, len, off / off.norm())
+            Move {
+                node_offset: dj as isize * nx as isize + di as isize,
+                offset: off * h,
+                tau: off / off.norm(),
+                duration: len / v,
+                half_duration: 0.5 * len / v,
+                simpson: len / 6.0,
+            }
         })
         .collect();
 
-    // Ring of pending slots: labels per slot, and the position of each node's
-    // label in its slot (dense, NONE when absent).
+    // Ring of pending slots: labels per slot, and each node's label in each slot of the
+    // ring (dense, node by node: the candidates of a front of nodes look up and update
+    // the few cache lines of those nodes, whatever their slots).
     let mut ring: Vec<Vec<Label>> = vec![Vec::new(); width];
-    let mut slot_pos: Vec<u32> = vec![NONE; width * n_nodes];
+    let mut waiting_at: Vec<Waiting> = vec![Waiting::NONE; n_nodes * width];
+    let at = |node: usize, w: usize| node * width + w;
     let mut pending = 0usize;
     let mut arena: Vec<Settled> = Vec::new();
     let mut best: Option<Best> = None;
@@ -679,7 +730,7 @@ fn solve_sharing<const SHARE: bool>(
             sampled: false,
         };
         ring[s % width].push(label);
-        slot_pos[(s % width) * n_nodes + start_node] = 0;
+        waiting_at[at(start_node, s % width)] = Waiting { pos: 0, cost: label.cost };
         pending = 1;
     }
     // What is still to pay from each node, at least (when the problem has a cost floor).
@@ -696,10 +747,12 @@ fn solve_sharing<const SHARE: bool>(
 
     while pending > 0 {
         let w = k % width;
+        // The ring position of slot k + r, 0 < r < width, without a division per candidate.
+        let ring_slot = |r: usize| if w + r >= width { w + r - width } else { w + r };
         let mut list = std::mem::take(&mut ring[w]);
         pending -= list.len();
         for l in &list {
-            slot_pos[w * n_nodes + l.node as usize] = NONE;
+            waiting_at[at(l.node as usize, w)] = Waiting::NONE;
         }
         list.sort_unstable_by_key(|l| l.node);
         to_expand.clear();
@@ -741,27 +794,26 @@ fn solve_sharing<const SHARE: bool>(
         // Simpson sum at or above this bound means the full one is too: the candidate would be
         // dropped, and its remaining samples are not evaluated. The labels kept are exactly
         // those kept without the test, however the labels are split into chunks.
-        let (ring_now, slot_pos_now) = (&ring, &slot_pos);
-        let waiting = |key: usize| match slot_pos_now[key] {
-            NONE => best_cost,
-            pos => best_cost.min(ring_now[key / n_nodes][pos as usize].cost),
-        };
+        let waiting_now = &waiting_at;
+        let waiting = |key: usize| best_cost.min(waiting_now[key].cost);
         let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>, made: &mut ChunkBest| {
             let node = l.node as usize;
             let q0 = grid.node_at(node);
             let s0 = if SHARE && l.sampled { l.sample } else { field.sample(q0, l.time) };
-            let mask = moves[node];
-            for (d, &(doff, off, len, tau)) in offsets.iter().enumerate() {
+            let (mask, exact) = (moves[node], exact_ends[node]);
+            for (d, mv) in offsets.iter().enumerate() {
                 if mask & (1 << d) == 0 {
                     continue;
                 }
+                let (off, tau) = (mv.offset, mv.tau);
                 let q1 = q0 + off;
-                let t1 = l.time + len / v;
-                if t1 > t_max || t1 + remaining(q1) > t_max {
+                let t1 = l.time + mv.duration;
+                let node1 = (node as isize + mv.node_offset) as usize;
+                if t1 > t_max || t1 + remaining_from[node1] > t_max {
                     continue;
                 }
-                let node1 = (node as isize + doff) as usize;
-                let key = (slot_of(t1).clamp(k + 1, k + width - 1) % width) * n_nodes + node1;
+                let w1 = ring_slot(slot_of(t1).clamp(k + 1, k + width - 1) - k);
+                let key = at(node1, w1);
                 // Below what waits there, and low enough to finish below the best (floors known).
                 let keep_below = if SHARE {
                     let finish = match togo.map(|g| g[node1]) {
@@ -774,21 +826,21 @@ fn solve_sharing<const SHARE: bool>(
                     f64::INFINITY
                 };
                 let f0 = field.integrand(s0, tau);
-                if l.cost + len / 6.0 * f0 >= keep_below {
+                if l.cost + mv.simpson * f0 >= keep_below {
                     continue;
                 }
-                let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + 0.5 * len / v), tau);
-                if l.cost + len / 6.0 * (f0 + 4.0 * fm) >= keep_below {
+                let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + mv.half_duration), tau);
+                if l.cost + mv.simpson * (f0 + 4.0 * fm) >= keep_below {
                     continue;
                 }
                 let s1 = field.sample(q1, t1);
-                let e = len / 6.0 * (f0 + 4.0 * fm + field.integrand(s1, tau));
+                let e = mv.simpson * (f0 + 4.0 * fm + field.integrand(s1, tau));
                 let c = l.cost + e;
                 if c.is_nan() || c >= best_cost || hopeless(node1, c, best_cost) {
                     continue;
                 }
                 made.lower(key, c);
-                let sampled = q1 == grid.node_at(node1);
+                let sampled = exact & (1 << d) != 0;
                 out.push(Label { node: node1 as u32, parent: *a, time: t1, cost: c, sample: s1, sampled });
             }
         };
@@ -809,15 +861,15 @@ fn solve_sharing<const SHARE: bool>(
             vec![expand_chunk(&to_expand, &mut chunk_best)]
         };
         for c in cands.into_iter().flatten() {
-            let s = slot_of(c.time).clamp(k + 1, k + width - 1);
-            let w1 = s % width;
-            let pos = &mut slot_pos[w1 * n_nodes + c.node as usize];
-            if *pos == NONE {
-                *pos = ring[w1].len() as u32;
+            let w1 = ring_slot(slot_of(c.time).clamp(k + 1, k + width - 1) - k);
+            let waiting = &mut waiting_at[at(c.node as usize, w1)];
+            if waiting.pos == NONE {
+                *waiting = Waiting { pos: ring[w1].len() as u32, cost: c.cost };
                 ring[w1].push(c);
                 pending += 1;
-            } else if c.cost < ring[w1][*pos as usize].cost {
-                ring[w1][*pos as usize] = c;
+            } else if c.cost < waiting.cost {
+                waiting.cost = c.cost;
+                ring[w1][waiting.pos as usize] = c;
             }
         }
         k += 1;
@@ -894,8 +946,8 @@ pub fn timed_path_cost(points: &[(f64, Vec2)], max_piece: f64, cost: &dyn Fn(Vec
 /// is copied. Invalid problems or paths with fewer than 3 points are
 /// returned unchanged. Cost: every trial move re-integrates the path
 /// downstream of the vertex (later times shift), so a sweep costs `O(n²)`
-/// segment integrations for `n` vertices; polishing a 40 km path takes
-/// about 0.1 s at h = 1000 m and a few seconds at h = 250 m (release).
+/// segment integrations for `n` vertices, each piece two samples of the
+/// field (the pieces' shared ends are sampled once).
 pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_sweeps: usize) -> SpaceTimePath {
     let p = problem;
     let n = path.points.len();
@@ -907,32 +959,55 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
     let field = Field { cost: p.cost, power: p.power.as_ref(), speed: p.speed };
     let v = p.speed;
     let piece = 0.5 * h;
-    let seg = |a: Vec2, ta: f64, b: Vec2| -> f64 {
+    // The segment a → b flown from `ta`, cut into k equal pieces ≤ h/2, each integrated by
+    // Simpson's rule: the field is sampled at the pieces' ends and midpoints at the times the
+    // vehicle passes them, each end once for the two pieces that share it (composite Simpson).
+    // `first` is the sample at (a, ta) — the previous segment's last: its end is that vertex
+    // at that time, bit for bit (see `eval_from`) — and the sample at (b, ta + l/v) is returned
+    // for the next segment. Every trial re-integrates the path downstream of its vertex, so the
+    // samples are most of the refinement's time.
+    let seg = |a: Vec2, ta: f64, b: Vec2, first: (f64, Vec2)| -> (f64, (f64, Vec2)) {
         let l = (b - a).norm();
+        if l == 0.0 {
+            return (0.0, first);
+        }
         let k = (l / piece).ceil().max(1.0) as usize;
-        (0..k)
-            .map(|i| {
-                let (f0, f1) = (i as f64 / k as f64, (i + 1) as f64 / k as f64);
-                field.segment(a + (b - a) * f0, ta + l * f0 / v, a + (b - a) * f1)
-            })
-            .sum()
+        let (tau, n, weight) = ((b - a) / l, (2 * k) as f64, l / k as f64 / 6.0);
+        let at = |m: usize| {
+            let f = m as f64 / n;
+            field.sample(a + (b - a) * f, ta + l * f / v)
+        };
+        let (mut f0, mut last, mut sum) = (field.integrand(first, tau), first, 0.0);
+        for i in 0..k {
+            let fm = field.integrand(at(2 * i + 1), tau);
+            last = if i + 1 == k { field.sample(b, ta + l / v) } else { at(2 * i + 2) };
+            let f1 = field.integrand(last, tau);
+            sum += weight * (f0 + 4.0 * fm + f1);
+            f0 = f1;
+        }
+        (sum, last)
     };
     let free_segment = |a: Vec2, b: Vec2| -> bool {
         let k = ((b - a).norm() / piece).ceil().max(1.0) as usize * 2;
         (1..k).all(|i| !(p.blocked)(a + (b - a) * (i as f64 / k as f64)))
     };
-    // Prefix times and costs at the vertices, recomputed from vertex `from`.
-    let eval_from = |q: &[Vec2], time: &mut [f64], cost: &mut [f64], from: usize| {
+    // Prefix times and costs at the vertices, and the field sampled at each vertex at its
+    // time, recomputed from vertex `from` (whose sample is kept).
+    let eval_from = |q: &[Vec2], time: &mut [f64], cost: &mut [f64], samples: &mut [(f64, Vec2)], from: usize| {
         for i in from..n - 1 {
-            cost[i + 1] = cost[i] + seg(q[i], time[i], q[i + 1]);
+            let (c, end) = seg(q[i], time[i], q[i + 1], samples[i]);
+            cost[i + 1] = cost[i] + c;
+            // The same sum as `seg`'s last sample time: the vertex at its time, bit for bit.
             time[i + 1] = time[i] + (q[i + 1] - q[i]).norm() / v;
+            samples[i + 1] = end;
         }
     };
     let mut q: Vec<Vec2> = path.points.iter().map(|x| x.1).collect();
     let mut time = vec![path.points[0].0; n];
     let mut cost = vec![0.0; n];
-    eval_from(&q, &mut time, &mut cost, 0);
-    let (mut tt, mut cc) = (time.clone(), cost.clone());
+    let mut samples = vec![field.sample(q[0], time[0]); n];
+    eval_from(&q, &mut time, &mut cost, &mut samples, 0);
+    let (mut tt, mut cc, mut ss) = (time.clone(), cost.clone(), samples.clone());
     let dirs = [Vec2::new(1.0, 0.0), Vec2::new(-1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(0.0, -1.0)];
     let mut trial = q.clone();
     // Hierarchical pattern search: at stride s, vertex i moves with its
@@ -972,12 +1047,14 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
                     }
                     tt[lo - 1] = time[lo - 1];
                     cc[lo - 1] = cost[lo - 1];
-                    eval_from(&trial, &mut tt, &mut cc, lo - 1);
+                    ss[lo - 1] = samples[lo - 1];
+                    eval_from(&trial, &mut tt, &mut cc, &mut ss, lo - 1);
                     let better = cc[n - 1] < cost[n - 1] - 1e-13 * cost[n - 1].abs();
                     if better && cc[n - 1].is_finite() && tt[n - 1] <= p.t_max {
                         q[lo..=hi].copy_from_slice(&trial[lo..=hi]);
                         time[lo..].copy_from_slice(&tt[lo..]);
                         cost[lo..].copy_from_slice(&cc[lo..]);
+                        samples[lo..].copy_from_slice(&ss[lo..]);
                         improved = true;
                     } else {
                         trial[lo..=hi].copy_from_slice(&q[lo..=hi]);

@@ -268,7 +268,7 @@ pub fn plan(
         let blocked = |p: Vec2| {
             !region.contains(p)
                 || region.boundary_distance(p) < clearance
-                || known.iter().any(|o| o.distance(p) < clearance || o.contains(p))
+                || known.iter().any(|o| o.may_be_within(p, clearance) && (o.distance(p) < clearance || o.contains(p)))
         };
         let problem = |h: f64| SpaceTimeProblem {
             lattice: Lattice::covering(region, h),

@@ -54,7 +54,10 @@ impl NavigationField {
     /// what `s` holds (the sensors, the sensed obstacles), weighed by `c`.
     pub fn new(region: Region, c: &NavigationCost, from: Vec2, goal: Vec2, s: &Situation<'_>) -> Self {
         let lattice = Lattice::covering(region, c.resolution_m);
-        let blocked = |p: Vec2| !region.contains(p) || s.known_obstacles.iter().any(|o| o.distance(p) < c.clearance_m);
+        let blocked = |p: Vec2| {
+            !region.contains(p)
+                || s.known_obstacles.iter().any(|o| o.may_be_within(p, c.clearance_m) && o.distance(p) < c.clearance_m)
+        };
         let network = s.sensors.network();
         let cost = CostGrid::from_fn(lattice, |p| {
             if blocked(p) {

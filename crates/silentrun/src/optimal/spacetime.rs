@@ -302,6 +302,9 @@ impl Field<'_, '_> {
 struct Move {
     /// Index offset of its end node.
     node_offset: isize,
+    /// Index offset of its midpoint on the half-spacing lattice of the floors
+    /// (its end node's is twice that).
+    mid_on_half: isize,
     /// Its displacement, m.
     offset: Vec2,
     /// Its unit direction.
@@ -505,13 +508,15 @@ const FLOOR_SHARE: f64 = 1.0 - 1e-9;
 /// move's floor sum is at most what the solver charges for it. Nodes and move
 /// midpoints lie on the lattice of half the spacing, whose floors are
 /// computed once. Infinite where no move sequence reaches the goal in time.
+/// Returned with those floors (row by row over the `(2nx − 1) × (2ny − 1)`
+/// points; infinite where no path can pass in time).
 fn cost_to_go_floor(
     p: &SpaceTimeProblem<'_>,
     floor: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync),
     moves: &[u16],
     at_goal: &(dyn Fn(usize) -> bool + Sync),
     goal_node: usize,
-) -> Vec<f64> {
+) -> (Vec<f64>, Vec<f64>) {
     use std::cmp::Reverse;
     let grid = p.lattice;
     let (nx, ny, h, v) = (grid.nx(), grid.ny(), grid.h(), p.speed);
@@ -561,7 +566,7 @@ fn cost_to_go_floor(
             }
         }
     }
-    togo
+    (togo, half)
 }
 
 /// Solves the problem: the minimum-cost timed path on the space–time
@@ -694,6 +699,7 @@ fn solve_sharing<const SHARE: bool>(
             let len = off.norm() * h;
             Move {
                 node_offset: dj as isize * nx as isize + di as isize,
+                mid_on_half: dj as isize * (2 * nx - 1) as isize + di as isize,
                 offset: off * h,
                 tau: off / off.norm(),
                 duration: len / v,
@@ -734,11 +740,20 @@ fn solve_sharing<const SHARE: bool>(
         pending = 1;
     }
     // What is still to pay from each node, at least (when the problem has a cost floor).
-    let togo: Option<Vec<f64>> = match p.cost_floor {
-        Some(floor) if SHARE => Some(cost_to_go_floor(p, floor, &moves, &at_goal, goal_node)),
-        _ => None,
+    let (togo, point_floor): (Option<Vec<f64>>, Option<Vec<f64>>) = match p.cost_floor {
+        Some(floor) if SHARE => {
+            let (togo, half) = cost_to_go_floor(p, floor, &moves, &at_goal, goal_node);
+            // What a move pays at least per unit length at its midpoint and its end: the
+            // points' floors, a hair under (rounding of the times at the ends of a point's
+            // window), and none where the window is empty (a label passing there anyway,
+            // by rounding, is charged its samples).
+            let at_least = half.into_iter().map(|f| if f.is_finite() { FLOOR_SHARE * f } else { 0.0 }).collect();
+            (Some(togo), Some(at_least))
+        }
+        _ => (None, None),
     };
-    let togo = togo.as_deref();
+    let (togo, point_floor) = (togo.as_deref(), point_floor.as_deref());
+    let half_nx = 2 * nx - 1;
     // A label at `node` costing `c` cannot finish below `limit`.
     let hopeless = |node: usize, c: f64, limit: f64| togo.is_some_and(|g| c + FLOOR_SHARE * g[node] >= limit);
     let mut k = slot_of(t_start);
@@ -799,6 +814,8 @@ fn solve_sharing<const SHARE: bool>(
         let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>, made: &mut ChunkBest| {
             let node = l.node as usize;
             let q0 = grid.node_at(node);
+            // The node's point on the half-spacing lattice of the floors.
+            let half_at = 2 * (node / nx) * half_nx + 2 * (node % nx);
             let s0 = if SHARE && l.sampled { l.sample } else { field.sample(q0, l.time) };
             let (mask, exact) = (moves[node], exact_ends[node]);
             for (d, mv) in offsets.iter().enumerate() {
@@ -825,18 +842,28 @@ fn solve_sharing<const SHARE: bool>(
                 } else {
                     f64::INFINITY
                 };
+                // The samples not taken yet count with their floors (0 without): a candidate
+                // whose sum is at or above the bound with them is at or above it without.
+                let (fm_least, f1_least) = match point_floor {
+                    Some(f) => (
+                        f[(half_at as isize + mv.mid_on_half) as usize],
+                        f[(half_at as isize + 2 * mv.mid_on_half) as usize],
+                    ),
+                    None => (0.0, 0.0),
+                };
                 let f0 = field.integrand(s0, tau);
-                if l.cost + mv.simpson * f0 >= keep_below {
+                if l.cost + mv.simpson * (f0 + 4.0 * fm_least + f1_least) >= keep_below {
                     continue;
                 }
                 let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + mv.half_duration), tau);
-                if l.cost + mv.simpson * (f0 + 4.0 * fm) >= keep_below {
+                if l.cost + mv.simpson * (f0 + 4.0 * fm + f1_least) >= keep_below {
                     continue;
                 }
                 let s1 = field.sample(q1, t1);
                 let e = mv.simpson * (f0 + 4.0 * fm + field.integrand(s1, tau));
                 let c = l.cost + e;
-                if c.is_nan() || c >= best_cost || hopeless(node1, c, best_cost) {
+                // At or above what waits there, it would lose the merge below.
+                if c.is_nan() || c >= keep_below.min(best_cost) || hopeless(node1, c, best_cost) {
                     continue;
                 }
                 made.lower(key, c);

@@ -143,6 +143,22 @@ fn help_shows_examples() {
 }
 
 #[test]
+fn bench_times_the_references_and_names_its_suites() {
+    let out = ok(&["bench", "--suite", "references", "--runs", "1", "--repeat", "1", "--jobs", "1", "--quiet"]);
+    assert!(out.contains("runs 0..1 (5 vehicles") && out.contains("labels expanded at h"), "{out}");
+    // Every vehicle of run 0 has its optimum: the labels and the exposure summed over them are positive.
+    let number_after = |key: &str| -> f64 {
+        let rest = &out[out.find(key).unwrap_or_else(|| panic!("{key} in {out}")) + key.len()..];
+        rest.split_whitespace().next().unwrap().trim_matches(|c: char| !c.is_ascii_digit() && c != '.').parse().unwrap()
+    };
+    assert!(number_after("labels expanded at h:") > 0.0, "{out}");
+    assert!(number_after("exposure summed over the optima:") > 0.0, "{out}");
+    let unknown = silentrun(&["bench", "--suite", "nope"]);
+    assert!(!unknown.status.success());
+    assert!(String::from_utf8_lossy(&unknown.stderr).contains("references"), "the error lists the suites");
+}
+
+#[test]
 fn sweep_writes_the_grid_the_csv_and_the_pareto_figure() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = short_scenario(dir.path());

@@ -4,7 +4,9 @@
 //! recomputed on the continuous field with the simulator's metric (E_tot
 //! capped, noise-free, arc length in metres).
 
-use super::spacetime::{SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path, solve_below, timed_path_cost};
+use super::spacetime::{
+    SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path_with_rate, solve_below, timed_path_cost,
+};
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::sensors::SensorNetwork;
 
@@ -129,6 +131,11 @@ fn reference_solve(
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked, floor) = (reference_cost(scene), reference_blocked(scene), reference_cost_floor(scene));
+    // E_tot capped changes no faster than E_tot: the refinement skips what cannot pay.
+    let rate = |q: Vec2, t: f64, r: f64| scene.network.energy_rate_bound(q, t, r);
+    let refine = |path: &SpaceTimePath, problem: &SpaceTimeProblem<'_>| {
+        refine_path_with_rate(problem, path, o.refine_sweeps, Some(&rate))
+    };
     let problem = SpaceTimeProblem {
         lattice: Lattice::covering(scene.region, o.h),
         blocked: &blocked,
@@ -150,7 +157,7 @@ fn reference_solve(
             let mut path = solve_below(&problem, bound)?;
             let grid_cost = path.cost;
             if o.refine_sweeps > 0 {
-                path = refine_path(&problem, &path, o.refine_sweeps);
+                path = refine(&path, &problem);
             }
             let exposure = timed_path_cost(&path.points, o.h / 8.0, &cost);
             Ok((path, exposure, grid_cost))
@@ -158,7 +165,7 @@ fn reference_solve(
         || {
             straight_run(scene, v.start, goal, v.speed, o.h).map(|mut line| {
                 if o.refine_sweeps > 0 {
-                    line = refine_path(&problem, &line, o.refine_sweeps);
+                    line = refine(&line, &problem);
                 }
                 let exposure = timed_path_cost(&line.points, o.h / 8.0, &cost);
                 (line, exposure)

@@ -974,9 +974,30 @@ pub fn timed_path_cost(points: &[(f64, Vec2)], max_piece: f64, cost: &dyn Fn(Vec
 /// returned unchanged. Cost: every trial move re-integrates the path
 /// downstream of the vertex (later times shift), so a sweep costs `O(n²)`
 /// segment integrations for `n` vertices, each piece two samples of the
-/// field (the pieces' shared ends are sampled once).
+/// field (the pieces' shared ends are sampled once); see
+/// [`refine_path_with_rate`] for most of that work saved.
 pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_sweeps: usize) -> SpaceTimePath {
+    refine_path_with_rate(problem, path, max_sweeps, None)
+}
+
+/// [`refine_path`], told a bound of the cost's rate of change in time:
+/// `rate(q, t, r) ≥ |∂c/∂t|` at `q` over `[t − r, t + r]` (per second). A
+/// trial move changes the segments around its vertices and only shifts the
+/// times of the rest of the path, whose Simpson sum can then change by at
+/// most the shift times the sum of its samples' weights times their rates. A
+/// trial whose changed segments already cost more than that can save is
+/// rejected without integrating the rest again (with a margin of 10⁻⁹ of the
+/// path's cost over rounding): the same moves are kept, so the same path,
+/// bit for bit. Ignored with a power term (the current's change in time is
+/// not bounded).
+pub fn refine_path_with_rate(
+    problem: &SpaceTimeProblem<'_>,
+    path: &SpaceTimePath,
+    max_sweeps: usize,
+    rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
+) -> SpaceTimePath {
     let p = problem;
+    let rate = rate.filter(|_| p.power.is_none());
     let n = path.points.len();
     if n < 3 || validate(p).is_err() {
         return path.clone();
@@ -1019,15 +1040,49 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
         (1..k).all(|i| !(p.blocked)(a + (b - a) * (i as f64 / k as f64)))
     };
     // Prefix times and costs at the vertices, and the field sampled at each vertex at its
-    // time, recomputed from vertex `from` (whose sample is kept).
+    // time, recomputed from vertex `from` (whose sample is kept) to vertex `to`.
+    let eval_range =
+        |q: &[Vec2], time: &mut [f64], cost: &mut [f64], samples: &mut [(f64, Vec2)], from: usize, to: usize| {
+            for i in from..to {
+                let (c, end) = seg(q[i], time[i], q[i + 1], samples[i]);
+                cost[i + 1] = cost[i] + c;
+                // The same sum as `seg`'s last sample time: the vertex at its time, bit for bit.
+                time[i + 1] = time[i] + (q[i + 1] - q[i]).norm() / v;
+                samples[i + 1] = end;
+            }
+        };
     let eval_from = |q: &[Vec2], time: &mut [f64], cost: &mut [f64], samples: &mut [(f64, Vec2)], from: usize| {
-        for i in from..n - 1 {
-            let (c, end) = seg(q[i], time[i], q[i + 1], samples[i]);
-            cost[i + 1] = cost[i] + c;
-            // The same sum as `seg`'s last sample time: the vertex at its time, bit for bit.
-            time[i + 1] = time[i] + (q[i + 1] - q[i]).norm() / v;
-            samples[i + 1] = end;
+        eval_range(q, time, cost, samples, from, n - 1)
+    };
+    // With a rate bound: Σ over a segment's samples (as `seg` takes them) of their Simpson
+    // weights times the rate within `r` of their times, and its sums over the path's tails.
+    let segment_rate = |rate: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync), a: Vec2, ta: f64, b: Vec2, r: f64| -> f64 {
+        let l = (b - a).norm();
+        if l == 0.0 {
+            return 0.0;
         }
+        let k = (l / piece).ceil().max(1.0) as usize;
+        let weight = l / k as f64 / 6.0;
+        (0..=2 * k)
+            .map(|m| {
+                let f = m as f64 / (2 * k) as f64;
+                let w = if m == 0 || m == 2 * k {
+                    1.0
+                } else if m % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * weight * rate(a + (b - a) * f, ta + l * f / v, r)
+            })
+            .sum()
+    };
+    let tail_rates = |rate: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync), q: &[Vec2], time: &[f64], r: f64| -> Vec<f64> {
+        let mut tail = vec![0.0; n];
+        for i in (0..n - 1).rev() {
+            tail[i] = tail[i + 1] + segment_rate(rate, q[i], time[i], q[i + 1], r);
+        }
+        tail
     };
     let mut q: Vec<Vec2> = path.points.iter().map(|x| x.1).collect();
     let mut time = vec![path.points[0].0; n];
@@ -1051,10 +1106,21 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
             s /= 2;
         }
     }
+    // Times are sums of lengths over the speed: a shifted tail's times differ from the shift
+    // by rounding, far below this.
+    const SHIFT_PAD_S: f64 = 1e-6;
     for s in strides {
         let mut step = 0.25 * h;
         for _ in 0..max_sweeps {
             let mut improved = false;
+            // A trial moves at most 2s − 1 vertices by `step`: its segments' lengths, hence the
+            // rest's times, change by at most 2·step·(2s − 1)/v. The tails' rates are taken over
+            // twice that, so that the moves kept during the sweep (which shift the tails' times
+            // by `drift`) leave room for a trial's own shift. The geometry of a trial's tail is
+            // that of the sweep's start: the moves kept before it in the sweep lie upstream.
+            let radius = 2.0 * (2.0 * step * (2 * s - 1) as f64 / v) + SHIFT_PAD_S;
+            let tails = rate.map(|r| tail_rates(r, &q, &time, radius));
+            let mut drift = 0.0;
             for i in (s..n - 1).step_by(s) {
                 let (lo, hi) = (i + 1 - s, (i + s - 1).min(n - 2));
                 for d in dirs {
@@ -1075,9 +1141,23 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
                     tt[lo - 1] = time[lo - 1];
                     cc[lo - 1] = cost[lo - 1];
                     ss[lo - 1] = samples[lo - 1];
-                    eval_from(&trial, &mut tt, &mut cc, &mut ss, lo - 1);
-                    let better = cc[n - 1] < cost[n - 1] - 1e-13 * cost[n - 1].abs();
+                    let threshold = cost[n - 1] - 1e-13 * cost[n - 1].abs();
+                    // The changed segments, then (unless the rest cannot make up for them) the rest.
+                    eval_range(&trial, &mut tt, &mut cc, &mut ss, lo - 1, hi + 1);
+                    if let Some(tails) = &tails {
+                        let shift = (tt[hi + 1] - time[hi + 1]).abs() + SHIFT_PAD_S;
+                        if drift + shift <= radius {
+                            let least = cc[hi + 1] + (cost[n - 1] - cost[hi + 1]) - shift * tails[hi + 1];
+                            if least - 1e-9 * cost[n - 1].abs() >= threshold {
+                                trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
+                                continue;
+                            }
+                        }
+                    }
+                    eval_range(&trial, &mut tt, &mut cc, &mut ss, hi + 1, n - 1);
+                    let better = cc[n - 1] < threshold;
                     if better && cc[n - 1].is_finite() && tt[n - 1] <= p.t_max {
+                        drift += (tt[hi + 1] - time[hi + 1]).abs() + SHIFT_PAD_S;
                         q[lo..=hi].copy_from_slice(&trial[lo..=hi]);
                         time[lo..].copy_from_slice(&tt[lo..]);
                         cost[lo..].copy_from_slice(&cc[lo..]);
@@ -1354,6 +1434,39 @@ mod tests {
         println!("successive differences {d:?}");
         assert!(d[2] < d[0], "{d:?}");
         assert!(d[2] / rows[3].0 < 0.02);
+    }
+
+    /// A bound of `moving_cost`'s rate within `r` of `t`: with D = d² in km²,
+    /// ∂c/∂t = −10⁻²·∂D/∂t/(D + 0.05)² and |∂D/∂t| ≤ 2·10⁻⁶·d (m, the sensor at 1 m/s), so
+    /// |∂c/∂t| ≤ 2·10⁻⁵·√D/(D + 0.05)², which rises up to D = 0.05/3 and falls after.
+    fn moving_rate(q: Vec2, t: f64, r: f64) -> f64 {
+        let s = vec2(5000.0, -2500.0 + 1.0 * t);
+        let nearest_km = (((q - s).norm() - r) * 1e-3).max(0.0);
+        let d2 = (nearest_km * nearest_km).max(0.05 / 3.0);
+        2e-5 * d2.sqrt() / ((d2 + 0.05) * (d2 + 0.05))
+    }
+
+    /// The rate bound only skips trials that would not be kept: the same path and
+    /// cost, bit for bit, as the refinement that integrates every trial whole.
+    #[test]
+    fn a_rate_bound_changes_no_refined_path() {
+        for h in [1000.0, 500.0] {
+            let pb = moving_problem(h);
+            let path = solve(&pb).unwrap();
+            for sweeps in [1, 5, 50] {
+                let whole = refine_path(&pb, &path, sweeps);
+                let skipping = refine_path_with_rate(&pb, &path, sweeps, Some(&moving_rate));
+                assert_eq!(whole.cost.to_bits(), skipping.cost.to_bits(), "h {h}, {sweeps} sweeps");
+                assert_eq!(whole.points.len(), skipping.points.len());
+                for (a, b) in whole.points.iter().zip(&skipping.points) {
+                    assert_eq!(
+                        (a.0.to_bits(), a.1.x.to_bits(), a.1.y.to_bits()),
+                        (b.0.to_bits(), b.1.x.to_bits(), b.1.y.to_bits())
+                    );
+                }
+                assert!(whole.cost < path.cost, "the refinement improves the path: {} vs {}", whole.cost, path.cost);
+            }
+        }
     }
 
     /// Test 4: an obstacle on the straight line; too short a horizon.

@@ -7,6 +7,7 @@ use super::index::{ErrorBound, SensorIndex};
 use super::kernel::{KernelPositions, SensorKernel};
 use super::{Sensor, SensorModel};
 use crate::geometry::Vec2;
+use crate::units::M_PER_KM;
 
 /// The n sensors of the network.
 #[derive(Debug, Clone, Default)]
@@ -151,6 +152,28 @@ impl SensorNetwork {
         e
     }
 
+    /// A bound of |∂E_tot/∂t| (noise-free, per second) at `q` over the times
+    /// `[t − r, t + r]`: each power-law sensor's slope `α·K/d^(α+1)` (d in km,
+    /// clamped as the law clamps it) at the least distance it can come to `q`
+    /// within the window, times its greatest speed. Infinite when the network
+    /// holds a sensor of another model (nothing is known of its shape). For
+    /// the refinement's early rejections ([`crate::optimal::spacetime::refine_path_with_rate`]).
+    pub fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
+        let mut bound = 0.0;
+        for s in &self.sensors {
+            let Some(law) = s.model.power_law() else { return f64::INFINITY };
+            let speed = s.trajectory.max_speed();
+            if speed == 0.0 {
+                continue;
+            }
+            let nearest_m = (q - s.trajectory.position(t)).norm() - speed * r;
+            let d = (nearest_m / M_PER_KM).max(super::MIN_DISTANCE_KM);
+            // dE/dd = α·E/d per km, and d changes by at most `speed` m/s.
+            bound += law.alpha * law.law(d) / d * (speed / M_PER_KM);
+        }
+        bound
+    }
+
     /// A floor of the noise-free E_tot at `q` over the times `[ta, tb]`: no
     /// more than E_tot(q, t) at any t in the window (for the solvers' pruning).
     /// Each power-law sensor counts at its farthest from `q` over the window
@@ -231,5 +254,79 @@ impl SensorSnapshot<'_> {
     /// The network whose positions these are (their trajectories are known).
     pub fn network(&self) -> &SensorNetwork {
         self.network
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::PowerLawSensor;
+    use crate::sensors::trajectory::SensorTrajectory;
+    use rand::{Rng, SeedableRng};
+    use std::sync::Arc;
+
+    /// On random networks (straight and waypoint paths, α = 2, 4 and 3.3), E_tot changes
+    /// by no more than the bound times the time elapsed, anywhere within the bound's window.
+    #[test]
+    fn the_rate_bound_holds_over_its_window() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let point =
+            |rng: &mut rand_chacha::ChaCha8Rng| Vec2::new(rng.random_range(0.0..20e3), rng.random_range(0.0..20e3));
+        for case in 0..40 {
+            let sensors: Vec<Sensor> = (0..6)
+                .map(|i| {
+                    let alpha = [2.0, 4.0, 3.3][i % 3];
+                    let trajectory = if i % 2 == 0 {
+                        let velocity = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                        SensorTrajectory::Linear { origin: point(&mut rng), velocity, t_ref: 0.0 }
+                    } else {
+                        SensorTrajectory::Waypoints(vec![
+                            (0.0, point(&mut rng)),
+                            (3000.0, point(&mut rng)),
+                            (9000.0, point(&mut rng)),
+                        ])
+                    };
+                    Sensor { model: Arc::new(PowerLawSensor { k: 50.0, alpha, noise_sigma: 0.0 }), trajectory }
+                })
+                .collect();
+            let net = SensorNetwork::new(sensors);
+            for _ in 0..50 {
+                let (q, t, r) = (point(&mut rng), rng.random_range(0.0..10e3), rng.random_range(1.0..600.0));
+                let bound = net.energy_rate_bound(q, t, r);
+                let e = net.total_energy_at(q, t);
+                for k in 1..=20 {
+                    let dt = r * f64::from(k) / 20.0 * if k % 2 == 0 { 1.0 } else { -1.0 };
+                    let change = (net.total_energy_at(q, t + dt) - e).abs();
+                    assert!(
+                        change <= bound * dt.abs() * (1.0 + 1e-9) + 1e-12 * e,
+                        "case {case}: {change} > {bound}·{dt}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_rate_bound_is_zero_for_still_sensors_and_infinite_for_unknown_models() {
+        let still = Sensor {
+            model: Arc::new(PowerLawSensor { k: 50.0, alpha: 4.0, noise_sigma: 0.0 }),
+            trajectory: SensorTrajectory::Fixed(Vec2::new(1.0, 2.0)),
+        };
+        assert_eq!(SensorNetwork::new(vec![still]).energy_rate_bound(Vec2::new(500.0, 0.0), 0.0, 100.0), 0.0);
+        #[derive(Debug)]
+        struct Flat;
+        impl SensorModel for Flat {
+            fn energy(&self, _: Vec2) -> f64 {
+                1.0
+            }
+            fn energy_and_gradient(&self, _: Vec2) -> (f64, Vec2) {
+                (1.0, Vec2::zeros())
+            }
+            fn noise_sigma(&self) -> f64 {
+                0.0
+            }
+        }
+        let other = Sensor { model: Arc::new(Flat), trajectory: SensorTrajectory::Fixed(Vec2::zeros()) };
+        assert!(SensorNetwork::new(vec![other]).energy_rate_bound(Vec2::zeros(), 0.0, 1.0).is_infinite());
     }
 }

@@ -62,6 +62,28 @@ impl SensorTrajectory {
         }
     }
 
+    /// The greatest speed along the trajectory, m/s (infinite where a waypoint
+    /// path jumps: two points at the same time in different places).
+    pub fn max_speed(&self) -> f64 {
+        match self {
+            SensorTrajectory::Fixed(_) => 0.0,
+            SensorTrajectory::Linear { velocity, .. } => velocity.norm(),
+            SensorTrajectory::Waypoints(points) => points
+                .windows(2)
+                .map(|w| {
+                    let (d, dt) = ((w[1].1 - w[0].1).norm(), w[1].0 - w[0].0);
+                    if d == 0.0 {
+                        0.0
+                    } else if dt > 0.0 {
+                        d / dt
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .fold(0.0, f64::max),
+        }
+    }
+
     /// The largest squared distance from `q` to the sensor over `[ta, tb]`, m².
     /// The distance to a point moving on a straight line is convex in time,
     /// so on every straight piece it is largest at one of the piece's ends:

@@ -691,6 +691,8 @@ fn solve_sharing<const SHARE: bool>(
     // ... from each node (a label's position is its node's).
     let remaining_from: Vec<f64> = (0..n_nodes).into_par_iter().map(|k| remaining(grid.node_at(k))).collect();
     let at_goal = |k: usize| (grid.node_at(k) - goal).norm() <= tol;
+    // Row length of the half-spacing lattice of the floors (nodes and move midpoints).
+    let half_nx = 2 * nx - 1;
 
     let offsets: Vec<Move> = MOVES
         .iter()
@@ -699,7 +701,7 @@ fn solve_sharing<const SHARE: bool>(
             let len = off.norm() * h;
             Move {
                 node_offset: dj as isize * nx as isize + di as isize,
-                mid_on_half: dj as isize * (2 * nx - 1) as isize + di as isize,
+                mid_on_half: dj as isize * half_nx as isize + di as isize,
                 offset: off * h,
                 tau: off / off.norm(),
                 duration: len / v,
@@ -753,7 +755,6 @@ fn solve_sharing<const SHARE: bool>(
         _ => (None, None),
     };
     let (togo, point_floor) = (togo.as_deref(), point_floor.as_deref());
-    let half_nx = 2 * nx - 1;
     // A label at `node` costing `c` cannot finish below `limit`.
     let hopeless = |node: usize, c: f64, limit: f64| togo.is_some_and(|g| c + FLOOR_SHARE * g[node] >= limit);
     let mut k = slot_of(t_start);
@@ -1007,6 +1008,8 @@ pub fn refine_path_with_rate(
     let field = Field { cost: p.cost, power: p.power.as_ref(), speed: p.speed };
     let v = p.speed;
     let piece = 0.5 * h;
+    // How many equal pieces ≤ h/2 a segment of length l is cut into.
+    let pieces = |l: f64| (l / piece).ceil().max(1.0) as usize;
     // The segment a → b flown from `ta`, cut into k equal pieces ≤ h/2, each integrated by
     // Simpson's rule: the field is sampled at the pieces' ends and midpoints at the times the
     // vehicle passes them, each end once for the two pieces that share it (composite Simpson).
@@ -1019,7 +1022,7 @@ pub fn refine_path_with_rate(
         if l == 0.0 {
             return (0.0, first);
         }
-        let k = (l / piece).ceil().max(1.0) as usize;
+        let k = pieces(l);
         let (tau, n, weight) = ((b - a) / l, (2 * k) as f64, l / k as f64 / 6.0);
         let at = |m: usize| {
             let f = m as f64 / n;
@@ -1036,7 +1039,7 @@ pub fn refine_path_with_rate(
         (sum, last)
     };
     let free_segment = |a: Vec2, b: Vec2| -> bool {
-        let k = ((b - a).norm() / piece).ceil().max(1.0) as usize * 2;
+        let k = pieces((b - a).norm()) * 2;
         (1..k).all(|i| !(p.blocked)(a + (b - a) * (i as f64 / k as f64)))
     };
     // Prefix times and costs at the vertices, and the field sampled at each vertex at its
@@ -1061,7 +1064,7 @@ pub fn refine_path_with_rate(
         if l == 0.0 {
             return 0.0;
         }
-        let k = (l / piece).ceil().max(1.0) as usize;
+        let k = pieces(l);
         let weight = l / k as f64 / 6.0;
         (0..=2 * k)
             .map(|m| {

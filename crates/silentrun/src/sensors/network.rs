@@ -23,6 +23,9 @@ pub struct SensorNetwork {
     /// σ of Σ N_i, summed once here: every steering setup reads it, and
     /// summing it per vehicle costs O(n·m).
     total_noise_sigma: f64,
+    /// Each sensor's greatest speed, m/s, once here (the rate bound reads it
+    /// for every sensor at every point).
+    max_speeds: Vec<f64>,
 }
 
 /// Fused sensors below this count are always summed whole: a cell list only
@@ -50,7 +53,8 @@ impl SensorNetwork {
     pub fn new(sensors: Vec<Sensor>) -> SensorNetwork {
         let kernel = SensorKernel::new(&sensors);
         let total_noise_sigma = sensors.iter().map(|s| s.model.noise_sigma().powi(2)).sum::<f64>().sqrt();
-        SensorNetwork { sensors, kernel, energy_tolerance: 0.0, total_noise_sigma }
+        let max_speeds = sensors.iter().map(|s| s.trajectory.max_speed()).collect();
+        SensorNetwork { sensors, kernel, energy_tolerance: 0.0, total_noise_sigma, max_speeds }
     }
 
     /// The network with snapshots whose E_tot may err by up to `tolerance`
@@ -160,9 +164,8 @@ impl SensorNetwork {
     /// the refinement's early rejections ([`crate::optimal::spacetime::refine_path_with_rate`]).
     pub fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
         let mut bound = 0.0;
-        for s in &self.sensors {
+        for (s, &speed) in self.sensors.iter().zip(&self.max_speeds) {
             let Some(law) = s.model.power_law() else { return f64::INFINITY };
-            let speed = s.trajectory.max_speed();
             if speed == 0.0 {
                 continue;
             }

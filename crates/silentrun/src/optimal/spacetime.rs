@@ -1145,19 +1145,32 @@ pub fn refine_path_with_rate(
                     cc[lo - 1] = cost[lo - 1];
                     ss[lo - 1] = samples[lo - 1];
                     let threshold = cost[n - 1] - 1e-13 * cost[n - 1].abs();
-                    // The changed segments, then (unless the rest cannot make up for them) the rest.
+                    // Whether, with the trial integrated exactly up to vertex k, even the best
+                    // case of the rest (its old cost less what its time shift can save, by the
+                    // rate bound) leaves the trial at or above the threshold.
+                    let hopeless = |k: usize, tt: &[f64], cc: &[f64]| {
+                        tails.as_ref().is_some_and(|tails| {
+                            let shift = (tt[k] - time[k]).abs() + SHIFT_PAD_S;
+                            let least = cc[k] + (cost[n - 1] - cost[k]) - shift * tails[k];
+                            drift + shift <= radius && least - 1e-9 * cost[n - 1].abs() >= threshold
+                        })
+                    };
+                    // The changed segments, then the rest one segment at a time, stopping as
+                    // soon as the trial is hopeless: the bound only tightens as the exact part
+                    // grows, so a trial that gets through is judged on its whole sum.
                     eval_range(&trial, &mut tt, &mut cc, &mut ss, lo - 1, hi + 1);
-                    if let Some(tails) = &tails {
-                        let shift = (tt[hi + 1] - time[hi + 1]).abs() + SHIFT_PAD_S;
-                        if drift + shift <= radius {
-                            let least = cc[hi + 1] + (cost[n - 1] - cost[hi + 1]) - shift * tails[hi + 1];
-                            if least - 1e-9 * cost[n - 1].abs() >= threshold {
-                                trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
-                                continue;
-                            }
+                    let mut rejected = hopeless(hi + 1, &tt, &cc);
+                    for k in hi + 1..n - 1 {
+                        if rejected {
+                            break;
                         }
+                        eval_range(&trial, &mut tt, &mut cc, &mut ss, k, k + 1);
+                        rejected = hopeless(k + 1, &tt, &cc);
                     }
-                    eval_range(&trial, &mut tt, &mut cc, &mut ss, hi + 1, n - 1);
+                    if rejected {
+                        trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
+                        continue;
+                    }
                     let better = cc[n - 1] < threshold;
                     if better && cc[n - 1].is_finite() && tt[n - 1] <= p.t_max {
                         drift += (tt[hi + 1] - time[hi + 1]).abs() + SHIFT_PAD_S;
@@ -1470,6 +1483,28 @@ mod tests {
                 assert!(whole.cost < path.cost, "the refinement improves the path: {} vs {}", whole.cost, path.cost);
             }
         }
+    }
+
+    /// The samples the rate bound saves are real: the refinement with it takes
+    /// fewer samples of the field than the one that integrates every trial whole
+    /// (the paths are the same, [`a_rate_bound_changes_no_refined_path`]).
+    #[test]
+    fn the_rate_bound_saves_field_samples() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static SAMPLES: AtomicUsize = AtomicUsize::new(0);
+        fn counted(q: Vec2, t: f64) -> f64 {
+            SAMPLES.fetch_add(1, Ordering::Relaxed);
+            moving_cost(q, t)
+        }
+        let pb = SpaceTimeProblem { cost: &counted, ..moving_problem(500.0) };
+        let path = solve(&moving_problem(500.0)).unwrap();
+        let count = |rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>| {
+            SAMPLES.store(0, Ordering::Relaxed);
+            refine_path_with_rate(&pb, &path, 5, rate);
+            SAMPLES.load(Ordering::Relaxed)
+        };
+        let (whole, skipping) = (count(None), count(Some(&moving_rate)));
+        assert!(skipping < whole, "{skipping} samples with the rate bound, {whole} without");
     }
 
     /// Test 4: an obstacle on the straight line; too short a horizon.

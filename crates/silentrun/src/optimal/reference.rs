@@ -237,7 +237,11 @@ pub fn vehicle_optimum_with_bound(
     // solve's result is the same, see [`vehicle_optimum_below`]).
     // The bound is the coarse grid's own optimum (not its polished path's cost, which is lower
     // and can fall under the fine grid's optimum, costing an unbounded solve).
-    let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, f64::INFINITY);
+    // The coarse solve's own labels are bounded the same way, by the grid optimum at 4h
+    // (unpolished: only its cost is read).
+    let coarsest = reference_solve(scene, v, ReferenceOptions { h: 4.0 * o.h, refine_sweeps: 0 }, f64::INFINITY);
+    let coarse_bound = coarsest.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
+    let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, coarse_bound);
     let bound = coarse.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
     let fine = vehicle_optimum_below(scene, v, o, bound)?;
     let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|(c, _)| c.exposure_e_m));

@@ -287,7 +287,9 @@ pub fn plan(
         // The solve at 2h first: its cost (with a margin) bounds the labels of the one at h,
         // which then expands far fewer; the path is the unbounded solve's all the same
         // (`solve_below` falls back to it when nothing lies below the bound).
-        let bound = solve(&problem(2.0 * h)).map_or(f64::INFINITY, |coarse| coarse.cost * BOUND_MARGIN);
+        // (The solve at 2h is bounded the same way by the one at 4h.)
+        let coarsest = solve(&problem(4.0 * h)).map_or(f64::INFINITY, |coarsest| coarsest.cost * BOUND_MARGIN);
+        let bound = solve_below(&problem(2.0 * h), coarsest).map_or(f64::INFINITY, |coarse| coarse.cost * BOUND_MARGIN);
         solve_below(&problem(h), bound).ok()
     };
     // Less clearance only when the full one leaves no path in time.

@@ -200,7 +200,8 @@ fn references(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
         t_whole - t_solves
     );
     println!(
-        "  labels expanded at h: {labels} ({:.0} ns per label × {threads} threads, the solves at 2h included); \
+        "  labels expanded at h: {labels} (by the solves whose lattice path was kept, not the straight runs; \
+         {:.0} ns of solving per such label × {threads} threads, the solves at 2h and 4h included); \
          exposure summed over the optima: {exposure:.6} E·m",
         t_solves * threads as f64 * 1e9 / labels.max(1) as f64
     );

@@ -120,6 +120,43 @@ pub fn vehicle_optimum_below(
     reference_solve(scene, v, o, bound).map(|(optimum, _)| optimum)
 }
 
+/// The space–time problem of vehicle `v`'s reference to `goal` on the grid
+/// of spacing `h` covering S, over the references' cost, floor and obstacles.
+fn reference_problem<'a>(
+    scene: &ReferenceScene<'_>,
+    v: &ReferenceVehicle,
+    goal: Vec2,
+    h: f64,
+    blocked: &'a (dyn Fn(Vec2) -> bool + Sync),
+    cost: &'a (dyn Fn(Vec2, f64) -> f64 + Sync),
+    floor: &'a (dyn Fn(Vec2, f64, f64) -> f64 + Sync),
+) -> SpaceTimeProblem<'a> {
+    SpaceTimeProblem {
+        lattice: Lattice::covering(scene.region, h),
+        blocked,
+        cost,
+        power: None,
+        cost_floor: Some(floor),
+        speed: v.speed,
+        t0: scene.t0,
+        t_max: scene.t_final,
+        start: v.start,
+        goal,
+        goal_tolerance: scene.goal_tolerance,
+        time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
+    }
+}
+
+/// The cost of vehicle `v`'s grid optimum at spacing `h` (not polished, no
+/// straight-run candidate: a bound for a finer solve), or infinity when there
+/// is none.
+fn grid_optimum_cost(scene: &ReferenceScene<'_>, v: &ReferenceVehicle, h: f64) -> f64 {
+    let Some(goal) = v.goal else { return f64::INFINITY };
+    let (cost, blocked, floor) = (reference_cost(scene), reference_blocked(scene), reference_cost_floor(scene));
+    super::spacetime::solve(&reference_problem(scene, v, goal, h, &blocked, &cost, &floor))
+        .map_or(f64::INFINITY, |p| p.cost)
+}
+
 /// [`vehicle_optimum_below`] and the grid optimum's own cost on the
 /// discretisation (before polishing: what bounds a finer grid's labels).
 fn reference_solve(
@@ -136,20 +173,7 @@ fn reference_solve(
     let refine = |path: &SpaceTimePath, problem: &SpaceTimeProblem<'_>| {
         refine_path_with_rate(problem, path, o.refine_sweeps, Some(&rate))
     };
-    let problem = SpaceTimeProblem {
-        lattice: Lattice::covering(scene.region, o.h),
-        blocked: &blocked,
-        cost: &cost,
-        power: None,
-        cost_floor: Some(&floor),
-        speed: v.speed,
-        t0: scene.t0,
-        t_max: scene.t_final,
-        start: v.start,
-        goal,
-        goal_tolerance: scene.goal_tolerance,
-        time_refinement: super::spacetime::DEFAULT_TIME_REFINEMENT,
-    };
+    let problem = reference_problem(scene, v, goal, o.h, &blocked, &cost, &floor);
     // The grid's optimum and the straight run are independent candidates: solved and polished
     // side by side (polishing is sequential inside).
     let (graph, line) = rayon::join(
@@ -237,10 +261,8 @@ pub fn vehicle_optimum_with_bound(
     // solve's result is the same, see [`vehicle_optimum_below`]).
     // The bound is the coarse grid's own optimum (not its polished path's cost, which is lower
     // and can fall under the fine grid's optimum, costing an unbounded solve).
-    // The coarse solve's own labels are bounded the same way, by the grid optimum at 4h
-    // (unpolished: only its cost is read).
-    let coarsest = reference_solve(scene, v, ReferenceOptions { h: 4.0 * o.h, refine_sweeps: 0 }, f64::INFINITY);
-    let coarse_bound = coarsest.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
+    // The coarse solve's own labels are bounded the same way, by the grid optimum at 4h.
+    let coarse_bound = grid_optimum_cost(scene, v, 4.0 * o.h) * BOUND_MARGIN;
     let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, coarse_bound);
     let bound = coarse.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
     let fine = vehicle_optimum_below(scene, v, o, bound)?;

@@ -362,6 +362,19 @@ fn a_negative_or_nan_quiet_start_window_is_refused() {
 }
 
 #[test]
+fn a_contested_fraction_outside_0_to_1_is_refused() {
+    let draw = |v: &str| {
+        format!(
+            "[region]\nwidth_km = 20.0\nheight_km = 20.0\n\n[time]\nend_s = 600.0\n\n[vehicles.random]\ncount = 1\ngoal_distance_km = [1.0, 1.1]\nmargin_km = 1.0\ncontested_fraction = {v}\n"
+        )
+    };
+    ScenarioSpec::from_toml_str(&draw("0.6"), FILE).unwrap();
+    for v in ["-0.1", "1.5", "nan", "inf"] {
+        error_of(&draw(v), &["vehicles.random.contested_fraction"]);
+    }
+}
+
+#[test]
 fn a_failed_draw_names_the_rule_that_failed_and_its_fix() {
     // Sixty loud sensors over a small region: no start is quiet.
     let text = r#"

@@ -228,7 +228,8 @@ pub struct VehicleSpec {
 /// obstacles, 1 km from other vehicles' starts and goals, and the start is
 /// quiet: noise-free E_tot(start, t0) < θ/2 (the vehicle enters undetected),
 /// and, with `quiet_goals`, so is the goal whenever the vehicle could be
-/// there: from t0 + distance / speed to tf (it can arrive undetected).
+/// there: from t0 + distance / speed to tf (it can arrive undetected);
+/// with `contested_fraction`, the first vehicles' straight runs meet θ.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RandomVehiclesSpec {
@@ -249,6 +250,17 @@ pub struct RandomVehiclesSpec {
     /// the path.
     #[serde(default)]
     pub quiet_start_s: f64,
+    /// The share of the vehicles whose way the network watches, 0 to 1: the
+    /// first round(share × count) vehicles of a run are redrawn until their
+    /// straight run from start to goal, at full speed from t0, meets
+    /// noise-free E_tot ≥ θ somewhere (checked every 60 s); the others are
+    /// drawn by the other rules alone (0: off). The quiet start and goal
+    /// rules exclude the places the sensors pass, and with them many of the
+    /// runs that cross the network: this puts the network in the way, as an
+    /// intruder's crossing of a watched region is (paper Sec. V: Table I's
+    /// straight runs are detected 4.0 times in 5).
+    #[serde(default)]
+    pub contested_fraction: f64,
 }
 
 fn one() -> f64 {

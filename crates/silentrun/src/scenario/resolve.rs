@@ -20,6 +20,8 @@ const MIN_VEHICLE_SPACING_KM: f64 = 1.0;
 
 /// Interval of the quiet-start and quiet-goal checks, s.
 const QUIET_STEP_S: f64 = 300.0;
+/// How often a contested draw's straight run is checked against θ, s.
+const CONTESTED_STEP_S: f64 = 60.0;
 
 /// Least gap between two drawn obstacles, km.
 const MIN_OBSTACLE_GAP_KM: f64 = 1.0;
@@ -144,9 +146,22 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
             let earliest = (spec.time.start_s + km_to_m(distance_km) / speed).min(spec.time.end_s);
             !r.quiet_goals || stays_quiet(p, earliest, spec.time.end_s)
         };
+        // ... and, for the contested share, the straight run at full speed from t0 meets the
+        // threshold somewhere (checked every CONTESTED_STEP_S: 120 m of run).
+        let contested = |start: [f64; 2], goal: [f64; 2]| {
+            let (a, b) = (km(start), km(goal));
+            let duration_s = (b - a).norm() / speed;
+            let checks = (duration_s / CONTESTED_STEP_S).ceil().max(1.0) as usize;
+            (0..=checks).any(|i| {
+                let f = i as f64 / checks as f64;
+                let t = spec.time.start_s + f * duration_s;
+                t <= spec.time.end_s && network.total_energy_at(a + (b - a) * f, t) >= spec.detection.threshold
+            })
+        };
+        let contested_count = (r.contested_fraction * r.count as f64).round() as usize;
         // Why draws were rejected, rule by rule, so that a failure names the
         // rule that bit and its own fix (not a generic "lower the distances").
-        for _ in 0..r.count {
+        for j in 0..r.count {
             let mut rejected = VehicleRejections::default();
             let mut drawn = None;
             for _ in 0..MAX_ATTEMPTS {
@@ -169,6 +184,8 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
                     Some(VehicleRule::QuietStart)
                 } else if !quiet_goal(goal, d) {
                     Some(VehicleRule::QuietGoal)
+                } else if j < contested_count && !contested(start, goal) {
+                    Some(VehicleRule::Contested)
                 } else {
                     None
                 };
@@ -264,10 +281,12 @@ enum VehicleRule {
     Clearance,
     QuietStart,
     QuietGoal,
+    Contested,
 }
 
 impl VehicleRule {
-    const ALL: [VehicleRule; 5] = [Self::Margin, Self::Spacing, Self::Clearance, Self::QuietStart, Self::QuietGoal];
+    const ALL: [VehicleRule; 6] =
+        [Self::Margin, Self::Spacing, Self::Clearance, Self::QuietStart, Self::QuietGoal, Self::Contested];
 
     /// The rule as the message names it.
     fn describe(self) -> &'static str {
@@ -277,6 +296,7 @@ impl VehicleRule {
             Self::Clearance => "clearance: the start or goal fell within the obstacle clearance of an obstacle",
             Self::QuietStart => "quiet start: the start saw E_tot >= threshold/2 at t0",
             Self::QuietGoal => "quiet goal: the goal saw E_tot >= threshold/2 after the earliest arrival",
+            Self::Contested => "contested: the straight run from start to goal never met E_tot >= threshold",
         }
     }
 
@@ -292,13 +312,16 @@ impl VehicleRule {
             Self::QuietGoal => {
                 "set vehicles.random.quiet_goals = false, use fewer or weaker sensors, or raise detection.threshold"
             }
+            Self::Contested => {
+                "lower vehicles.random.contested_fraction, use more or stronger sensors, or lower detection.threshold"
+            }
         }
     }
 }
 
 /// How many draws each [`VehicleRule`] rejected.
 #[derive(Debug, Default)]
-struct VehicleRejections([usize; 5]);
+struct VehicleRejections([usize; 6]);
 
 impl VehicleRejections {
     fn count(&mut self, rule: VehicleRule) {
@@ -389,6 +412,65 @@ mod tests {
                 // Checked every 300 s by the draw, every 60 s here: the sensors move < 0.45 km between checks.
                 assert!(e < 0.6 * theta, "run {run}: a start sees E_tot = {e} within the first hour");
             }
+        }
+    }
+
+    /// Largest noise-free E_tot along each drawn vehicle's straight run at full speed from t0,
+    /// sampled every 10 s (the draw checks every 60 s).
+    fn loudest_straight_runs(spec: &ScenarioSpec, run: u64) -> Vec<f64> {
+        let r = resolve(spec, run).unwrap();
+        let s = r.spec();
+        let network = SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect());
+        let speed = s.vehicles.speed_mps;
+        s.vehicles
+            .list
+            .iter()
+            .map(|v| {
+                let (a, b) = (km(v.start_km), km(v.goal_km.unwrap()));
+                let duration_s = (b - a).norm() / speed;
+                let n = (duration_s / 10.0).ceil() as usize;
+                (0..=n)
+                    .map(|i| {
+                        let f = i as f64 / n as f64;
+                        network.total_energy_at(a + (b - a) * f, s.time.start_s + f * duration_s)
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn contested_vehicles_have_the_network_across_their_straight_run() {
+        let mut spec = ScenarioSpec::paper_default();
+        let theta = spec.detection.threshold;
+        let quiet_runs = |spec: &ScenarioSpec, which: std::ops::Range<usize>| -> usize {
+            (0..10)
+                .map(|run| loudest_straight_runs(spec, run)[which.clone()].iter().filter(|&&e| e < theta).count())
+                .sum()
+        };
+        // Without the rule some straight runs never meet θ, so the test can fail.
+        assert!(quiet_runs(&spec, 0..3) > 0, "the rule would not be tested: every straight run is contested anyway");
+        spec.vehicles.random.as_mut().unwrap().contested_fraction = 0.6;
+        // round(0.6 × 5) = 3: the first three vehicles of every run are contested.
+        assert_eq!(quiet_runs(&spec, 0..3), 0, "a contested vehicle's straight run stays below θ");
+        // The draws stay deterministic, and the others are drawn as before the rule.
+        assert_eq!(resolve(&spec, 2).unwrap(), resolve(&spec, 2).unwrap());
+        for run in 0..10 {
+            let s = resolve(&spec, run).unwrap();
+            assert_eq!(s.spec().vehicles.list.len(), 5, "run {run}");
+        }
+    }
+
+    #[test]
+    fn contested_vehicles_that_cannot_be_drawn_name_the_rule_and_its_fix() {
+        let mut spec = ScenarioSpec::paper_default();
+        // Sensors too weak for any straight run to meet θ (E = 1 at 1 cm; the starts are
+        // quiet anyway): no draw can be contested.
+        spec.sensors.random.as_mut().unwrap().k = 1e-20;
+        spec.vehicles.random.as_mut().unwrap().contested_fraction = 1.0;
+        let message = resolve(&spec, 0).unwrap_err().to_string();
+        for part in ["vehicles.random", "contested", "contested_fraction"] {
+            assert!(message.contains(part), "{part} missing from: {message}");
         }
     }
 }

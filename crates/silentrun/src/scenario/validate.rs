@@ -265,6 +265,13 @@ pub fn validate(s: &ScenarioSpec) -> Check {
         range("vehicles.random.goal_distance_km", r.goal_distance_km)?;
         non_negative("vehicles.random.margin_km", r.margin_km)?;
         non_negative("vehicles.random.quiet_start_s", r.quiet_start_s)?;
+        if !(0.0..=1.0).contains(&r.contested_fraction) {
+            return Err(FieldError::new(
+                "vehicles.random.contested_fraction",
+                format!("{} is not a share", r.contested_fraction),
+                "give a value from 0 to 1",
+            ));
+        }
         if r.goal_distance_km[0] <= 0.0 {
             return Err(FieldError::new("vehicles.random.goal_distance_km", "the minimum is 0", "give a minimum > 0"));
         }

@@ -88,6 +88,8 @@ fn fit_radials_with_held_out_hours_then_run_a_scenario_on_the_model() {
         .replace("height_km = 82.51", "height_km = 30.0")
         .replace("end_s = 21600.0", "end_s = 3600.0")
         .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]")
+        .replace("contested_fraction = 0.6", "contested_fraction = 0.0")
+        .replace("quiet_start_s = 3600.0", "quiet_start_s = 0.0")
         .replace("count = 12", "count = 3")
         .replace("count = 3\nsize_km = 4.0", "count = 1\nsize_km = 2.0")
         .replace("count = 5\ngoal_distance_km", "count = 2\ngoal_distance_km")

@@ -38,9 +38,12 @@
 //! use silentrun::sim::{World, simulate};
 //!
 //! let mut spec = ScenarioSpec::paper_default();
-//! // Half an hour of the default scenario, with goals 2-3 km away.
+//! // Half an hour of the default scenario, with goals 2-3 km away: too near for the network
+//! // to lie across their way, so no vehicle is drawn contested.
 //! spec.time.end_s = 1800.0;
-//! spec.vehicles.random.as_mut().unwrap().goal_distance_km = [2.0, 3.0];
+//! let random = spec.vehicles.random.as_mut().unwrap();
+//! random.goal_distance_km = [2.0, 3.0];
+//! random.contested_fraction = 0.0;
 //! let explicit = resolve(&spec, 0).unwrap();
 //! let world = World::build(&explicit).unwrap();
 //! let out = simulate(&world, &PotentialField, 0, &mut ()).unwrap();

@@ -339,10 +339,10 @@ fn a_parse_error_on_a_huge_line_prints_a_short_excerpt() {
 }
 
 #[test]
-fn the_potential_fields_encounter_horizon_and_deadline_fade_are_checked() {
+fn the_potential_fields_encounter_horizon_deadline_fade_and_circulation_are_checked() {
     let bad = |line: &str| format!("{}\n[planner.potential_field]\n{line}\n", minimal());
     ScenarioSpec::from_toml_str(&bad("sensor_encounter_s = 900.0\ndeadline_fade_km = 2.0"), FILE).unwrap();
-    for field in ["sensor_encounter_s", "deadline_fade_km"] {
+    for field in ["sensor_encounter_s", "deadline_fade_km", "obstacle_circulation"] {
         for v in ["-1.0", "nan", "inf"] {
             error_of(&bad(&format!("{field} = {v}")), &[&format!("planner.potential_field.{field}")]);
         }

@@ -5,11 +5,14 @@ use silentrun::currents::CurrentsSpec;
 use silentrun::experiment::compare;
 use silentrun::scenario::ScenarioSpec;
 
-/// The default scenario cut to one hour with goals 5–6 km away, in a uniform current.
+/// The default scenario cut to one hour with goals 5–6 km away (none contested), in a uniform current.
 fn short(truth: [f64; 2]) -> ScenarioSpec {
     let text = silentrun::scenario::DEFAULT_SCENARIO_TOML
         .replace("end_s = 21600.0", "end_s = 3600.0")
-        .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]");
+        .replace("goal_distance_km = [30.0, 34.5]", "goal_distance_km = [5.0, 6.0]")
+        // Goals this near cannot be contested (a straight run from a quiet start to a quiet goal
+        // that meets θ is at least 8 km long).
+        .replace("contested_fraction = 0.6", "contested_fraction = 0.0");
     let mut spec = ScenarioSpec::from_toml_str(&text, "short.toml").unwrap();
     spec.currents = CurrentsSpec::Uniform { velocity_mps: truth };
     spec

@@ -46,7 +46,11 @@ fn remus_fleet_meets_the_table_one_requirements() {
 fn default_sub_step_is_converged() {
     let mut spec = remus_default();
     spec.time.end_s = 3600.0;
-    spec.vehicles.random.as_mut().unwrap().goal_distance_km = [5.0, 6.0];
+    // Goals this near cannot be contested (from a quiet start to a quiet goal, a straight run that
+    // meets θ is at least 8 km long).
+    let random = spec.vehicles.random.as_mut().unwrap();
+    random.goal_distance_km = [5.0, 6.0];
+    random.contested_fraction = 0.0;
     let metrics = |sub: f64| {
         let mut s = spec.clone();
         s.vehicles.sub_step_s = sub;
@@ -69,7 +73,9 @@ fn default_sub_step_is_converged() {
 fn remus_rows_carry_telemetry_and_hold_ground_speed() {
     let mut spec = remus_default();
     spec.time.end_s = 1800.0;
-    spec.vehicles.random.as_mut().unwrap().goal_distance_km = [3.0, 3.5];
+    let random = spec.vehicles.random.as_mut().unwrap();
+    random.goal_distance_km = [3.0, 3.5];
+    random.contested_fraction = 0.0; // too near to be contested
     let w = World::build(&resolve(&spec, 0).unwrap()).unwrap();
     let mut log = TrajectoryLog::default();
     let out = simulate(&w, &ObstacleAvoidance, 0, &mut log).unwrap();

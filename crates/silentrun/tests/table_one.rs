@@ -23,6 +23,12 @@ fn by<'a>(r: &'a CompareReport, name: &str) -> &'a StrategySummary {
 fn the_potential_field_arrives_and_beats_minimum_energy_on_three_seeds() {
     for seed in [1, 2, 3] {
         let r = report(seed);
+        // The paper's regime: the straight runs (minimum energy, obstacle avoidance) detected 3 to 5
+        // times per run of 5 (the paper: 4.0).
+        for name in [minimum_energy::NAME, obstacle_avoidance::NAME] {
+            let d = by(&r, name).detections.mean;
+            assert!((3.0..=5.0).contains(&d), "seed {seed} {name}: {d} detections per run");
+        }
         // Arrivals first: the potential field at least 97 %, every other strategy at least 95 %.
         assert!(by(&r, potential_field::NAME).arrival_rate >= 0.97, "seed {seed}: {:?}", by(&r, potential_field::NAME));
         for name in [minimum_energy::NAME, obstacle_avoidance::NAME, guided::NAME] {

@@ -35,13 +35,18 @@
 //! - `detection_margin_sigma` (with `detection_weight`): a barrier —
 //!   above θ − k·σ (σ the network's noise) the exposure's potential rises
 //!   quadratically, so the vehicle keeps E_tot where the noise is unlikely to
-//!   trip θ (the guided planner's alarm level, as a potential).
+//!   trip θ (the guided planner's alarm level, as a potential);
+//! - `obstacle_circulation`: a vortex round each sensed obstacle that stands
+//!   between the vehicle and its goal (De Luca & Oriolo 1994; see
+//!   [`ObstacleCirculation`]), so a goal straight behind an obstacle is no
+//!   trap.
 
 use super::navigation::NavigationCost;
 use super::{ExposureFade, Navigator, Steering, SteeringSetup, Strategy, TermSteering, safety_terms};
 use crate::checks::{Check, non_negative, positive};
 use crate::potential::{
-    CourseKeeping, CurrentFollowing, Deadline, ExposureTerm, GoalAttraction, ShapedExposure, ShapedGoalAttraction,
+    CourseKeeping, CurrentFollowing, Deadline, ExposureTerm, ForceTerm, GoalAttraction, ObstacleCirculation,
+    ShapedExposure, ShapedGoalAttraction,
 };
 use serde::{Deserialize, Serialize};
 
@@ -116,6 +121,10 @@ pub struct PotentialFieldSpec {
     /// The barrier's weight, potential units per (energy unit)².
     #[serde(default = "default_detection_weight")]
     pub detection_weight: f64,
+    /// A circulation round obstacles between the vehicle and its goal, relative to
+    /// the obstacle repulsion's push (0: off).
+    #[serde(default)]
+    pub obstacle_circulation: f64,
 }
 
 impl Default for PotentialFieldSpec {
@@ -142,6 +151,7 @@ impl PotentialFieldSpec {
         lookahead_samples: 0,
         detection_margin_sigma: 0.0,
         detection_weight: 0.0,
+        obstacle_circulation: 0.0,
     };
 
     /// Checks the settings; `f` is the block's path (`planner.potential_field`).
@@ -166,6 +176,7 @@ impl PotentialFieldSpec {
         non_negative(&format!("{f}.sensor_encounter_s"), self.sensor_encounter_s)?;
         non_negative(&format!("{f}.detection_margin_sigma"), self.detection_margin_sigma)?;
         non_negative(&format!("{f}.detection_weight"), self.detection_weight)?;
+        non_negative(&format!("{f}.obstacle_circulation"), self.obstacle_circulation)?;
         if self.sensor_lookahead_s > 0.0 && !(1..=20).contains(&self.lookahead_samples) {
             return Err(crate::error::FieldError::new(
                 format!("{f}.lookahead_samples"),
@@ -269,7 +280,11 @@ impl Strategy for PotentialField {
             }
             u.push(exposure);
         }
-        let mut steering = TermSteering::new(setup, u, vec![Box::new(CurrentFollowing { weight: p.w_current })]);
+        let mut forces: Vec<Box<dyn ForceTerm>> = vec![Box::new(CurrentFollowing { weight: p.w_current })];
+        if pf.obstacle_circulation > 0.0 && has_goal {
+            forces.push(Box::new(ObstacleCirculation { params: p.obstacle_repulsion, gain: pf.obstacle_circulation }));
+        }
+        let mut steering = TermSteering::new(setup, u, forces);
         if let Some(fade) = exposure_fade {
             steering = steering.with_exposure_fade(fade);
         }

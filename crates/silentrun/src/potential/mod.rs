@@ -18,7 +18,7 @@ mod repulsion;
 pub use exposure::{ExposureTerm, ShapedExposure};
 pub use flow::{CourseKeeping, CurrentFollowing};
 pub use goal::{Deadline, GoalAttraction, ShapedGoalAttraction, spare_km};
-pub use repulsion::{BoundaryRepulsion, ObstacleRepulsion, RepulsionParams, VehicleRepulsion};
+pub use repulsion::{BoundaryRepulsion, ObstacleCirculation, ObstacleRepulsion, RepulsionParams, VehicleRepulsion};
 
 use crate::geometry::{ConvexPolygon, Vec2};
 use crate::sensors::SensorSnapshot;

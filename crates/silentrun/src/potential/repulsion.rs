@@ -1,7 +1,7 @@
 //! Repulsion (eq. 8–9, 11–13): from each sensed obstacle (summed, eq. 13),
 //! from the nearest other vehicle (eq. 11–12), and from the sides of S.
 
-use super::{PotentialTerm, Situation, TermKind, repulsion_profile};
+use super::{ForceTerm, PotentialTerm, Situation, TermKind, repulsion_profile};
 use crate::geometry::{Region, Vec2};
 use crate::units::{M_PER_KM, m_to_km};
 
@@ -48,6 +48,61 @@ impl PotentialTerm for ObstacleRepulsion {
     }
     fn kind(&self) -> TermKind {
         TermKind::ObstacleRepulsion
+    }
+}
+
+/// A circulation round each sensed obstacle that lies between the vehicle and
+/// its goal: the obstacle repulsion's push turned by 90° towards the side of
+/// the obstacle's centre the goal lies on, scaled by `gain` and by how squarely the obstacle blocks the
+/// way (the cosine between the goal's direction and the way into the
+/// obstacle, 0 when the goal is not behind it). Not a gradient: a vortex field
+/// (De Luca & Oriolo 1994, "Local incremental planning for nonholonomic mobile
+/// robots"; Masoud 2007 on harmonic and vortex fields). Without it a vehicle
+/// whose goal lies straight behind an obstacle stops where the goal's pull
+/// meets the repulsion (the classic trap of potential fields), and a timed
+/// escape leaves and comes back; with it the vehicle slides along the face
+/// and round the corner the goal is nearer.
+#[derive(Debug, Clone, Copy)]
+pub struct ObstacleCirculation {
+    /// η and ρ0 of the obstacle repulsion it turns.
+    pub params: RepulsionParams,
+    /// Strength relative to the repulsion's push (0: off).
+    pub gain: f64,
+}
+
+impl ForceTerm for ObstacleCirculation {
+    fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
+        let Some(goal) = s.goal else { return Vec2::zeros() };
+        let Some(to_goal) = (goal - q).try_normalize(1e-9) else { return Vec2::zeros() };
+        let rho0_m = self.params.rho0_km * M_PER_KM;
+        let mut f = Vec2::zeros();
+        for o in s.known_obstacles {
+            if o.distance_lower_bound(q) > rho0_m || o.contains(q) {
+                continue;
+            }
+            let away = q - o.closest_boundary_point(q);
+            let dist = away.norm();
+            if dist == 0.0 {
+                continue;
+            }
+            let n = away / dist;
+            let blocked = -n.dot(&to_goal);
+            let (_, du) = repulsion_profile(m_to_km(dist), &self.params);
+            if blocked <= 0.0 || du == 0.0 {
+                continue;
+            }
+            // Round the side of the obstacle's centre the goal lies on. (Not the tangent's side
+            // nearest the goal: that one turns where the goal is dead behind, and holds the
+            // vehicle there.) Moving that way keeps the goal on that side, so the choice holds;
+            // with the goal dead behind the centre, to the right.
+            let to_centre = o.vertex_centroid() - q;
+            let goal_left = to_centre.x * to_goal.y - to_centre.y * to_goal.x > 0.0;
+            // Left as seen facing the obstacle (along −n).
+            let left = Vec2::new(n.y, -n.x);
+            let tangent = if goal_left { left } else { -left };
+            f += tangent * (self.gain * blocked * -du);
+        }
+        f
     }
 }
 
@@ -200,5 +255,58 @@ mod tests {
         let (u2, d2) = repulsion_profile(0.5, &p);
         assert!(u2 > u1 && d2 < d1 && d1 < 0.0);
         assert!((u1 - 0.5 * 200.0 * 0.8f64.powi(2)).abs() < 1e-12);
+    }
+
+    /// The circulation's force at `q` round a 4 km square centred at (20, 12) km, goal at `goal`.
+    fn circulation_at(q: Vec2, goal: Vec2) -> (Vec2, Vec2) {
+        let net = SensorNetwork::new(vec![]);
+        let snap = net.snapshot(0.0);
+        let obstacles = vec![ConvexPolygon::square(vec2(20_000.0, 12_000.0), 4000.0).unwrap()];
+        let s = Situation {
+            t: 0.0,
+            sensors: &snap,
+            known_obstacles: &obstacles,
+            others: &[],
+            goal: Some(goal),
+            current: Vec2::zeros(),
+            reading: None,
+        };
+        let p = RepulsionParams { eta: 200.0, rho0_km: 5.0 };
+        let push = -ObstacleRepulsion(p).gradient(q, &s);
+        (ObstacleCirculation { params: p, gain: 0.5 }.force(q, &s), push)
+    }
+
+    #[test]
+    fn the_circulation_turns_the_push_round_the_side_the_goal_is_on() {
+        // In front of the west face (x = 18 km), 1 km off, the goal straight behind: the push is
+        // east, the circulation across it at half its strength.
+        let q = vec2(17_000.0, 12_000.0);
+        let (f, push) = circulation_at(q, vec2(30_000.0, 12_000.0));
+        assert!(f.dot(&push).abs() < 1e-9 * push.norm() && (f.norm() - 0.5 * push.norm()).abs() < 1e-9 * push.norm());
+        // The goal a little north of the centre line: round the north side from the centre line,
+        // and on past the goal's line (the tangent nearest the goal would turn there and hold the
+        // vehicle where the goal is dead behind).
+        for y in [12_000.0, 12_500.0, 13_500.0] {
+            let (f, _) = circulation_at(vec2(17_000.0, y), vec2(30_000.0, 12_200.0));
+            assert!(f.y > 0.0 && f.x.abs() < 1e-9 * f.norm(), "at y = {y}: {f:?}");
+        }
+        // From the south half of the face the centre is north of the goal as the vehicle sees
+        // them: round the south side, the nearer way; and south of the centre line likewise.
+        let (f, _) = circulation_at(vec2(17_000.0, 11_000.0), vec2(30_000.0, 12_200.0));
+        assert!(f.y < 0.0, "{f:?}");
+        let (f, _) = circulation_at(vec2(17_000.0, 12_000.0), vec2(30_000.0, 11_800.0));
+        assert!(f.y < 0.0, "{f:?}");
+    }
+
+    #[test]
+    fn the_circulation_is_off_where_the_obstacle_is_not_in_the_way() {
+        // The goal behind the vehicle, beside the obstacle, or the obstacle beyond ρ0.
+        for (q, goal) in [
+            (vec2(17_000.0, 12_000.0), vec2(5_000.0, 12_000.0)),
+            (vec2(17_000.0, 12_000.0), vec2(17_000.0, 30_000.0)),
+            (vec2(12_000.0, 12_000.0), vec2(30_000.0, 12_000.0)),
+        ] {
+            assert_eq!(circulation_at(q, goal).0, Vec2::zeros(), "at {q:?} for {goal:?}");
+        }
     }
 }

@@ -253,7 +253,8 @@ pub struct RandomVehiclesSpec {
     /// The share of the vehicles whose way the network watches, 0 to 1: the
     /// first round(share × count) vehicles of a run are redrawn until their
     /// straight run from start to goal, at full speed from t0, meets
-    /// noise-free E_tot ≥ θ somewhere (checked every 60 s); the others are
+    /// noise-free E_tot ≥ θ somewhere (checked every 60 s, also past tf: a
+    /// shortened horizon draws the same vehicles); the others are
     /// drawn by the other rules alone (0: off). The quiet start and goal
     /// rules exclude the places the sensors pass, and with them many of the
     /// runs that cross the network: this puts the network in the way, as an

@@ -147,7 +147,9 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
             !r.quiet_goals || stays_quiet(p, earliest, spec.time.end_s)
         };
         // ... and, for the contested share, the straight run at full speed from t0 meets the
-        // threshold somewhere (checked every CONTESTED_STEP_S: 120 m of run).
+        // threshold somewhere (checked every CONTESTED_STEP_S: 120 m of run). The whole run, also
+        // past tf: the rule says where the network lies (across the way), so a shortened horizon
+        // draws the same vehicles instead of failing.
         let contested = |start: [f64; 2], goal: [f64; 2]| {
             let (a, b) = (km(start), km(goal));
             let duration_s = (b - a).norm() / speed;
@@ -155,7 +157,7 @@ pub fn resolve_named(spec: &ScenarioSpec, run: u64, file: &str) -> Result<Explic
             (0..=checks).any(|i| {
                 let f = i as f64 / checks as f64;
                 let t = spec.time.start_s + f * duration_s;
-                t <= spec.time.end_s && network.total_energy_at(a + (b - a) * f, t) >= spec.detection.threshold
+                network.total_energy_at(a + (b - a) * f, t) >= spec.detection.threshold
             })
         };
         let contested_count = (r.contested_fraction * r.count as f64).round() as usize;
@@ -313,7 +315,7 @@ impl VehicleRule {
                 "set vehicles.random.quiet_goals = false, use fewer or weaker sensors, or raise detection.threshold"
             }
             Self::Contested => {
-                "lower vehicles.random.contested_fraction, use more or stronger sensors, or lower detection.threshold"
+                "lower vehicles.random.contested_fraction, lengthen goal_distance_km, use more or stronger sensors, or lower detection.threshold"
             }
         }
     }
@@ -401,8 +403,9 @@ mod tests {
     fn quiet_start_s_keeps_every_start_below_half_the_threshold_over_its_window() {
         let mut spec = ScenarioSpec::paper_default();
         let theta = spec.detection.threshold;
-        // Fast sensors sweep over some of the default's starts within the first hour.
+        // Fast sensors sweep over some starts within the first hour when only t0 is checked.
         spec.sensors.random.as_mut().unwrap().speed_mps = [0.8, 1.5];
+        spec.vehicles.random.as_mut().unwrap().quiet_start_s = 0.0;
         let loud_without: usize =
             (0..10).map(|run| loudest_starts(&spec, run, 3600.0).iter().filter(|&&e| e >= 0.5 * theta).count()).sum();
         assert!(loud_without > 0, "the rule would not be tested: no start is swept over without it");
@@ -442,6 +445,7 @@ mod tests {
     #[test]
     fn contested_vehicles_have_the_network_across_their_straight_run() {
         let mut spec = ScenarioSpec::paper_default();
+        spec.vehicles.random.as_mut().unwrap().contested_fraction = 0.0;
         let theta = spec.detection.threshold;
         let quiet_runs = |spec: &ScenarioSpec, which: std::ops::Range<usize>| -> usize {
             (0..10)

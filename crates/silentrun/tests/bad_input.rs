@@ -349,13 +349,16 @@ fn the_potential_fields_encounter_horizon_deadline_fade_and_circulation_are_chec
     }
 }
 
+/// A small scenario of one random vehicle, with `line` in its `[vehicles.random]` block.
+fn one_random_vehicle_with(line: &str) -> String {
+    format!(
+        "[region]\nwidth_km = 20.0\nheight_km = 20.0\n\n[time]\nend_s = 600.0\n\n[vehicles.random]\ncount = 1\ngoal_distance_km = [1.0, 1.1]\nmargin_km = 1.0\n{line}\n"
+    )
+}
+
 #[test]
 fn a_negative_or_nan_quiet_start_window_is_refused() {
-    let draw = |v: &str| {
-        format!(
-            "[region]\nwidth_km = 20.0\nheight_km = 20.0\n\n[time]\nend_s = 600.0\n\n[vehicles.random]\ncount = 1\ngoal_distance_km = [1.0, 1.1]\nmargin_km = 1.0\nquiet_start_s = {v}\n"
-        )
-    };
+    let draw = |v: &str| one_random_vehicle_with(&format!("quiet_start_s = {v}"));
     ScenarioSpec::from_toml_str(&draw("600.0"), FILE).unwrap();
     error_of(&draw("-1.0"), &["vehicles.random.quiet_start_s"]);
     error_of(&draw("nan"), &["vehicles.random.quiet_start_s"]);
@@ -363,11 +366,7 @@ fn a_negative_or_nan_quiet_start_window_is_refused() {
 
 #[test]
 fn a_contested_fraction_outside_0_to_1_is_refused() {
-    let draw = |v: &str| {
-        format!(
-            "[region]\nwidth_km = 20.0\nheight_km = 20.0\n\n[time]\nend_s = 600.0\n\n[vehicles.random]\ncount = 1\ngoal_distance_km = [1.0, 1.1]\nmargin_km = 1.0\ncontested_fraction = {v}\n"
-        )
-    };
+    let draw = |v: &str| one_random_vehicle_with(&format!("contested_fraction = {v}"));
     ScenarioSpec::from_toml_str(&draw("0.6"), FILE).unwrap();
     for v in ["-0.1", "1.5", "nan", "inf"] {
         error_of(&draw(v), &["vehicles.random.contested_fraction"]);

@@ -2,7 +2,7 @@
 //! from the nearest other vehicle (eq. 11–12), and from the sides of S.
 
 use super::{ForceTerm, PotentialTerm, Situation, TermKind, repulsion_profile};
-use crate::geometry::{Region, Vec2};
+use crate::geometry::{ConvexPolygon, Region, Vec2};
 use crate::units::{M_PER_KM, m_to_km};
 
 /// η and ρ0 of a repulsive potential (eq. 8), in the paper's km units.
@@ -24,15 +24,9 @@ impl PotentialTerm for ObstacleRepulsion {
         s.known_obstacles.iter().map(|o| repulsion_profile(m_to_km(o.distance(q)), &self.0).0).sum()
     }
     fn gradient(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
-        let rho0_m = self.0.rho0_km * M_PER_KM;
         let mut g = Vec2::zeros();
         for o in s.known_obstacles {
-            if o.distance_lower_bound(q) > rho0_m {
-                continue;
-            }
-            let c = o.closest_boundary_point(q);
-            let away = q - c;
-            let dist = away.norm();
+            let Some((away, dist)) = offset_within(o, q, &self.0) else { continue };
             if o.contains(q) {
                 // Inside (should never happen): push hard towards the nearest exit.
                 let out = if dist > 0.0 { -away / dist } else { Vec2::new(1.0, 0.0) };
@@ -74,15 +68,10 @@ impl ForceTerm for ObstacleCirculation {
     fn force(&self, q: Vec2, s: &Situation<'_>) -> Vec2 {
         let Some(goal) = s.goal else { return Vec2::zeros() };
         let Some(to_goal) = (goal - q).try_normalize(1e-9) else { return Vec2::zeros() };
-        let rho0_m = self.params.rho0_km * M_PER_KM;
         let mut f = Vec2::zeros();
         for o in s.known_obstacles {
-            if o.distance_lower_bound(q) > rho0_m || o.contains(q) {
-                continue;
-            }
-            let away = q - o.closest_boundary_point(q);
-            let dist = away.norm();
-            if dist == 0.0 {
+            let Some((away, dist)) = offset_within(o, q, &self.params) else { continue };
+            if dist == 0.0 || o.contains(q) {
                 continue;
             }
             let n = away / dist;
@@ -104,6 +93,16 @@ impl ForceTerm for ObstacleCirculation {
         }
         f
     }
+}
+
+/// The offset from `o`'s nearest boundary point to `q` and its length, when `q` may lie within
+/// ρ0 of `o` (the bounding-box test first: most obstacles are far).
+fn offset_within(o: &ConvexPolygon, q: Vec2, p: &RepulsionParams) -> Option<(Vec2, f64)> {
+    if o.distance_lower_bound(q) > p.rho0_km * M_PER_KM {
+        return None;
+    }
+    let away = q - o.closest_boundary_point(q);
+    Some((away, away.norm()))
 }
 
 /// Eq. 11–12: repulsion from the nearest other vehicle.

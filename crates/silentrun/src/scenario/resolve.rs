@@ -382,11 +382,16 @@ mod tests {
         assert_eq!(resolve(&again, 3).unwrap().spec(), s);
     }
 
+    /// Run `run` of `spec` drawn, and its sensor network.
+    fn drawn(spec: &ScenarioSpec, run: u64) -> (ScenarioSpec, SensorNetwork) {
+        let s = resolve(spec, run).unwrap().spec().clone();
+        let network = SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect());
+        (s, network)
+    }
+
     /// Largest noise-free E_tot at each drawn start over [t0, t0 + window], sampled every 60 s.
     fn loudest_starts(spec: &ScenarioSpec, run: u64, window_s: f64) -> Vec<f64> {
-        let r = resolve(spec, run).unwrap();
-        let s = r.spec();
-        let network = SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect());
+        let (s, network) = drawn(spec, run);
         let t0 = s.time.start_s;
         s.vehicles
             .list
@@ -421,9 +426,7 @@ mod tests {
     /// Largest noise-free E_tot along each drawn vehicle's straight run at full speed from t0,
     /// sampled every 10 s (the draw checks every 60 s).
     fn loudest_straight_runs(spec: &ScenarioSpec, run: u64) -> Vec<f64> {
-        let r = resolve(spec, run).unwrap();
-        let s = r.spec();
-        let network = SensorNetwork::new(s.sensors.list.iter().map(SensorSpec::to_sensor).collect());
+        let (s, network) = drawn(spec, run);
         let speed = s.vehicles.speed_mps;
         s.vehicles
             .list

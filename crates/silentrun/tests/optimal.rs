@@ -179,3 +179,36 @@ fn a_vehicle_below_the_bound_gets_its_reference_solved_again() {
     assert!(planted.optimum_e_m[0][j].unwrap() <= honest.optimum_e_m[0][j].unwrap());
     assert_eq!(planted.strategies[0].violations, 1);
 }
+
+/// The free-end references are those of the vehicles that did not arrive:
+/// a run whose vehicles all reached their goal has no free-end row; once one
+/// of its vehicles is marked short of its goal, the run's tables are solved
+/// and that vehicle is compared with them (outcomes planted on the fixture).
+#[test]
+fn free_end_references_are_solved_for_the_runs_with_a_vehicle_short_of_its_goal() {
+    use silentrun::experiment::{compare_in, optimal_gaps, optimal_ticks};
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/small.toml")).unwrap();
+    let spec = ScenarioSpec::from_toml_str(&text, "small.toml").unwrap();
+    let registry = Registry::builtin();
+    let strategies = registry.strategies_named(&["minimum-energy".into()], "test").unwrap();
+    let mut report = compare_in(&registry, &spec, "small.toml", 1, &strategies, &|| {}).unwrap();
+    // Planted outcomes (the references do not depend on them): first every vehicle arrived.
+    for v in &mut report.per_run[0].outcomes[0].vehicles {
+        v.arrived = true;
+    }
+    let n = report.per_run[0].outcomes[0].vehicles.len();
+    let options = ReferenceOptions { h: 1000.0, refine_sweeps: 2 };
+    let all_arrived = optimal_gaps(&spec, "small.toml", &report, options).unwrap();
+    assert!(all_arrived.free_end_e_m[0].is_empty(), "{:?}", all_arrived.free_end_e_m);
+    assert_eq!(all_arrived.strategies[0].not_arrived, 0);
+    assert_eq!(optimal_ticks(&report), n);
+    report.per_run[0].outcomes[0].vehicles[0].arrived = false;
+    let one_short = optimal_gaps(&spec, "small.toml", &report, options).unwrap();
+    assert_eq!(optimal_ticks(&report), n + 1);
+    assert_eq!(one_short.free_end_e_m[0].len(), n, "every vehicle of the run has its free-end value");
+    assert!(one_short.free_end_e_m[0][0].is_some_and(|e| e > 0.0), "{:?}", one_short.free_end_e_m);
+    assert_eq!(one_short.strategies[0].not_arrived, 1);
+    assert!(one_short.strategies[0].free_end_gap_percent.is_some());
+    // The goal-reaching references do not depend on it.
+    assert_eq!(one_short.optimum_e_m, all_arrived.optimum_e_m);
+}

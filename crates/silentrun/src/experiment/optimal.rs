@@ -32,7 +32,9 @@ pub struct OptimalSummary {
     pub free_end_h_m: f64,
     /// Per run and vehicle, the least exposure of moving for the whole of
     /// [t0, tf] from the start and ending anywhere, E·m: the reference of a
-    /// vehicle that did not arrive.
+    /// vehicle that did not arrive. Solved only for the runs in which some
+    /// strategy's vehicle did not reach its goal; the row of a run whose
+    /// vehicles all arrived is empty (`None` in a row: no path).
     pub free_end_e_m: Vec<Vec<Option<f64>>>,
     /// Its lower bound, built as [`Self::lower_bound_e_m`].
     pub free_end_lower_bound_e_m: Vec<Vec<Option<f64>>>,
@@ -133,11 +135,18 @@ pub fn check_optimal_request(spec: &ScenarioSpec, options: crate::optimal::refer
 }
 
 /// The number of `tick`s [`optimal_gaps_resumable`] makes for `report`: one
-/// per (run, vehicle) reference and one per run's free-end references (the
-/// few references solved again at h/2 are not counted).
+/// per (run, vehicle) reference and one per free-end table set of a run
+/// with a vehicle that did not arrive (the few references solved again at
+/// h/2 are not counted).
 pub fn optimal_ticks(report: &CompareReport) -> usize {
     let vehicles: usize = report.per_run.iter().map(|r| r.outcomes.first().map_or(0, |o| o.vehicles.len())).sum();
-    vehicles + report.per_run.len()
+    vehicles + report.per_run.iter().filter(|r| missed_goal(r)).count()
+}
+
+/// Whether some strategy's vehicle of `run` did not reach its goal: only
+/// then are its free-end references solved (they are those vehicles' reference).
+fn missed_goal(run: &CompareRun) -> bool {
+    run.outcomes.iter().any(|o| o.vehicles.iter().any(|v| !v.arrived))
 }
 
 /// The references of some runs of a compare, indexed like those runs.
@@ -237,8 +246,14 @@ fn references(
         Optimum(Value, Option<Value>),
         FreeEnd(Vec<Value>),
     }
-    let jobs: Vec<Job> =
-        pairs.iter().map(|&(p, j)| Job::Optimum(p, j)).chain((0..worlds.len()).map(Job::FreeEnd)).collect();
+    // The free-end tables are the reference of the vehicles that did not reach their goal, and
+    // only theirs: a run whose vehicles all arrived with every strategy has no use for them, and
+    // its row stays empty (see [`OptimalSummary::free_end_e_m`]).
+    let jobs: Vec<Job> = pairs
+        .iter()
+        .map(|&(p, j)| Job::Optimum(p, j))
+        .chain((0..worlds.len()).filter(|&p| missed_goal(&runs[p])).map(Job::FreeEnd))
+        .collect();
     let done: Vec<Done> = jobs
         .par_iter()
         .map(|job| {
@@ -252,7 +267,7 @@ fn references(
         .collect::<Result<_>>()?;
     let mut optimum: Vec<Vec<Option<f64>>> = worlds.iter().map(|w| vec![None; w.vehicles.len()]).collect();
     let mut lower = optimum.clone();
-    let mut free_end: Vec<Vec<Value>> = Vec::with_capacity(worlds.len());
+    let mut free_end: Vec<Vec<Value>> = vec![Vec::new(); worlds.len()];
     let mut suspect: Vec<(usize, usize)> = Vec::new();
     for (job, d) in jobs.iter().zip(done) {
         match (job, d) {
@@ -267,7 +282,7 @@ fn references(
                     }
                 }
             }
-            (Job::FreeEnd(_), Done::FreeEnd(v)) => free_end.push(v),
+            (&Job::FreeEnd(p), Done::FreeEnd(v)) => free_end[p] = v,
             _ => unreachable!("each job gives its own kind of result"),
         }
     }
@@ -316,7 +331,8 @@ pub fn optimal_gaps_resumable(
             let mut free_gaps = Vec::new();
             for run in &report.per_run {
                 for v in run.outcomes[si].vehicles.iter().filter(|v| !v.arrived) {
-                    if let Some((o, low)) = free_end[run.run as usize][v.vehicle] {
+                    // Solved for every run with a vehicle that did not arrive.
+                    if let Some(&Some((o, low))) = free_end[run.run as usize].get(v.vehicle) {
                         if v.exposure_e_m < low {
                             violations += 1;
                         }

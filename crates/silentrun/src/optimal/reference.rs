@@ -5,7 +5,7 @@
 //! capped, noise-free, arc length in metres).
 
 use super::spacetime::{
-    SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path_with_rate, solve_below, timed_path_cost,
+    SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path_with_rate, solve_below, solve_near, timed_path_cost,
 };
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::sensors::SensorNetwork;
@@ -103,10 +103,12 @@ pub fn vehicle_optimum(
 }
 
 /// How far above a coarser solution's cost the bound of a finer solve is
-/// set. The finer grid holds every path of the coarser one (its nodes are
-/// every other node), so its optimum is rarely above the coarse one; 5 %
-/// covers the quadrature's difference, and a bound that is too low only
-/// costs a second, unbounded solve (see [`solve_below`]).
+/// set when the coarse cost itself is not enough ([`solve_near`]'s second
+/// attempt) or where only the coarse path's polished exposure is known (the
+/// re-solves at h/2). The finer grid holds every path of the coarser one
+/// (its nodes are every other node), so its optimum is rarely above the
+/// coarse one; 5 % covers the quadrature's difference, and a bound that is
+/// too low only costs one more, unbounded solve (see [`solve_below`]).
 pub const BOUND_MARGIN: f64 = 1.05;
 
 /// [`vehicle_optimum`], told a discrete cost the optimum is expected to lie
@@ -117,7 +119,16 @@ pub fn vehicle_optimum_below(
     o: ReferenceOptions,
     bound: f64,
 ) -> Result<VehicleOptimum, SpaceTimeError> {
-    reference_solve(scene, v, o, bound).map(|(optimum, _)| optimum)
+    reference_solve(scene, v, o, Limit::Below(bound)).map(|(optimum, _)| optimum)
+}
+
+/// What a reference's solve is told of its optimum's cost.
+#[derive(Debug, Clone, Copy)]
+enum Limit {
+    /// It lies below this ([`solve_below`]).
+    Below(f64),
+    /// A near solution (a coarser grid's optimum) costs this ([`solve_near`]).
+    Near(f64),
 }
 
 /// The space–time problem of vehicle `v`'s reference to `goal` on the grid
@@ -163,7 +174,7 @@ fn reference_solve(
     scene: &ReferenceScene<'_>,
     v: &ReferenceVehicle,
     o: ReferenceOptions,
-    bound: f64,
+    limit: Limit,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
@@ -178,7 +189,10 @@ fn reference_solve(
     // side by side (polishing is sequential inside).
     let (graph, line) = rayon::join(
         || -> Result<_, SpaceTimeError> {
-            let mut path = solve_below(&problem, bound)?;
+            let mut path = match limit {
+                Limit::Below(bound) => solve_below(&problem, bound)?,
+                Limit::Near(estimate) => solve_near(&problem, estimate)?,
+            };
             let grid_cost = path.cost;
             if o.refine_sweeps > 0 {
                 path = refine(&path, &problem);
@@ -258,14 +272,14 @@ pub fn vehicle_optimum_with_bound(
     o: ReferenceOptions,
 ) -> Result<(VehicleOptimum, f64), SpaceTimeError> {
     // The coarse solve first: its cost bounds the fine one's labels (the fine
-    // solve's result is the same, see [`vehicle_optimum_below`]).
+    // solve's result is the same, see [`solve_near`]).
     // The bound is the coarse grid's own optimum (not its polished path's cost, which is lower
-    // and can fall under the fine grid's optimum, costing an unbounded solve).
+    // and can fall under the fine grid's optimum, costing a second attempt).
     // The coarse solve's own labels are bounded the same way, by the grid optimum at 4h.
-    let coarse_bound = grid_optimum_cost(scene, v, 4.0 * o.h) * BOUND_MARGIN;
-    let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, coarse_bound);
-    let bound = coarse.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| grid_cost * BOUND_MARGIN);
-    let fine = vehicle_optimum_below(scene, v, o, bound)?;
+    let coarsest = grid_optimum_cost(scene, v, 4.0 * o.h);
+    let coarse = reference_solve(scene, v, ReferenceOptions { h: 2.0 * o.h, ..o }, Limit::Near(coarsest));
+    let estimate = coarse.as_ref().map_or(f64::INFINITY, |(_, grid_cost)| *grid_cost);
+    let fine = reference_solve(scene, v, o, Limit::Near(estimate))?.0;
     let lower = lower_bound(fine.exposure_e_m, coarse.ok().map(|(c, _)| c.exposure_e_m));
     Ok((fine, lower))
 }

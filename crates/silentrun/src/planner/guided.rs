@@ -24,8 +24,7 @@ use super::{Escapes, Steer, Steering, SteeringSetup, Strategy, safety_terms_with
 use crate::checks::{Check, non_negative, positive};
 use crate::error::FieldError;
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
-use crate::optimal::reference::BOUND_MARGIN;
-use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve, solve_below};
+use crate::optimal::spacetime::{DEFAULT_TIME_REFINEMENT, SpaceTimeProblem, solve, solve_near};
 use crate::potential::{CourseKeeping, Potential, PotentialTerm, RepulsionParams, Situation, TermKind};
 use crate::sensors::SensorNetwork;
 use crate::units::{M_PER_KM, km_to_m, m_to_km};
@@ -284,13 +283,13 @@ pub fn plan(
             goal_tolerance: ctx.goal_tolerance,
             time_refinement: DEFAULT_TIME_REFINEMENT,
         };
-        // The solve at 2h first: its cost (with a margin) bounds the labels of the one at h,
-        // which then expands far fewer; the path is the unbounded solve's all the same
-        // (`solve_below` falls back to it when nothing lies below the bound).
+        // The solve at 2h first: its cost bounds the labels of the one at h, which then
+        // expands far fewer; the path is the unbounded solve's all the same (`solve_near`
+        // falls back to a looser bound, then to none, when nothing lies below it).
         // (The solve at 2h is bounded the same way by the one at 4h.)
-        let coarsest = solve(&problem(4.0 * h)).map_or(f64::INFINITY, |coarsest| coarsest.cost * BOUND_MARGIN);
-        let bound = solve_below(&problem(2.0 * h), coarsest).map_or(f64::INFINITY, |coarse| coarse.cost * BOUND_MARGIN);
-        solve_below(&problem(h), bound).ok()
+        let coarsest = solve(&problem(4.0 * h)).map_or(f64::INFINITY, |coarsest| coarsest.cost);
+        let coarse = solve_near(&problem(2.0 * h), coarsest).map_or(f64::INFINITY, |coarse| coarse.cost);
+        solve_near(&problem(h), coarse).ok()
     };
     // Less clearance only when the full one leaves no path in time.
     let clearance = km_to_m(spec.clearance_km);

@@ -455,6 +455,15 @@ fn sub_steps(dt: f64, h: f64) -> impl Iterator<Item = f64> {
     std::iter::repeat_n(h, n_full).chain((rem > 0.0).then_some(rem))
 }
 
+/// `a` in [0, 2π), as `a.rem_euclid(2π)` gives it: a heading that a sub-step
+/// leaves within [0, 2π) (nearly always) is returned as is, without the
+/// floating-point remainder (a library call, 3 % of a REMUS step), which
+/// would return it unchanged.
+#[inline]
+fn compass_wrapped(a: f64) -> f64 {
+    if (0.0..TAU).contains(&a) { a } else { a.rem_euclid(TAU) }
+}
+
 /// Compass angle (clockwise from north) to math angle (counter-clockwise from east).
 fn compass_to_math(psi: f64) -> f64 {
     wrap_angle(FRAC_PI_2 - psi)
@@ -872,7 +881,7 @@ impl Remus100 {
             turned = next;
             st.north_m = x[N];
             st.east_m = x[E];
-            st.psi_rad = x[PSI].rem_euclid(TAU);
+            st.psi_rad = compass_wrapped(x[PSI]);
             st.u = x[U];
             st.v = x[V];
             st.r = x[R];
@@ -1091,6 +1100,16 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
+    }
+
+    #[test]
+    fn compass_wrapped_is_rem_euclid_bit_for_bit() {
+        let edges = [0.0, -0.0, TAU, -TAU, TAU - 1e-15, 1e-300, -1e-300, 7.0, -3.0, 100.0, f64::NAN, f64::INFINITY];
+        let sweep = (-4000..4000).map(|i| i as f64 * 0.003_1);
+        for a in edges.into_iter().chain(sweep) {
+            let (w, r) = (compass_wrapped(a), a.rem_euclid(TAU));
+            assert!(w.to_bits() == r.to_bits() || (w.is_nan() && r.is_nan()), "{a}: {w} vs {r}");
+        }
     }
 
     /// Integrates a straight run from rest at `rpm` for `duration_s` (no rudder).

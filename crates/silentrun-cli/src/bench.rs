@@ -123,7 +123,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
     let (runs, repeat, jobs) = (a.runs, a.repeat, a.jobs);
     match a.suite.as_str() {
         "compare" => compare(runs, repeat, jobs, "kinematic"),
-        "remus" => compare(runs, repeat, jobs, "remus100"),
+        "remus" => compare(runs, repeat, jobs, "remus100").and_then(|_| remus_over_kinematic(runs, repeat, jobs)),
         "currents" => currents(),
         "eikonal" => eikonal(2048),
         "references" => references(runs, repeat, jobs),
@@ -136,6 +136,7 @@ pub fn bench(a: &BenchArgs) -> Result<()> {
         }),
         "all" => compare(runs, repeat, jobs, "kinematic")
             .and_then(|_| compare(runs, repeat, jobs, "remus100"))
+            .and_then(|_| remus_over_kinematic(runs, repeat, jobs))
             .and_then(|_| currents())
             .and_then(|_| eikonal(2048)),
         other => anyhow::bail!("--suite {other}: use compare, remus, references, currents, eikonal, scale or all"),
@@ -214,6 +215,43 @@ fn compare(runs: usize, repeat: usize, jobs: Option<usize>, vehicle: &str) -> Re
     let all = Registry::builtin().strategies().to_vec();
     compare_of(runs, repeat, jobs, vehicle, &all[..3], "Table I's three strategies")?;
     compare_of(runs, repeat, jobs, vehicle, &all, "every strategy, guided included")
+}
+
+/// The cost of the REMUS 100 dynamics as a ratio: Table I's compare with
+/// REMUS 100 vehicles over the same compare with kinematic ones, per
+/// vehicle-step simulated, the two timed in turn (kinematic, REMUS, kinematic,
+/// …) so that both see the same moments of a shared machine; best of `repeat` each.
+fn remus_over_kinematic(runs: usize, repeat: usize, jobs: Option<usize>) -> Result<()> {
+    let all = Registry::builtin().strategies().to_vec();
+    let strategies = &all[..3];
+    let phase =
+        crate::feedback::Phase::new("bench (REMUS 100 / kinematic, in turn)", 2 * repeat.max(1) as u64, "compares");
+    let mut best = [f64::INFINITY; 2];
+    for _ in 0..repeat.max(1) {
+        for (slot, vehicle) in ["kinematic", "remus100"].into_iter().enumerate() {
+            let mut spec = ScenarioSpec::paper_default();
+            spec.vehicles.vehicle = vehicle.to_string();
+            let start = Instant::now();
+            let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false, &())?;
+            let done = executed_steps(&Some(report), spec.time.step_s).max(1);
+            best[slot] = best[slot].min(start.elapsed().as_secs_f64() * 1e9 / done as f64);
+            phase.inc(1);
+        }
+    }
+    phase.finish();
+    let threads = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!(
+        "silentrun bench: REMUS 100 over kinematic vehicles, default compare --runs {runs}, Table I's three strategies, \
+         {threads} threads, timed in turn, best of {}",
+        repeat.max(1)
+    );
+    println!(
+        "  per vehicle-step simulated: kinematic {:.0} ns, REMUS 100 {:.0} ns (× {threads} threads): REMUS 100 / kinematic {:.2}×",
+        best[0] * threads as f64,
+        best[1] * threads as f64,
+        best[1] / best[0]
+    );
+    Ok(())
 }
 
 fn compare_of(

@@ -158,6 +158,18 @@ fn bench_times_the_references_and_names_its_suites() {
     assert!(String::from_utf8_lossy(&unknown.stderr).contains("references"), "the error lists the suites");
 }
 
+/// The REMUS 100 suite ends with the dynamics' cost as a ratio to kinematic
+/// vehicles on the same compare (one timed in turn with the other).
+#[test]
+fn bench_remus_reports_its_ratio_to_kinematic_vehicles() {
+    let out = ok(&["bench", "--suite", "remus", "--runs", "1", "--repeat", "1", "--jobs", "1", "--quiet"]);
+    let key = "REMUS 100 / kinematic ";
+    let rest = &out[out.find(key).unwrap_or_else(|| panic!("{key} in {out}")) + key.len()..];
+    let ratio: f64 = rest.split('×').next().unwrap().trim().parse().unwrap_or_else(|e| panic!("{e}: {out}"));
+    // REMUS 100 integrates 40 model evaluations a step where the kinematic model takes one arc.
+    assert!(ratio.is_finite() && ratio > 1.0, "{out}");
+}
+
 #[test]
 fn sweep_writes_the_grid_the_csv_and_the_pareto_figure() {
     let dir = tempfile::tempdir().unwrap();

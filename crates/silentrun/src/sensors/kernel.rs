@@ -122,6 +122,8 @@ pub(super) struct LawGroup {
     pub(super) vy: Vec<f64>,
     /// K·1000^α: the gain for distances in metres.
     pub(super) k_m: Vec<f64>,
+    /// |velocity|, m/s (the time-rate bound's).
+    pub(super) speed: Vec<f64>,
 }
 
 /// The network as the kernel evaluates it: fused groups and the rest.
@@ -188,6 +190,7 @@ impl SensorKernel {
                 vx: Vec::with_capacity(n),
                 vy: Vec::with_capacity(n),
                 k_m: Vec::with_capacity(n),
+                speed: Vec::with_capacity(n),
             })
             .collect();
         let k_scales: Vec<f64> = counts.iter().map(|&(alpha, _)| M_PER_KM.powf(alpha)).collect();
@@ -199,6 +202,7 @@ impl SensorKernel {
             group.vx.push(v.x);
             group.vy.push(v.y);
             group.k_m.push(law.k * k_scales[g]);
+            group.speed.push(v.norm());
         }
         kernel.fused_len = sensors.len() - kernel.general.len();
         kernel
@@ -282,6 +286,61 @@ impl SensorKernel {
         }
         (e, Vec2::new(gx, gy))
     }
+}
+
+impl SensorKernel {
+    /// Σ over the fused sensors of E at each one's farthest from `q` (m) over
+    /// the times `[ta, tb]` (s): no more than Σ E at any time of the window,
+    /// since E falls with distance and the distance to a point moving on a
+    /// straight line is farthest at an end of the window. For the solvers'
+    /// pruning ([`super::SensorNetwork::energy_floor`]).
+    pub(crate) fn energy_floor(&self, q: Vec2, ta: f64, tb: f64) -> f64 {
+        let mut e = 0.0;
+        for g in &self.groups {
+            e += with_shape!(g.law, law => floor_sum(law, q, ta, tb, g));
+        }
+        e
+    }
+
+    /// A bound of |∂/∂t Σ E_i| (per second) of the fused sensors at `q` over
+    /// the times `[t − r, t + r]`: each sensor's slope α·E/d at the least
+    /// distance it can come to `q` within the window (clamped as E is),
+    /// times its speed ([`super::SensorNetwork::energy_rate_bound`]).
+    pub(crate) fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
+        let mut bound = 0.0;
+        for g in &self.groups {
+            bound += with_shape!(g.law, law => rate_bound_sum(law, q, t, r, g));
+        }
+        bound
+    }
+}
+
+/// [`SensorKernel::energy_floor`] over one group.
+#[inline(always)]
+fn floor_sum(law: impl Shape, q: Vec2, ta: f64, tb: f64, g: &LawGroup) -> f64 {
+    let n = g.k_m.len();
+    let (x0, y0, vx, vy, k) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n]);
+    sum_lanes(n, |i| {
+        let d2 = |t: f64| {
+            let (dx, dy) = (q.x - (x0[i] + vx[i] * t), q.y - (y0[i] + vy[i] * t));
+            dx * dx + dy * dy
+        };
+        k[i] * law.shape(d2(ta).max(d2(tb)).max(MIN_D2_M2)).0
+    })
+}
+
+/// [`SensorKernel::energy_rate_bound`] over one group.
+#[inline(always)]
+fn rate_bound_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> f64 {
+    let n = g.k_m.len();
+    let (x0, y0, vx, vy, k, speed) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n], &g.speed[..n]);
+    let min_d = MIN_DISTANCE_KM * M_PER_KM;
+    sum_lanes(n, |i| {
+        let (dx, dy) = (q.x - (x0[i] + vx[i] * t), q.y - (y0[i] + vy[i] * t));
+        let nearest = ((dx * dx + dy * dy).sqrt() - speed[i] * r).max(min_d);
+        // α·E/d² · d = α·E/d per metre; a fixed sensor (speed 0) adds nothing.
+        k[i] * law.shape(nearest * nearest).1 * nearest * speed[i]
+    })
 }
 
 /// Σ K_m·E over sensors at (`x`, `y`).

@@ -163,8 +163,10 @@ impl SensorNetwork {
     /// holds a sensor of another model (nothing is known of its shape). For
     /// the refinement's early rejections ([`crate::optimal::spacetime::refine_path_with_rate`]).
     pub fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
-        let mut bound = 0.0;
-        for (s, &speed) in self.sensors.iter().zip(&self.max_speeds) {
+        // The fused sensors in one pass, the others one by one.
+        let mut bound = self.kernel.energy_rate_bound(q, t, r);
+        for &i in self.kernel.general() {
+            let (s, speed) = (&self.sensors[i], self.max_speeds[i]);
             let Some(law) = s.model.power_law() else { return f64::INFINITY };
             if speed == 0.0 {
                 continue;
@@ -183,13 +185,15 @@ impl SensorNetwork {
     /// (its law falls with distance); a sensor of another model counts 0, as
     /// nothing is known of its shape.
     pub fn energy_floor(&self, q: Vec2, ta: f64, tb: f64) -> f64 {
-        self.sensors
-            .iter()
-            .map(|s| match s.model.power_law() {
-                Some(law) => law.energy(Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0)),
-                None => 0.0,
-            })
-            .sum()
+        // The fused sensors (fixed or straight) in one pass, the others one by one.
+        let general = self.kernel.general().iter().map(|&i| &self.sensors[i]);
+        self.kernel.energy_floor(q, ta, tb)
+            + general
+                .map(|s| match s.model.power_law() {
+                    Some(law) => law.energy(Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0)),
+                    None => 0.0,
+                })
+                .sum::<f64>()
     }
 }
 
@@ -305,6 +309,75 @@ mod tests {
                         "case {case}: {change} > {bound}·{dt}"
                     );
                 }
+            }
+        }
+    }
+
+    /// A random network of every kind the floor and the rate bound sum: fixed,
+    /// straight (fused) and waypoint (not) paths, α = 2, 4 and 3.3.
+    fn mixed(rng: &mut rand_chacha::ChaCha8Rng) -> Vec<Sensor> {
+        let mut point =
+            |rng: &mut rand_chacha::ChaCha8Rng| Vec2::new(rng.random_range(0.0..20e3), rng.random_range(0.0..20e3));
+        (0..9)
+            .map(|i| {
+                let trajectory = match i % 3 {
+                    0 => SensorTrajectory::Fixed(point(rng)),
+                    1 => {
+                        let velocity = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                        SensorTrajectory::Linear { origin: point(rng), velocity, t_ref: 500.0 }
+                    }
+                    _ => {
+                        SensorTrajectory::Waypoints(vec![(0.0, point(rng)), (4000.0, point(rng)), (9000.0, point(rng))])
+                    }
+                };
+                let alpha = [2.0, 4.0, 3.3][(i / 3) % 3];
+                Sensor { model: Arc::new(PowerLawSensor { k: 50.0, alpha, noise_sigma: 0.0 }), trajectory }
+            })
+            .collect()
+    }
+
+    /// The floor over a window is no more than E_tot at any time of it, and
+    /// the fused sum is the per-sensor definition (each sensor at its farthest
+    /// over the window) to rounding; the rate bound likewise.
+    #[test]
+    fn the_floor_holds_over_its_window_and_the_fused_sums_are_the_definitions() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for case in 0..40 {
+            let sensors = mixed(&mut rng);
+            let net = SensorNetwork::new(sensors.clone());
+            for _ in 0..50 {
+                let q = Vec2::new(rng.random_range(0.0..20e3), rng.random_range(0.0..20e3));
+                let ta = rng.random_range(0.0..8e3);
+                let tb = ta + rng.random_range(0.0..3e3);
+                let floor = net.energy_floor(q, ta, tb);
+                let definition: f64 = sensors
+                    .iter()
+                    .map(|s| {
+                        let law = s.model.power_law().unwrap();
+                        law.energy(Vec2::new(s.trajectory.farthest_squared(q, ta, tb).sqrt(), 0.0))
+                    })
+                    .sum();
+                assert!((floor - definition).abs() <= 1e-12 * definition, "case {case}: {floor} vs {definition}");
+                for k in 0..=10 {
+                    let t = ta + (tb - ta) * f64::from(k) / 10.0;
+                    assert!(
+                        floor <= net.total_energy_at(q, t) * (1.0 + 1e-12),
+                        "case {case}: floor above E_tot at {t}"
+                    );
+                }
+                let (t, r) = (rng.random_range(0.0..10e3), rng.random_range(1.0..600.0));
+                let bound = net.energy_rate_bound(q, t, r);
+                let definition: f64 = sensors
+                    .iter()
+                    .map(|s| {
+                        let law = s.model.power_law().unwrap();
+                        let speed = s.trajectory.max_speed();
+                        let nearest = (q - s.trajectory.position(t)).norm() - speed * r;
+                        let d = (nearest / M_PER_KM).max(crate::sensors::MIN_DISTANCE_KM);
+                        law.alpha * law.law(d) / d * (speed / M_PER_KM)
+                    })
+                    .sum();
+                assert!((bound - definition).abs() <= 1e-12 * definition, "case {case}: {bound} vs {definition}");
             }
         }
     }

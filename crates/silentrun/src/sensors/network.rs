@@ -316,7 +316,7 @@ mod tests {
     /// A random network of every kind the floor and the rate bound sum: fixed,
     /// straight (fused) and waypoint (not) paths, α = 2, 4 and 3.3.
     fn mixed(rng: &mut rand_chacha::ChaCha8Rng) -> Vec<Sensor> {
-        let mut point =
+        let point =
             |rng: &mut rand_chacha::ChaCha8Rng| Vec2::new(rng.random_range(0.0..20e3), rng.random_range(0.0..20e3));
         (0..9)
             .map(|i| {

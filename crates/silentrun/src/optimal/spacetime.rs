@@ -606,10 +606,12 @@ pub fn solve_below(problem: &SpaceTimeProblem<'_>, bound: f64) -> Result<SpaceTi
 /// the first attempts succeed, with 7–15 % fewer labels than the margin
 /// alone; the rest pay for one more bounded attempt.
 pub fn solve_near(problem: &SpaceTimeProblem<'_>, estimate: f64) -> Result<SpaceTimePath, SpaceTimeError> {
-    if estimate.is_finite() && estimate >= 0.0 {
-        if let found @ Ok(_) = solve_sharing::<true>(problem, estimate) {
-            return found;
-        }
+    // A bound of 0 drops every label (costs are ≥ 0): no attempt below it can succeed.
+    if !(estimate.is_finite() && estimate > 0.0) {
+        return solve(problem);
+    }
+    if let found @ Ok(_) = solve_sharing::<true>(problem, estimate) {
+        return found;
     }
     solve_below(problem, estimate * crate::optimal::reference::BOUND_MARGIN)
 }

@@ -226,13 +226,16 @@ fn remus_over_kinematic(runs: usize, repeat: usize, jobs: Option<usize>) -> Resu
     let strategies = &all[..3];
     let phase =
         crate::feedback::Phase::new("bench (REMUS 100 / kinematic, in turn)", 2 * repeat.max(1) as u64, "compares");
+    let specs = ["kinematic", "remus100"].map(|vehicle| {
+        let mut spec = ScenarioSpec::paper_default();
+        spec.vehicles.vehicle = vehicle.to_string();
+        spec
+    });
     let mut best = [f64::INFINITY; 2];
     for _ in 0..repeat.max(1) {
-        for (slot, vehicle) in ["kinematic", "remus100"].into_iter().enumerate() {
-            let mut spec = ScenarioSpec::paper_default();
-            spec.vehicles.vehicle = vehicle.to_string();
+        for (slot, spec) in specs.iter().enumerate() {
             let start = Instant::now();
-            let report = run_compare(&spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false, &())?;
+            let report = run_compare(spec, DEFAULT_SCENARIO_NAME, runs, strategies, jobs, false, &())?;
             let done = executed_steps(&Some(report), spec.time.step_s).max(1);
             best[slot] = best[slot].min(start.elapsed().as_secs_f64() * 1e9 / done as f64);
             phase.inc(1);

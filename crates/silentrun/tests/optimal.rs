@@ -156,17 +156,23 @@ fn compare_gaps_to_the_optimum() {
     assert!(opt.to_markdown().contains("| minimum-energy |"));
 }
 
+/// The fixture's one run compared with minimum energy alone.
+fn small_minimum_energy_compare() -> (ScenarioSpec, silentrun::experiment::CompareReport) {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/small.toml")).unwrap();
+    let spec = ScenarioSpec::from_toml_str(&text, "small.toml").unwrap();
+    let registry = Registry::builtin();
+    let strategies = registry.strategies_named(&["minimum-energy".into()], "test").unwrap();
+    let report = silentrun::experiment::compare_in(&registry, &spec, "small.toml", 1, &strategies, &|| {}).unwrap();
+    (spec, report)
+}
+
 /// A vehicle below its reference's first bound makes the compare solve that
 /// reference again at h/2; a vehicle still below the new bound is counted as
 /// a violation (here one planted far below any bound, on the fixture).
 #[test]
 fn a_vehicle_below_the_bound_gets_its_reference_solved_again() {
-    use silentrun::experiment::{compare_in, optimal_gaps};
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/small.toml")).unwrap();
-    let spec = ScenarioSpec::from_toml_str(&text, "small.toml").unwrap();
-    let registry = Registry::builtin();
-    let strategies = registry.strategies_named(&["minimum-energy".into()], "test").unwrap();
-    let mut report = compare_in(&registry, &spec, "small.toml", 1, &strategies, &|| {}).unwrap();
+    use silentrun::experiment::optimal_gaps;
+    let (spec, mut report) = small_minimum_energy_compare();
     let options = ReferenceOptions { h: 1000.0, refine_sweeps: 2 };
     let honest = optimal_gaps(&spec, "small.toml", &report, options).unwrap();
     assert!(honest.refined.is_empty(), "nothing to refine: {:?}", honest.refined);
@@ -186,12 +192,8 @@ fn a_vehicle_below_the_bound_gets_its_reference_solved_again() {
 /// and that vehicle is compared with them (outcomes planted on the fixture).
 #[test]
 fn free_end_references_are_solved_for_the_runs_with_a_vehicle_short_of_its_goal() {
-    use silentrun::experiment::{compare_in, optimal_gaps, optimal_ticks};
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/small.toml")).unwrap();
-    let spec = ScenarioSpec::from_toml_str(&text, "small.toml").unwrap();
-    let registry = Registry::builtin();
-    let strategies = registry.strategies_named(&["minimum-energy".into()], "test").unwrap();
-    let mut report = compare_in(&registry, &spec, "small.toml", 1, &strategies, &|| {}).unwrap();
+    use silentrun::experiment::{optimal_gaps, optimal_ticks};
+    let (spec, mut report) = small_minimum_energy_compare();
     // Planted outcomes (the references do not depend on them): first every vehicle arrived.
     for v in &mut report.per_run[0].outcomes[0].vehicles {
         v.arrived = true;

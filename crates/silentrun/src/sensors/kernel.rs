@@ -286,9 +286,7 @@ impl SensorKernel {
         }
         (e, Vec2::new(gx, gy))
     }
-}
 
-impl SensorKernel {
     /// Σ over the fused sensors of E at each one's farthest from `q` (m) over
     /// the times `[ta, tb]` (s): no more than Σ E at any time of the window,
     /// since E falls with distance and the distance to a point moving on a

@@ -122,8 +122,6 @@ pub(super) struct LawGroup {
     pub(super) vy: Vec<f64>,
     /// K·1000^α: the gain for distances in metres.
     pub(super) k_m: Vec<f64>,
-    /// |velocity|, m/s (the time-rate bound's).
-    pub(super) speed: Vec<f64>,
 }
 
 /// The network as the kernel evaluates it: fused groups and the rest.
@@ -190,7 +188,6 @@ impl SensorKernel {
                 vx: Vec::with_capacity(n),
                 vy: Vec::with_capacity(n),
                 k_m: Vec::with_capacity(n),
-                speed: Vec::with_capacity(n),
             })
             .collect();
         let k_scales: Vec<f64> = counts.iter().map(|&(alpha, _)| M_PER_KM.powf(alpha)).collect();
@@ -202,7 +199,6 @@ impl SensorKernel {
             group.vx.push(v.x);
             group.vy.push(v.y);
             group.k_m.push(law.k * k_scales[g]);
-            group.speed.push(v.norm());
         }
         kernel.fused_len = sensors.len() - kernel.general.len();
         kernel
@@ -331,13 +327,16 @@ fn floor_sum(law: impl Shape, q: Vec2, ta: f64, tb: f64, g: &LawGroup) -> f64 {
 #[inline(always)]
 fn rate_bound_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> f64 {
     let n = g.k_m.len();
-    let (x0, y0, vx, vy, k, speed) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n], &g.speed[..n]);
+    let (x0, y0, vx, vy, k) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n]);
     let min_d = MIN_DISTANCE_KM * M_PER_KM;
     sum_lanes(n, |i| {
         let (dx, dy) = (q.x - (x0[i] + vx[i] * t), q.y - (y0[i] + vy[i] * t));
-        let nearest = ((dx * dx + dy * dy).sqrt() - speed[i] * r).max(min_d);
+        // The speed from the velocity here, not a column of its own: a million sensors keep
+        // their bytes, and only the refinement of small networks asks for this bound.
+        let speed = (vx[i] * vx[i] + vy[i] * vy[i]).sqrt();
+        let nearest = ((dx * dx + dy * dy).sqrt() - speed * r).max(min_d);
         // α·E/d² · d = α·E/d per metre; a fixed sensor (speed 0) adds nothing.
-        k[i] * law.shape(nearest * nearest).1 * nearest * speed[i]
+        k[i] * law.shape(nearest * nearest).1 * nearest * speed
     })
 }
 

@@ -315,7 +315,13 @@ struct Move {
     half_duration: f64,
     /// Simpson's weight: its length over 6, m.
     simpson: f64,
+    /// Which of the three lengths (h, √2·h, √5·h) it has: moves of one length last
+    /// the same time to the bit, so a label's arrival times and slots are taken per length.
+    length_class: usize,
 }
+
+/// The first move of each length class in [`MOVES`] (axial, diagonal, knight).
+const CLASS_FIRST: [usize; 3] = [0, 4, 8];
 
 /// A label waiting in a time slot.
 #[derive(Clone, Copy, Debug)]
@@ -727,9 +733,11 @@ fn solve_sharing<const SHARE: bool>(
                 duration: len / v,
                 half_duration: 0.5 * len / v,
                 simpson: len / 6.0,
+                length_class: (di * di + dj * dj - 1).min(2) as usize,
             }
         })
         .collect();
+    debug_assert!(offsets.iter().all(|m| m.duration == offsets[CLASS_FIRST[m.length_class]].duration));
 
     // Ring of pending slots: labels per slot, and each node's label in each slot of the
     // ring (dense, node by node: the candidates of a front of nodes look up and update
@@ -839,18 +847,22 @@ fn solve_sharing<const SHARE: bool>(
             let half_at = 2 * (node / nx) * half_nx + 2 * (node % nx);
             let s0 = if SHARE && l.sampled { l.sample } else { field.sample(q0, l.time) };
             let (mask, exact) = (moves[node], exact_ends[node]);
+            // Arrival time and ring slot per length class: three divisions, not one per move.
+            let arrive = CLASS_FIRST.map(|d| {
+                let t1 = l.time + offsets[d].duration;
+                (t1, ring_slot(slot_of(t1).clamp(k + 1, k + width - 1) - k))
+            });
             for (d, mv) in offsets.iter().enumerate() {
                 if mask & (1 << d) == 0 {
                     continue;
                 }
                 let (off, tau) = (mv.offset, mv.tau);
                 let q1 = q0 + off;
-                let t1 = l.time + mv.duration;
+                let (t1, w1) = arrive[mv.length_class];
                 let node1 = (node as isize + mv.node_offset) as usize;
                 if t1 > t_max || t1 + remaining_from[node1] > t_max {
                     continue;
                 }
-                let w1 = ring_slot(slot_of(t1).clamp(k + 1, k + width - 1) - k);
                 let key = at(node1, w1);
                 // Below what waits there, and low enough to finish below the best (floors known).
                 let keep_below = if SHARE {

@@ -78,7 +78,9 @@
 //! `t + (|q − goal| − goal_tolerance)/v ≤ t_max` (the reachable set is the
 //! ellipse with foci start and goal) and unless its cost is below the best
 //! goal cost found so far (costs are non-negative). Each label costs one
-//! evaluation of the integrand at its node plus two per outgoing move. Labels
+//! evaluation of the integrand at its node plus two per outgoing move. The
+//! moves allowed (obstacle tests at nodes and midpoints) are worked out only
+//! for the nodes of that ellipse, the only ones that can hold a label. Labels
 //! of one slot are expanded in parallel (rayon) and merged in a fixed order,
 //! so the result does not depend on the number of threads.
 
@@ -486,17 +488,19 @@ fn validate(p: &SpaceTimeProblem<'_>) -> Result<(), SpaceTimeError> {
 /// The nearest free node to `q` whose connecting segment has a free midpoint
 /// (ties: lowest index).
 fn nearest_free(grid: &Lattice, free: &[bool], blocked: &(dyn Fn(Vec2) -> bool + Sync), q: Vec2) -> Option<usize> {
-    let mut cands: Vec<(f64, usize)> =
-        (0..free.len()).filter(|&k| free[k]).map(|k| ((grid.node_at(k) - q).norm_squared(), k)).collect();
+    let by_distance = |k: usize| ((grid.node_at(k) - q).norm_squared(), k);
+    let order = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
     let ok = |k: usize| {
         let p = grid.node_at(k);
         (p - q).norm() <= 1e-12 * grid.h() || !blocked((p + q) * 0.5)
     };
-    let first = cands.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
+    // The nearest free node almost always does: the full ordering only when it does not.
+    let first = (0..free.len()).filter(|&k| free[k]).map(by_distance).min_by(order)?;
     if ok(first.1) {
         return Some(first.1);
     }
-    cands.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut cands: Vec<(f64, usize)> = (0..free.len()).filter(|&k| free[k]).map(by_distance).collect();
+    cands.sort_unstable_by(order);
     cands.into_iter().map(|c| c.1).find(|&k| ok(k))
 }
 
@@ -667,14 +671,22 @@ fn solve_sharing<const SHARE: bool>(
     // is its end node's position bit for bit, so the move's end sample is that node's sample at
     // the label's time (see `Label::sampled`).
     let free: Vec<bool> = (0..n_nodes).into_par_iter().map(|k| !(p.blocked)(grid.node_at(k))).collect();
+    // A label at q has flown at least |q − start| and must still fly (|q − goal| − tol)⁺ by
+    // t_max, so labels only ever sit inside this ellipse (with a spacing to spare over the
+    // rounding of their times): moves out of the nodes outside it are never taken, and are
+    // not looked at (moves into them are dropped by the time test all the same). On the
+    // default scenario the ellipse is an eighth of S at the start, less for later replans.
+    // (`SHARE = false` looks at every node: the tests' reference.)
+    let flight = v * (p.t_max - p.t0) + h;
+    let may_hold_labels = |q: Vec2| !SHARE || (q - p.start).norm() + ((q - p.goal).norm() - tol).max(0.0) <= flight;
     let (moves, exact_ends): (Vec<u16>, Vec<u16>) = (0..n_nodes)
         .into_par_iter()
         .map(|k| {
-            if !free[k] {
+            let q = grid.node_at(k);
+            if !free[k] || !may_hold_labels(q) {
                 return (0, 0);
             }
             let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            let q = grid.node_at(k);
             let (mut mask, mut exact) = (0u16, 0u16);
             for (d, &(di, dj)) in MOVES.iter().enumerate() {
                 let (i1, j1) = (i + di as i64, j + dj as i64);
@@ -1646,9 +1658,11 @@ mod tests {
     }
 
     /// What the solver shares and skips changes nothing: the same path, cost,
-    /// times and label count as evaluating every sample and merging every
-    /// candidate, on 1 and 4 threads (different chunks), on grids whose nodes
-    /// are exact and on one whose are not, with obstacles and a power term.
+    /// times and label count as evaluating every sample, merging every
+    /// candidate and looking at every node's moves, on 1 and 4 threads
+    /// (different chunks), on grids whose nodes are exact and on one whose
+    /// are not, with obstacles, a power term and a horizon that leaves part of
+    /// the grid out of reach.
     #[test]
     fn sharing_samples_changes_nothing() {
         let current = |q: Vec2, t: f64| vec2(0.8 * (0.1 * q.y).sin(), 0.3 * (0.05 * t).cos());
@@ -1664,7 +1678,9 @@ mod tests {
             goal_tolerance: 150.0,
             ..moving_problem(500.0)
         };
-        let problems = [moving_problem(250.0), moving_problem(1000.0), obstacle, powered, inexact];
+        // A horizon whose ellipse of reachable points cuts the grid and passes near the obstacle.
+        let tight = SpaceTimeProblem { t_max: 45.0, ..obstacle_problem() };
+        let problems = [moving_problem(250.0), moving_problem(1000.0), obstacle, powered, inexact, tight];
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
         for (i, pb) in problems.iter().enumerate() {

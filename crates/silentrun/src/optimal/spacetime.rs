@@ -533,15 +533,32 @@ fn cost_to_go_floor(
     let origin = grid.origin();
     let (hx, hy) = (2 * nx - 1, 2 * ny - 1);
     let tol = p.goal_tolerance;
-    let half: Vec<f64> = (0..hx * hy)
-        .into_par_iter()
-        .map(|k| {
-            let q = origin + Vec2::new((k % hx) as f64, (k / hx) as f64) * (0.5 * h);
-            let earliest = p.t0 + (q - p.start).norm() / v;
-            let latest = p.t_max - ((q - p.goal).norm() - tol).max(0.0) / v;
-            if earliest > latest { f64::INFINITY } else { floor(q, earliest, latest).max(0.0) }
-        })
-        .collect();
+    let at_point = |i: usize, j: usize| {
+        let q = origin + Vec2::new(i as f64, j as f64) * (0.5 * h);
+        let earliest = p.t0 + (q - p.start).norm() / v;
+        let latest = p.t_max - ((q - p.goal).norm() - tol).max(0.0) / v;
+        if earliest > latest { f64::INFINITY } else { floor(q, earliest, latest).max(0.0) }
+    };
+    // A point's window is empty outside the ellipse |q − start| + |q − goal| ≤ v·(t_max − t0)
+    // + tol, hence outside the square around its centre with the half major axis (plus a
+    // spacing, over rounding) for half side: only the points of that square are looked at.
+    let centre = (p.start + p.goal) * 0.5;
+    let reach = 0.5 * (v * (p.t_max - p.t0) + tol) + h;
+    let span = |c: f64, o: f64, n: usize| {
+        let lo = ((c - reach - o) / (0.5 * h)).max(0.0);
+        let hi = ((c + reach - o) / (0.5 * h)).ceil().max(0.0);
+        (
+            if lo.is_finite() { (lo as usize).min(n) } else { 0 },
+            if hi.is_finite() { (hi as usize + 1).min(n) } else { n },
+        )
+    };
+    let ((i_lo, i_hi), (j_lo, j_hi)) = (span(centre.x, origin.x, hx), span(centre.y, origin.y, hy));
+    let mut half = vec![f64::INFINITY; hx * hy];
+    half.par_chunks_mut(hx).enumerate().filter(|(j, _)| (j_lo..j_hi).contains(j)).for_each(|(j, row)| {
+        for (i, f) in row.iter_mut().enumerate().take(i_hi).skip(i_lo) {
+            *f = at_point(i, j);
+        }
+    });
     let lens: Vec<f64> = MOVES.iter().map(|&(di, dj)| f64::from(di * di + dj * dj).sqrt() * h).collect();
     let n = nx * ny;
     let mut togo = vec![f64::INFINITY; n];
@@ -1749,6 +1766,8 @@ mod tests {
             (moving_problem(500.0), &moving_floor as &(dyn Fn(Vec2, f64, f64) -> f64 + Sync)),
             (moving_problem(250.0), &moving_floor),
             (obstacle_problem(), &wavy_floor),
+            // Reachable points a part of the grid: the moves and floors outside are not looked at.
+            (SpaceTimeProblem { t_max: 45.0, ..obstacle_problem() }, &wavy_floor),
         ];
         let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
         for (i, (pb, floor)) in cases.iter().enumerate() {
@@ -1765,6 +1784,40 @@ mod tests {
                     assert!(with.nodes_expanded < plain.nodes_expanded, "problem {i}: the floor pruned nothing");
                 }
             }
+        }
+    }
+
+    /// The points' floors, taken only where a path can pass in time, are each
+    /// point's floor over its window, and infinite wherever the window is
+    /// empty: every point of the half-spacing lattice checked, for horizons
+    /// whose reachable ellipse is inside the grid, cuts it, or covers it.
+    #[test]
+    fn point_floors_are_taken_wherever_a_path_can_pass() {
+        fn floor(q: Vec2, ta: f64, tb: f64) -> f64 {
+            1.0 + 1e-3 * (q.x - 2.0 * q.y).abs() + 1e-4 * (tb - ta)
+        }
+        for (t_max, start, goal) in [
+            (45.0, vec2(0.3, 0.2), vec2(39.6, 0.1)),
+            (25.0, vec2(10.0, -12.0), vec2(20.0, 3.0)),
+            (1e4, vec2(0.3, 0.2), vec2(39.6, 0.1)),
+            (12.0, vec2(44.0, 19.0), vec2(40.0, 12.0)),
+        ] {
+            let pb = SpaceTimeProblem { t_max, start, goal, goal_tolerance: 0.7, ..obstacle_problem() };
+            let grid = pb.lattice;
+            let moves = vec![0u16; grid.len()];
+            let (_, half) = cost_to_go_floor(&pb, &floor, &moves, &|_| false, 0);
+            let hx = 2 * grid.nx() - 1;
+            assert_eq!(half.len(), hx * (2 * grid.ny() - 1));
+            let mut reachable = 0;
+            for (k, &f) in half.iter().enumerate() {
+                let q = grid.origin() + vec2((k % hx) as f64, (k / hx) as f64) * (0.5 * grid.h());
+                let earliest = pb.t0 + (q - pb.start).norm() / pb.speed;
+                let latest = pb.t_max - ((q - pb.goal).norm() - pb.goal_tolerance).max(0.0) / pb.speed;
+                let expected = if earliest > latest { f64::INFINITY } else { floor(q, earliest, latest) };
+                assert_eq!(f.to_bits(), expected.to_bits(), "t_max {t_max}, point {k} at {q:?}");
+                reachable += usize::from(f.is_finite());
+            }
+            assert!(reachable > 0 && reachable <= half.len(), "t_max {t_max}");
         }
     }
 

@@ -893,14 +893,16 @@ fn solve_sharing<const SHARE: bool>(
                     continue;
                 }
                 let key = at(node1, w1);
-                // Below what waits there, and low enough to finish below the best (floors known).
+                // Below what waits there, and low enough to finish below the best (floors known);
+                // below the chunk's own candidates too, looked up only for a candidate that
+                // passes the rest (the bound is their minimum: the same either way).
                 let keep_below = if SHARE {
                     let finish = match togo.map(|g| g[node1]) {
                         Some(g) if g.is_infinite() => continue,
                         Some(g) => best_cost - FLOOR_SHARE * g,
                         None => best_cost,
                     };
-                    waiting(key).min(made.get(key)).min(finish)
+                    waiting(key).min(finish)
                 } else {
                     f64::INFINITY
                 };
@@ -914,7 +916,12 @@ fn solve_sharing<const SHARE: bool>(
                     None => (0.0, 0.0),
                 };
                 let f0 = field.integrand(s0, tau);
-                if l.cost + mv.simpson * (f0 + 4.0 * fm_least + f1_least) >= keep_below {
+                let least = l.cost + mv.simpson * (f0 + 4.0 * fm_least + f1_least);
+                if least >= keep_below {
+                    continue;
+                }
+                let keep_below = if SHARE { keep_below.min(made.get(key)) } else { keep_below };
+                if least >= keep_below {
                     continue;
                 }
                 let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + mv.half_duration), tau);

@@ -343,6 +343,9 @@ struct Label {
     /// S's grids at whole-metre spacings; otherwise the node is sampled when
     /// the label is expanded, as if nothing were kept).
     sampled: bool,
+    /// The ring position of its slot, for a candidate on its way to the merge of
+    /// the slot that made it (worked out once, when it is made).
+    ring_slot: u32,
 }
 
 /// The cheapest candidate made so far for each (node, slot) key (`node·width + w`)
@@ -793,6 +796,7 @@ fn solve_sharing<const SHARE: bool>(
             cost: c_start,
             sample: (0.0, Vec2::zeros()),
             sampled: false,
+            ring_slot: (s % width) as u32,
         };
         ring[s % width].push(label);
         waiting_at[at(start_node, s % width)] = Waiting { pos: 0, cost: label.cost };
@@ -937,7 +941,15 @@ fn solve_sharing<const SHARE: bool>(
                 }
                 made.lower(key, c);
                 let sampled = exact & (1 << d) != 0;
-                out.push(Label { node: node1 as u32, parent: *a, time: t1, cost: c, sample: s1, sampled });
+                out.push(Label {
+                    node: node1 as u32,
+                    parent: *a,
+                    time: t1,
+                    cost: c,
+                    sample: s1,
+                    sampled,
+                    ring_slot: w1 as u32,
+                });
             }
         };
         let expand_chunk = |chunk: &[(Label, u32)], made: &mut ChunkBest| {
@@ -957,7 +969,8 @@ fn solve_sharing<const SHARE: bool>(
             vec![expand_chunk(&to_expand, &mut chunk_best)]
         };
         for c in cands.into_iter().flatten() {
-            let w1 = ring_slot(slot_of(c.time).clamp(k + 1, k + width - 1) - k);
+            let w1 = c.ring_slot as usize;
+            debug_assert_eq!(w1, ring_slot(slot_of(c.time).clamp(k + 1, k + width - 1) - k));
             let waiting = &mut waiting_at[at(c.node as usize, w1)];
             if waiting.pos == NONE {
                 *waiting = Waiting { pos: ring[w1].len() as u32, cost: c.cost };

@@ -1078,6 +1078,18 @@ pub fn refine_path_with_rate(
     max_sweeps: usize,
     rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
 ) -> SpaceTimePath {
+    refine_skipping::<true>(problem, path, max_sweeps, rate)
+}
+
+/// [`refine_path_with_rate`]; with `SKIP = false` (the tests' reference) every
+/// trial is integrated, including the one that returns to the path a kept
+/// move left: the result must be the same, bit for bit.
+fn refine_skipping<const SKIP: bool>(
+    problem: &SpaceTimeProblem<'_>,
+    path: &SpaceTimePath,
+    max_sweeps: usize,
+    rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
+) -> SpaceTimePath {
     let p = problem;
     let rate = rate.filter(|_| p.power.is_none());
     let n = path.points.len();
@@ -1176,6 +1188,8 @@ pub fn refine_path_with_rate(
     let (mut tt, mut cc, mut ss) = (time.clone(), cost.clone(), samples.clone());
     let dirs = [Vec2::new(1.0, 0.0), Vec2::new(-1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(0.0, -1.0)];
     let mut trial = q.clone();
+    // The vertices a kept move left, while the next direction (the opposite one) is tried.
+    let mut left = q.clone();
     // Hierarchical pattern search: at stride s, vertex i moves with its
     // neighbours within s (hat-shaped displacement), coarse to fine, twice.
     let mut top = 1usize;
@@ -1207,7 +1221,9 @@ pub fn refine_path_with_rate(
             let mut drift = 0.0;
             for i in (s..n - 1).step_by(s) {
                 let (lo, hi) = (i + 1 - s, (i + s - 1).min(n - 2));
+                let mut just_moved = false;
                 for d in dirs {
+                    let after_move = std::mem::take(&mut just_moved);
                     let mut ok = true;
                     for j in lo..=hi {
                         let w = 1.0 - (j as f64 - i as f64).abs() / s as f64;
@@ -1218,7 +1234,16 @@ pub fn refine_path_with_rate(
                             break;
                         }
                     }
-                    if !ok || (lo..=hi + 1).any(|j| !free_segment(trial[j - 1], trial[j])) {
+                    // The opposite direction right after a kept move can land on the path it left,
+                    // bit for bit: that path's cost, recomputed, is the one the move beat, so the
+                    // trial would be rejected; it is not integrated again.
+                    let back = SKIP
+                        && after_move
+                        && trial[lo..=hi]
+                            .iter()
+                            .zip(&left[lo..=hi])
+                            .all(|(a, b)| a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits());
+                    if !ok || back || (lo..=hi + 1).any(|j| !free_segment(trial[j - 1], trial[j])) {
                         trial[lo..=hi].copy_from_slice(&q[lo..=hi]);
                         continue;
                     }
@@ -1255,6 +1280,8 @@ pub fn refine_path_with_rate(
                     let better = cc[n - 1] < threshold;
                     if better && cc[n - 1].is_finite() && tt[n - 1] <= p.t_max {
                         drift += (tt[hi + 1] - time[hi + 1]).abs() + SHIFT_PAD_S;
+                        left[lo..=hi].copy_from_slice(&q[lo..=hi]);
+                        just_moved = true;
                         q[lo..=hi].copy_from_slice(&trial[lo..=hi]);
                         time[lo..].copy_from_slice(&tt[lo..]);
                         cost[lo..].copy_from_slice(&cc[lo..]);
@@ -1562,6 +1589,27 @@ mod tests {
                     );
                 }
                 assert!(whole.cost < path.cost, "the refinement improves the path: {} vs {}", whole.cost, path.cost);
+            }
+        }
+    }
+
+    /// Not integrating the trials that return to the path a kept move left
+    /// changes nothing: the same refined paths, bit for bit, with and without
+    /// a rate bound, around an obstacle and in a wavy field.
+    #[test]
+    fn skipping_the_way_back_changes_no_refined_path() {
+        let bits = |p: &SpaceTimePath| -> Vec<(u64, u64, u64)> {
+            p.points.iter().map(|(t, q)| (t.to_bits(), q.x.to_bits(), q.y.to_bits())).collect()
+        };
+        for (i, pb) in [moving_problem(1000.0), moving_problem(500.0), obstacle_problem()].iter().enumerate() {
+            let path = solve(pb).unwrap();
+            let rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)> = if i < 2 { Some(&moving_rate) } else { None };
+            for sweeps in [1, 5, 20] {
+                let skipping = refine_skipping::<true>(pb, &path, sweeps, rate);
+                let whole = refine_skipping::<false>(pb, &path, sweeps, rate);
+                assert_eq!(skipping.cost.to_bits(), whole.cost.to_bits(), "problem {i}, {sweeps} sweeps");
+                assert_eq!(bits(&skipping), bits(&whole), "problem {i}, {sweeps} sweeps");
+                assert!(skipping.cost < path.cost, "problem {i}: the refinement improves the path");
             }
         }
     }

@@ -350,12 +350,16 @@ struct Label {
 
 /// The cheapest candidate made so far for each (node, slot) key (`node·width + w`)
 /// within one chunk of expansions: a small open-addressing table, reset per
-/// chunk.
+/// chunk. Its storage is kept from chunk to chunk; each chunk uses the first
+/// power of two of it that holds its keys at most half full (a small chunk
+/// after a large one stays in a few cache lines).
 #[derive(Default)]
 struct ChunkBest {
     keys: Vec<usize>,
     costs: Vec<f64>,
     used: Vec<usize>,
+    /// The size in use, less one.
+    mask: usize,
 }
 
 impl ChunkBest {
@@ -372,12 +376,13 @@ impl ChunkBest {
             self.keys = vec![Self::EMPTY; cap];
             self.costs = vec![f64::INFINITY; cap];
         }
+        self.mask = cap - 1;
     }
 
     /// The table's slot of `key`: where it is, or the empty slot where it would go.
     #[inline]
     fn slot(&self, key: usize) -> usize {
-        let mask = self.keys.len() - 1;
+        let mask = self.mask;
         let mut i = ((key as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
         while self.keys[i] != key && self.keys[i] != Self::EMPTY {
             i = (i + 1) & mask;
@@ -404,6 +409,28 @@ impl ChunkBest {
             self.costs[i] = cost;
         }
     }
+}
+
+/// The most keys a worker thread keeps a [`ChunkBest`] for between chunks (4 MiB of table).
+const KEPT_TABLE_KEYS: usize = 1 << 17;
+
+thread_local! {
+    /// Each thread's table of its chunk's candidates, kept from slot to slot and solve to solve:
+    /// a fresh one per chunk cost an allocation and a fill of its whole storage.
+    static CHUNK_TABLE: std::cell::RefCell<ChunkBest> = std::cell::RefCell::new(ChunkBest::default());
+}
+
+/// `f` with an empty-to-be [`ChunkBest`] for up to `keys` keys: the thread's own when it is small
+/// enough to keep and not in use (a cost closure that runs rayon work on this thread could
+/// start another chunk inside this one), else a new one. [`ChunkBest::reset`] empties whichever.
+fn with_chunk_table<R>(keys: usize, f: impl FnOnce(&mut ChunkBest) -> R) -> R {
+    if keys > KEPT_TABLE_KEYS {
+        return f(&mut ChunkBest::default());
+    }
+    CHUNK_TABLE.with(|table| match table.try_borrow_mut() {
+        Ok(mut kept) => f(&mut kept),
+        Err(_) => f(&mut ChunkBest::default()),
+    })
 }
 
 /// The label waiting at one node in one slot of the ring: its position in
@@ -964,7 +991,10 @@ fn solve_sharing<const SHARE: bool>(
             // Large chunks let more candidates meet the cheaper ones of their chunk; a few per
             // thread keep the threads busy.
             let size = (to_expand.len() / (4 * rayon::current_num_threads())).max(32);
-            to_expand.par_chunks(size).map_init(ChunkBest::default, |made, chunk| expand_chunk(chunk, made)).collect()
+            to_expand
+                .par_chunks(size)
+                .map(|chunk| with_chunk_table(chunk.len() * MOVES.len(), |made| expand_chunk(chunk, made)))
+                .collect()
         } else {
             vec![expand_chunk(&to_expand, &mut chunk_best)]
         };

@@ -847,7 +847,6 @@ fn solve_sharing<const SHARE: bool>(
     let hopeless = |node: usize, c: f64, limit: f64| togo.is_some_and(|g| c + FLOOR_SHARE * g[node] >= limit);
     let mut k = slot_of(t_start);
     let mut to_expand: Vec<(Label, u32)> = Vec::new();
-    let mut chunk_best = ChunkBest::default();
 
     while pending > 0 {
         let w = k % width;
@@ -996,7 +995,7 @@ fn solve_sharing<const SHARE: bool>(
                 .map(|chunk| with_chunk_table(chunk.len() * MOVES.len(), |made| expand_chunk(chunk, made)))
                 .collect()
         } else {
-            vec![expand_chunk(&to_expand, &mut chunk_best)]
+            vec![with_chunk_table(to_expand.len() * MOVES.len(), |made| expand_chunk(&to_expand, made))]
         };
         for c in cands.into_iter().flatten() {
             let w1 = c.ring_slot as usize;

@@ -5,7 +5,8 @@
 //! capped, noise-free, arc length in metres).
 
 use super::spacetime::{
-    SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path_with_rate, solve_below, solve_near, timed_path_cost,
+    CostInTime, SpaceTimeError, SpaceTimePath, SpaceTimeProblem, refine_path_with_rate, solve_below, solve_near,
+    timed_path_cost,
 };
 use crate::geometry::{ConvexPolygon, Lattice, Region, Vec2};
 use crate::sensors::SensorNetwork;
@@ -179,10 +180,19 @@ fn reference_solve(
     let j = v.vehicle;
     let goal = v.goal.ok_or_else(|| SpaceTimeError::InvalidParameters(format!("vehicle {j} has no goal")))?;
     let (cost, blocked, floor) = (reference_cost(scene), reference_blocked(scene), reference_cost_floor(scene));
-    // E_tot capped changes no faster than E_tot: the refinement skips what cannot pay.
-    let rate = |q: Vec2, t: f64, r: f64| scene.network.energy_rate_bound(q, t, r);
+    // How the cost changes in time, so that the refinement skips what cannot pay: E_tot's own
+    // expansion where the cap cannot bind over the window, else its rate (E_tot capped changes
+    // no faster than E_tot).
+    let in_time = |q: Vec2, t: f64, r: f64| {
+        let e = scene.network.energy_in_time(q, t, r);
+        if e.peak <= scene.exposure_cap {
+            CostInTime { slope: e.slope, rough_rate: e.rough_rate, curvature: e.curvature, rate: e.rate }
+        } else {
+            CostInTime::rate_only(e.rate)
+        }
+    };
     let refine = |path: &SpaceTimePath, problem: &SpaceTimeProblem<'_>| {
-        refine_path_with_rate(problem, path, o.refine_sweeps, Some(&rate))
+        refine_path_with_rate(problem, path, o.refine_sweeps, Some(&in_time))
     };
     let problem = reference_problem(scene, v, goal, o.h, &blocked, &cost, &floor);
     // The grid's optimum and the straight run are independent candidates: solved and polished

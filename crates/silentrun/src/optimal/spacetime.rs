@@ -94,6 +94,10 @@ pub const DEFAULT_TIME_REFINEMENT: usize = 4;
 /// straight segment between two nodes: `sec(½·atan ½) = √(2√5/(√5+2))`.
 pub const MAX_LENGTH_RATIO: f64 = 1.027_486_296_746_015_7;
 
+/// Times along a refined path are sums of lengths over the speed: a shifted
+/// tail's times differ from its shift by rounding, far below this (s).
+const SHIFT_PAD_S: f64 = 1e-6;
+
 /// A time-dependent minimum-cost path problem at constant speed.
 pub struct SpaceTimeProblem<'a> {
     /// The grid's nodes: at least 2 × 2, square cells of spacing `h > 0`
@@ -1091,12 +1095,37 @@ pub fn refine_path(problem: &SpaceTimeProblem<'_>, path: &SpaceTimePath, max_swe
     refine_path_with_rate(problem, path, max_sweeps, None)
 }
 
-/// [`refine_path`], told a bound of the cost's rate of change in time:
-/// `rate(q, t, r) ≥ |∂c/∂t|` at `q` over `[t − r, t + r]` (per second). A
-/// trial move changes the segments around its vertices and only shifts the
-/// times of the rest of the path, whose Simpson sum can then change by at
-/// most the shift times the sum of its samples' weights times their rates. A
-/// trial whose changed segments already cost more than that can save is
+/// How the cost `c` at a point can change over a window of times
+/// `[t − r, t + r]`: for every `|τ| ≤ r`,
+/// `|c(t + τ) − c(t) − τ·slope| ≤ |τ|·rough_rate + ½·τ²·curvature` and
+/// `|c(t + τ) − c(t)| ≤ |τ|·rate` (see [`refine_path_with_rate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostInTime {
+    /// ∂c/∂t at `t` of the part of `c` that is smooth over the window, per second.
+    pub slope: f64,
+    /// A bound of |∂c/∂t| over the window of the rest, per second.
+    pub rough_rate: f64,
+    /// A bound of |∂²c/∂t²| over the window of the smooth part, per s².
+    pub curvature: f64,
+    /// A bound of |∂c/∂t| over the window, per second.
+    pub rate: f64,
+}
+
+impl CostInTime {
+    /// What a bound of |∂c/∂t| alone says: nothing is taken as smooth.
+    pub fn rate_only(rate: f64) -> CostInTime {
+        CostInTime { slope: 0.0, rough_rate: rate, curvature: 0.0, rate }
+    }
+}
+
+/// [`refine_path`], told how the cost changes in time around every point
+/// ([`CostInTime`] of `in_time(q, t, r)` over `[t − r, t + r]`). A trial move
+/// changes the segments around its vertices and only shifts the times of the
+/// rest of the path by some δ; the rest's Simpson sum then changes by no less
+/// than δ·Σ w·slope less the rough and curvature terms of its samples (the
+/// sensors' pulls change sign along a path, and a time shift's first-order
+/// effect is what mostly decides a trial), nor by more than |δ|·Σ w·rate. A
+/// trial whose changed segments already cost more than the rest can save is
 /// rejected without integrating the rest again (with a margin of 10⁻⁹ of the
 /// path's cost over rounding): the same moves are kept, so the same path,
 /// bit for bit. Ignored with a power term (the current's change in time is
@@ -1105,7 +1134,7 @@ pub fn refine_path_with_rate(
     problem: &SpaceTimeProblem<'_>,
     path: &SpaceTimePath,
     max_sweeps: usize,
-    rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
+    rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
 ) -> SpaceTimePath {
     refine_skipping::<true>(problem, path, max_sweeps, rate)
 }
@@ -1117,7 +1146,7 @@ fn refine_skipping<const SKIP: bool>(
     problem: &SpaceTimeProblem<'_>,
     path: &SpaceTimePath,
     max_sweeps: usize,
-    rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>,
+    rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
 ) -> SpaceTimePath {
     let p = problem;
     let rate = rate.filter(|_| p.power.is_none());
@@ -1179,33 +1208,35 @@ fn refine_skipping<const SKIP: bool>(
     let eval_from = |q: &[Vec2], time: &mut [f64], cost: &mut [f64], samples: &mut [(f64, Vec2)], from: usize| {
         eval_range(q, time, cost, samples, from, n - 1)
     };
-    // With a rate bound: Σ over a segment's samples (as `seg` takes them) of their Simpson
-    // weights times the rate within `r` of their times, and its sums over the path's tails.
-    let segment_rate = |rate: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync), a: Vec2, ta: f64, b: Vec2, r: f64| -> f64 {
+    // With the cost's change in time: Σ over a segment's samples (as `seg` takes them) of
+    // their Simpson weights times their terms within `r` of their times, and its sums over the
+    // path's tails.
+    type InTime<'f> = &'f (dyn Fn(Vec2, f64, f64) -> CostInTime + Sync);
+    let segment_in_time = |in_time: InTime<'_>, a: Vec2, ta: f64, b: Vec2, r: f64| -> TailInTime {
         let l = (b - a).norm();
         if l == 0.0 {
-            return 0.0;
+            return TailInTime::default();
         }
         let k = pieces(l);
         let weight = l / k as f64 / 6.0;
-        (0..=2 * k)
-            .map(|m| {
-                let f = m as f64 / (2 * k) as f64;
-                let w = if m == 0 || m == 2 * k {
-                    1.0
-                } else if m % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                w * weight * rate(a + (b - a) * f, ta + l * f / v, r)
-            })
-            .sum()
+        (0..=2 * k).fold(TailInTime::default(), |sum, m| {
+            let f = m as f64 / (2 * k) as f64;
+            let w = if m == 0 || m == 2 * k {
+                1.0
+            } else if m % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            // The segment's end exactly, as `seg` samples it.
+            let at = if m == 2 * k { b } else { a + (b - a) * f };
+            sum.plus(w * weight, in_time(at, ta + l * f / v, r))
+        })
     };
-    let tail_rates = |rate: &(dyn Fn(Vec2, f64, f64) -> f64 + Sync), q: &[Vec2], time: &[f64], r: f64| -> Vec<f64> {
-        let mut tail = vec![0.0; n];
+    let tails_in_time = |in_time: InTime<'_>, q: &[Vec2], time: &[f64], r: f64| -> Vec<TailInTime> {
+        let mut tail = vec![TailInTime::default(); n];
         for i in (0..n - 1).rev() {
-            tail[i] = tail[i + 1] + segment_rate(rate, q[i], time[i], q[i + 1], r);
+            tail[i] = tail[i + 1].sum(segment_in_time(in_time, q[i], time[i], q[i + 1], r));
         }
         tail
     };
@@ -1233,9 +1264,10 @@ fn refine_skipping<const SKIP: bool>(
             s /= 2;
         }
     }
-    // Times are sums of lengths over the speed: a shifted tail's times differ from the shift
-    // by rounding, far below this.
-    const SHIFT_PAD_S: f64 = 1e-6;
+    // The tails' terms and the radius they were taken over, kept while the path stays the same
+    // (a sweep that keeps no move halves the step, and a window taken for the larger step
+    // holds the smaller one's).
+    let mut kept_tails: Option<(f64, Vec<TailInTime>)> = None;
     for s in strides {
         let mut step = 0.25 * h;
         for _ in 0..max_sweeps {
@@ -1245,8 +1277,16 @@ fn refine_skipping<const SKIP: bool>(
             // twice that, so that the moves kept during the sweep (which shift the tails' times
             // by `drift`) leave room for a trial's own shift. The geometry of a trial's tail is
             // that of the sweep's start: the moves kept before it in the sweep lie upstream.
-            let radius = 2.0 * (2.0 * step * (2 * s - 1) as f64 / v) + SHIFT_PAD_S;
-            let tails = rate.map(|r| tail_rates(r, &q, &time, radius));
+            let needed = 2.0 * (2.0 * step * (2 * s - 1) as f64 / v) + SHIFT_PAD_S;
+            if let Some(in_time) = rate
+                && kept_tails.as_ref().is_none_or(|(r, _)| *r < needed)
+            {
+                kept_tails = Some((needed, tails_in_time(in_time, &q, &time, needed)));
+            }
+            let (radius, tails) = match &kept_tails {
+                Some((r, t)) => (*r, Some(t.as_slice())),
+                None => (needed, None),
+            };
             let mut drift = 0.0;
             for i in (s..n - 1).step_by(s) {
                 let (lo, hi) = (i + 1 - s, (i + s - 1).min(n - 2));
@@ -1281,12 +1321,13 @@ fn refine_skipping<const SKIP: bool>(
                     ss[lo - 1] = samples[lo - 1];
                     let threshold = cost[n - 1] - 1e-13 * cost[n - 1].abs();
                     // Whether, with the trial integrated exactly up to vertex k, even the best
-                    // case of the rest (its old cost less what its time shift can save, by the
-                    // rate bound) leaves the trial at or above the threshold.
+                    // case of the rest (its old cost and the least its time shift can change
+                    // it by) leaves the trial at or above the threshold.
                     let hopeless = |k: usize, tt: &[f64], cc: &[f64]| {
                         tails.as_ref().is_some_and(|tails| {
-                            let shift = (tt[k] - time[k]).abs() + SHIFT_PAD_S;
-                            let least = cc[k] + (cost[n - 1] - cost[k]) - shift * tails[k];
+                            let delta = tt[k] - time[k];
+                            let shift = delta.abs() + SHIFT_PAD_S;
+                            let least = cc[k] + (cost[n - 1] - cost[k]) + tails[k].least_change(delta, drift);
                             drift + shift <= radius && least - 1e-9 * cost[n - 1].abs() >= threshold
                         })
                     };
@@ -1321,7 +1362,10 @@ fn refine_skipping<const SKIP: bool>(
                     }
                 }
             }
-            if !improved {
+            if improved {
+                // The path moved: its tails' terms are taken afresh.
+                kept_tails = None;
+            } else {
                 step *= 0.5;
                 if step < h / 1024.0 {
                     break;
@@ -1332,6 +1376,58 @@ fn refine_skipping<const SKIP: bool>(
     let points: Vec<(f64, Vec2)> = time.iter().copied().zip(q.iter().copied()).collect();
     let length = q.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     SpaceTimePath { points, cost: cost[n - 1], arrival_time: time[n - 1], length, nodes_expanded: path.nodes_expanded }
+}
+
+/// A path tail's [`CostInTime`] terms, each sample's times its Simpson weight
+/// (the slope also in absolute value), summed over the tail's samples.
+#[derive(Debug, Clone, Copy, Default)]
+struct TailInTime {
+    slope: f64,
+    slope_abs: f64,
+    rough_rate: f64,
+    curvature: f64,
+    rate: f64,
+}
+
+impl TailInTime {
+    /// The sum with one sample of Simpson weight `w`.
+    fn plus(self, w: f64, c: CostInTime) -> TailInTime {
+        TailInTime {
+            slope: self.slope + w * c.slope,
+            slope_abs: self.slope_abs + w * c.slope.abs(),
+            rough_rate: self.rough_rate + w * c.rough_rate,
+            curvature: self.curvature + w * c.curvature,
+            rate: self.rate + w * c.rate,
+        }
+    }
+
+    /// Two tails' sums together.
+    fn sum(self, o: TailInTime) -> TailInTime {
+        TailInTime {
+            slope: self.slope + o.slope,
+            slope_abs: self.slope_abs + o.slope_abs,
+            rough_rate: self.rough_rate + o.rough_rate,
+            curvature: self.curvature + o.curvature,
+            rate: self.rate + o.rate,
+        }
+    }
+
+    /// The least the tail's sum can change by when each sample, already shifted
+    /// by some `a` (|a| ≤ `drift`, the moves kept in the sweep) from the time the
+    /// terms were taken at, moves by `b` more, within the shift pad of `delta`.
+    /// Per sample, by the expansion around the terms' time, the change is at
+    /// least b·slope − (|a + b| + |a|)·rough − ½((a + b)² + a²)·curvature, and
+    /// b·slope ≥ δ·slope − pad·|slope|; by the rate alone, at least −|b|·rate.
+    /// The better of the two bounds (both hold) over the whole tail.
+    fn least_change(&self, delta: f64, drift: f64) -> f64 {
+        const PAD: f64 = SHIFT_PAD_S;
+        let shift = delta.abs() + PAD;
+        let second = delta * self.slope
+            - PAD * self.slope_abs
+            - (2.0 * drift + shift) * self.rough_rate
+            - 0.5 * ((drift + shift) * (drift + shift) + drift * drift) * self.curvature;
+        second.max(-shift * self.rate)
+    }
 }
 
 #[cfg(test)]
@@ -1599,6 +1695,11 @@ mod tests {
         2e-5 * d2.sqrt() / ((d2 + 0.05) * (d2 + 0.05))
     }
 
+    /// [`moving_rate`] as all the refinement is told of `moving_cost` in time.
+    fn moving_in_time(q: Vec2, t: f64, r: f64) -> CostInTime {
+        CostInTime::rate_only(moving_rate(q, t, r))
+    }
+
     /// The rate bound only skips trials that would not be kept: the same path and
     /// cost, bit for bit, as the refinement that integrates every trial whole.
     #[test]
@@ -1608,7 +1709,7 @@ mod tests {
             let path = solve(&pb).unwrap();
             for sweeps in [1, 5, 50] {
                 let whole = refine_path(&pb, &path, sweeps);
-                let skipping = refine_path_with_rate(&pb, &path, sweeps, Some(&moving_rate));
+                let skipping = refine_path_with_rate(&pb, &path, sweeps, Some(&moving_in_time));
                 assert_eq!(whole.cost.to_bits(), skipping.cost.to_bits(), "h {h}, {sweeps} sweeps");
                 assert_eq!(whole.points.len(), skipping.points.len());
                 for (a, b) in whole.points.iter().zip(&skipping.points) {
@@ -1632,7 +1733,8 @@ mod tests {
         };
         for (i, pb) in [moving_problem(1000.0), moving_problem(500.0), obstacle_problem()].iter().enumerate() {
             let path = solve(pb).unwrap();
-            let rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)> = if i < 2 { Some(&moving_rate) } else { None };
+            let rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)> =
+                if i < 2 { Some(&moving_in_time) } else { None };
             for sweeps in [1, 5, 20] {
                 let skipping = refine_skipping::<true>(pb, &path, sweeps, rate);
                 let whole = refine_skipping::<false>(pb, &path, sweeps, rate);
@@ -1656,13 +1758,74 @@ mod tests {
         }
         let pb = SpaceTimeProblem { cost: &counted, ..moving_problem(500.0) };
         let path = solve(&moving_problem(500.0)).unwrap();
-        let count = |rate: Option<&(dyn Fn(Vec2, f64, f64) -> f64 + Sync)>| {
+        let count = |rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>| {
             SAMPLES.store(0, Ordering::Relaxed);
             refine_path_with_rate(&pb, &path, 5, rate);
             SAMPLES.load(Ordering::Relaxed)
         };
-        let (whole, skipping) = (count(None), count(Some(&moving_rate)));
+        let (whole, skipping) = (count(None), count(Some(&moving_in_time)));
         assert!(skipping < whole, "{skipping} samples with the rate bound, {whole} without");
+    }
+
+    /// The refinement told a network's expansion in time
+    /// ([`crate::sensors::SensorNetwork::energy_in_time`]) keeps the same moves
+    /// as the one that integrates every trial whole — the same path, bit for
+    /// bit — and takes fewer samples of the field than the one told only the
+    /// rate bound: sensors coming nearer and moving away along the path, a
+    /// fixed one, α = 2 and 4.
+    #[test]
+    fn an_expansion_in_time_changes_no_refined_path_and_saves_samples() {
+        use crate::sensors::{PowerLawSensor, Sensor, SensorNetwork, SensorTrajectory};
+        use std::sync::Arc;
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let sensor = |alpha: f64, trajectory| Sensor {
+            model: Arc::new(PowerLawSensor { k: 0.05, alpha, noise_sigma: 0.0 }),
+            trajectory,
+        };
+        let linear = |x: f64, y: f64, vx: f64, vy: f64| SensorTrajectory::Linear {
+            origin: vec2(x, y),
+            velocity: vec2(vx, vy),
+            t_ref: 0.0,
+        };
+        let net = SensorNetwork::new(vec![
+            sensor(2.0, linear(5000.0, -2500.0, 0.0, 1.0)),
+            sensor(4.0, linear(2500.0, 3000.0, 0.2, -0.5)),
+            sensor(2.0, SensorTrajectory::Fixed(vec2(7500.0, -1500.0))),
+        ]);
+        let samples = AtomicUsize::new(0);
+        let cost = |q: Vec2, t: f64| {
+            samples.fetch_add(1, Ordering::Relaxed);
+            1e-3 + net.total_energy_at(q, t)
+        };
+        let in_time = |q: Vec2, t: f64, r: f64| {
+            let e = net.energy_in_time(q, t, r);
+            CostInTime { slope: e.slope, rough_rate: e.rough_rate, curvature: e.curvature, rate: e.rate }
+        };
+        let rate_only = |q: Vec2, t: f64, r: f64| CostInTime::rate_only(net.energy_rate_bound(q, t, r));
+        let bits = |p: &SpaceTimePath| -> Vec<(u64, u64, u64)> {
+            p.points.iter().map(|(t, q)| (t.to_bits(), q.x.to_bits(), q.y.to_bits())).collect()
+        };
+        for h in [1000.0, 500.0] {
+            let pb = SpaceTimeProblem { cost: &cost, ..moving_problem(h) };
+            let path = solve(&pb).unwrap();
+            let refined = |told: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>| {
+                samples.store(0, Ordering::Relaxed);
+                let p = refine_path_with_rate(&pb, &path, 5, told);
+                (p, samples.load(Ordering::Relaxed))
+            };
+            let (whole, n_whole) = refined(None);
+            let (by_rate, n_rate) = refined(Some(&rate_only));
+            let (expanded, n_expanded) = refined(Some(&in_time));
+            assert!(whole.cost < path.cost, "h {h}: the refinement improves the path");
+            for other in [&by_rate, &expanded] {
+                assert_eq!(whole.cost.to_bits(), other.cost.to_bits(), "h {h}");
+                assert_eq!(bits(&whole), bits(other), "h {h}");
+            }
+            assert!(
+                n_expanded < n_rate && n_rate < n_whole,
+                "h {h}: {n_expanded} samples with the expansion, {n_rate} with the rate, {n_whole} without"
+            );
+        }
     }
 
     /// Test 4: an obstacle on the straight line; too short a horizon.

@@ -296,6 +296,18 @@ impl SensorKernel {
         e
     }
 
+    /// How Σ E_i of the fused sensors at `q` (m) can change over the times
+    /// `[t − r, t + r]` (s): [`super::EnergyInTime`]'s terms, summed sensor by
+    /// sensor (see [`super::SensorNetwork::energy_in_time`]).
+    pub(crate) fn energy_in_time(&self, q: Vec2, t: f64, r: f64) -> super::EnergyInTime {
+        let mut sum = super::EnergyInTime::default();
+        for g in &self.groups {
+            let part = with_shape!(g.law, law => in_time_sum(law, q, t, r, g));
+            sum = sum.plus(part);
+        }
+        sum
+    }
+
     /// A bound of |∂/∂t Σ E_i| (per second) of the fused sensors at `q` over
     /// the times `[t − r, t + r]`: each sensor's slope α·E/d at the least
     /// distance it can come to `q` within the window (clamped as E is),
@@ -338,6 +350,52 @@ fn rate_bound_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> f64
         // α·E/d² · d = α·E/d per metre; a fixed sensor (speed 0) adds nothing.
         k[i] * law.shape(nearest * nearest).1 * nearest * speed
     })
+}
+
+/// [`SensorKernel::energy_in_time`] over one group. Per sensor at distance d
+/// from `q`, moving at speed u, no nearer than d⁻ = d − u·r over the window:
+/// E ≤ K_m·E(d⁻), |∂E/∂t| ≤ K_m·α·d⁻^(−α−1)·u (as [`rate_bound_sum`]), and
+/// where d⁻ stays above the clamp, ∂E/∂t = K_m·α·d^(−α−2)·(r·v) at `t` (r = q −
+/// position, v the velocity) and |∂²E/∂t²| ≤ K_m·α(α+1)·d⁻^(−α−2)·u² over the
+/// window (the second derivative is K_m·α·d^(−α−2)·((α+2)(r·v)²/d² − u²), and
+/// (r·v)² ≤ d²u²). A sensor that may come within the clamp counts with its
+/// rate bound alone. In two partial sums, as [`sum_lanes`].
+fn in_time_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> super::EnergyInTime {
+    let min_d = MIN_DISTANCE_KM * M_PER_KM;
+    let n = g.k_m.len();
+    let (x0, y0, vx, vy, k) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n]);
+    let curving = g.alpha + 1.0;
+    let term = |i: usize| {
+        let (vx, vy, k) = (vx[i], vy[i], k[i]);
+        let (dx, dy) = (q.x - (x0[i] + vx * t), q.y - (y0[i] + vy * t));
+        let d2 = dx * dx + dy * dy;
+        let speed = (vx * vx + vy * vy).sqrt();
+        let least = d2.sqrt() - speed * r;
+        let nearest = least.max(min_d);
+        let (shape, slope) = law.shape(nearest * nearest);
+        let rate = k * slope * nearest * speed;
+        // Without a branch: a sensor that may come within the clamp is rough, the others smooth.
+        let smooth = least > min_d;
+        let now = law.shape(d2.max(MIN_D2_M2)).1;
+        super::EnergyInTime {
+            slope: if smooth { k * now * (dx * vx + dy * vy) } else { 0.0 },
+            rough_rate: if smooth { 0.0 } else { rate },
+            curvature: if smooth { k * curving * slope * speed * speed } else { 0.0 },
+            rate,
+            peak: k * shape,
+        }
+    };
+    let (mut a, mut b) = (super::EnergyInTime::default(), super::EnergyInTime::default());
+    let mut i = 0;
+    while i + 1 < n {
+        a = a.plus(term(i));
+        b = b.plus(term(i + 1));
+        i += 2;
+    }
+    if i < n {
+        a = a.plus(term(i));
+    }
+    a.plus(b)
 }
 
 /// Σ K_m·E over sensors at (`x`, `y`).

@@ -8,7 +8,7 @@ mod settings;
 mod trajectory;
 
 pub use index::ErrorBound;
-pub use network::{MIN_INDEXED_SENSORS, SensorNetwork, SensorSnapshot};
+pub use network::{EnergyInTime, MIN_INDEXED_SENSORS, SensorNetwork, SensorSnapshot};
 pub use settings::{DetectionSpec, SensorPathSpec, SensorSpec, WaypointSpec};
 pub(crate) use settings::{check_constants, default_alpha, default_k, default_noise};
 pub use trajectory::SensorTrajectory;

@@ -156,6 +156,35 @@ impl SensorNetwork {
         e
     }
 
+    /// How the noise-free E_tot at `q` can change over the times `[t − r, t + r]`
+    /// (see [`EnergyInTime`]): the fused sensors to second order, the others
+    /// by their rate bound (a waypoint path's kinks have no second derivative);
+    /// everything infinite when the network holds a sensor of another model.
+    pub fn energy_in_time(&self, q: Vec2, t: f64, r: f64) -> EnergyInTime {
+        let mut sum = self.kernel.energy_in_time(q, t, r);
+        for &i in self.kernel.general() {
+            let (s, speed) = (&self.sensors[i], self.max_speeds[i]);
+            let Some(law) = s.model.power_law() else {
+                return EnergyInTime {
+                    slope: 0.0,
+                    rough_rate: f64::INFINITY,
+                    curvature: 0.0,
+                    rate: f64::INFINITY,
+                    peak: f64::INFINITY,
+                };
+            };
+            let nearest_m = (q - s.trajectory.position(t)).norm() - speed * r;
+            let d = (nearest_m / M_PER_KM).max(super::MIN_DISTANCE_KM);
+            sum.peak += law.law(d);
+            if speed > 0.0 {
+                let rate = law.alpha * law.law(d) / d * (speed / M_PER_KM);
+                sum.rate += rate;
+                sum.rough_rate += rate;
+            }
+        }
+        sum
+    }
+
     /// A bound of |∂E_tot/∂t| (noise-free, per second) at `q` over the times
     /// `[t − r, t + r]`: each power-law sensor's slope `α·K/d^(α+1)` (d in km,
     /// clamped as the law clamps it) at the least distance it can come to `q`
@@ -194,6 +223,46 @@ impl SensorNetwork {
                     None => 0.0,
                 })
                 .sum::<f64>()
+    }
+}
+
+/// How E_tot at a point can change over a window of times `[t − r, t + r]`
+/// ([`SensorNetwork::energy_in_time`]): for every `|τ| ≤ r`,
+///
+/// ```text
+/// |E(t + τ) − E(t) − τ·slope| ≤ |τ|·rough_rate + ½·τ²·curvature,
+/// |E(t + τ) − E(t)| ≤ |τ|·rate,       E(t + τ) ≤ peak.
+/// ```
+///
+/// The first line is what lets the refinement of a timed path predict the
+/// cost of a tail shifted by a few seconds to second order (a moving sensor's
+/// pull changes sign along a path, which a bound of |∂E/∂t| alone ignores).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyInTime {
+    /// ∂E/∂t at `t` of the sensors smooth over the window, per second.
+    pub slope: f64,
+    /// A bound of |∂E/∂t| over the window of the other sensors (those that may
+    /// come within the clamp of the law, waypoint paths), per second.
+    pub rough_rate: f64,
+    /// A bound of |∂²E/∂t²| over the window of the smooth sensors, per s².
+    pub curvature: f64,
+    /// A bound of |∂E/∂t| over the window of every sensor, per second
+    /// ([`SensorNetwork::energy_rate_bound`]).
+    pub rate: f64,
+    /// A bound of E over the window.
+    pub peak: f64,
+}
+
+impl EnergyInTime {
+    /// The terms of two sets of sensors together.
+    pub fn plus(self, o: EnergyInTime) -> EnergyInTime {
+        EnergyInTime {
+            slope: self.slope + o.slope,
+            rough_rate: self.rough_rate + o.rough_rate,
+            curvature: self.curvature + o.curvature,
+            rate: self.rate + o.rate,
+            peak: self.peak + o.peak,
+        }
     }
 }
 
@@ -380,6 +449,89 @@ mod tests {
                 assert!((bound - definition).abs() <= 1e-12 * definition, "case {case}: {bound} vs {definition}");
             }
         }
+    }
+
+    /// The expansion in time holds over its window, for every kind of sensor
+    /// (fixed, straight and waypoint paths, α = 2, 4 and 3.3, sensors passing
+    /// within the law's clamp): E(t + τ) against E(t) + τ·slope, the rate and
+    /// the peak; its rate is [`SensorNetwork::energy_rate_bound`]; and its slope
+    /// is ∂E/∂t (central differences) where every sensor is smooth, so that the
+    /// terms are not merely loose.
+    #[test]
+    fn the_expansion_in_time_holds_over_its_window() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut checked, mut smooth) = (0, 0);
+        for case in 0..40 {
+            let mut sensors = mixed(&mut rng);
+            if case % 2 == 0 {
+                // Without the waypoint paths (rough by construction), to check the slope too.
+                sensors.retain(|s| !matches!(s.trajectory, SensorTrajectory::Waypoints(_)));
+            }
+            // One straight sensor that passes within 5 m of (10 km, 10 km) at t = 3000 s.
+            let velocity = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+            let origin = Vec2::new(10e3, 10e3) + Vec2::new(velocity.y, -velocity.x).normalize() * 5.0;
+            sensors.push(Sensor {
+                model: Arc::new(PowerLawSensor { k: 50.0, alpha: 2.0, noise_sigma: 0.0 }),
+                trajectory: SensorTrajectory::Linear { origin, velocity, t_ref: 3000.0 },
+            });
+            let net = SensorNetwork::new(sensors);
+            for probe in 0..50 {
+                let near = probe % 5 == 0;
+                let q = if near {
+                    Vec2::new(10e3 + rng.random_range(-30.0..30.0), 10e3 + rng.random_range(-30.0..30.0))
+                } else {
+                    Vec2::new(rng.random_range(0.0..20e3), rng.random_range(0.0..20e3))
+                };
+                let t = if near { 3000.0 + rng.random_range(-60.0..60.0) } else { rng.random_range(0.0..10e3) };
+                let r = rng.random_range(1.0..600.0);
+                let x = net.energy_in_time(q, t, r);
+                let rate = net.energy_rate_bound(q, t, r);
+                assert!((x.rate - rate).abs() <= 1e-12 * rate, "case {case}: rate {} vs {rate}", x.rate);
+                let e = net.total_energy_at(q, t);
+                for k in 1..=20 {
+                    let tau = r * f64::from(k) / 20.0 * if k % 2 == 0 { 1.0 } else { -1.0 };
+                    let et = net.total_energy_at(q, t + tau);
+                    let slack = 1e-9 * (e + et);
+                    let off = (et - e - tau * x.slope).abs();
+                    let allowed = tau.abs() * x.rough_rate + 0.5 * tau * tau * x.curvature;
+                    assert!(off <= allowed * (1.0 + 1e-9) + slack, "case {case}, τ {tau}: {off} > {allowed}");
+                    assert!((et - e).abs() <= tau.abs() * x.rate * (1.0 + 1e-9) + slack, "case {case}: rate");
+                    assert!(et <= x.peak * (1.0 + 1e-12), "case {case}: {et} above the peak {}", x.peak);
+                    checked += 1;
+                }
+                if x.rough_rate == 0.0 {
+                    smooth += 1;
+                    let eps = 1e-3;
+                    let central = (net.total_energy_at(q, t + eps) - net.total_energy_at(q, t - eps)) / (2.0 * eps);
+                    let scale = x.rate.max(1e-300);
+                    assert!((central - x.slope).abs() <= 1e-5 * scale, "case {case}: slope {} vs {central}", x.slope);
+                }
+            }
+        }
+        // Half the networks have no waypoint path: most of their probes are smooth.
+        assert!(checked == 40 * 50 * 20 && smooth >= 500, "{checked} checks, {smooth} smooth");
+    }
+
+    /// A network of straight and fixed sensors, away from the clamp, is smooth:
+    /// no rough part, and a slope of the right sign for a sensor coming nearer.
+    #[test]
+    fn straight_sensors_are_smooth_in_time() {
+        let toward = Sensor {
+            model: Arc::new(PowerLawSensor { k: 50.0, alpha: 4.0, noise_sigma: 0.0 }),
+            trajectory: SensorTrajectory::Linear {
+                origin: Vec2::new(-3000.0, 0.0),
+                velocity: Vec2::new(1.0, 0.0),
+                t_ref: 0.0,
+            },
+        };
+        let fixed = Sensor {
+            model: Arc::new(PowerLawSensor { k: 50.0, alpha: 2.0, noise_sigma: 0.0 }),
+            trajectory: SensorTrajectory::Fixed(Vec2::new(0.0, 2000.0)),
+        };
+        let net = SensorNetwork::new(vec![toward, fixed]);
+        let x = net.energy_in_time(Vec2::zeros(), 0.0, 100.0);
+        assert_eq!(x.rough_rate, 0.0);
+        assert!(x.slope > 0.0 && x.slope <= x.rate && x.curvature > 0.0, "{x:?}");
     }
 
     #[test]

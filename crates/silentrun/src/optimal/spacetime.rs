@@ -81,11 +81,16 @@
 //! evaluation of the integrand at its node plus two per outgoing move. The
 //! moves allowed (obstacle tests at nodes and midpoints) are worked out only
 //! for the nodes of that ellipse, the only ones that can hold a label. Labels
-//! of one slot are expanded in parallel (rayon) and merged in a fixed order,
-//! so the result does not depend on the number of threads.
+//! of one slot are expanded in parallel (rayon), cheapest first, each
+//! candidate dropped before its samples once it cannot be cheaper than one
+//! already made for its node and slot (by any thread); the merge keeps the
+//! cheapest candidate of each node and slot, and of equal costs the one of
+//! the earlier label, so the result does not depend on the number of threads
+//! or on which thread goes first.
 
 use crate::geometry::{Lattice, Vec2};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Recommended [`SpaceTimeProblem::time_refinement`]: 4 slots per `h/v`.
 pub const DEFAULT_TIME_REFINEMENT: usize = 4;
@@ -352,104 +357,46 @@ struct Label {
     ring_slot: u32,
 }
 
-/// The cheapest candidate made so far for each (node, slot) key (`node·width + w`)
-/// within one chunk of expansions: a small open-addressing table, reset per
-/// chunk. Its storage is kept from chunk to chunk; each chunk uses the first
-/// power of two of it that holds its keys at most half full (a small chunk
-/// after a large one stays in a few cache lines).
-#[derive(Default)]
-struct ChunkBest {
-    keys: Vec<usize>,
-    costs: Vec<f64>,
-    used: Vec<usize>,
-    /// The size in use, less one.
-    mask: usize,
-}
-
-impl ChunkBest {
-    const EMPTY: usize = usize::MAX;
-
-    /// Empties the table and makes room for `n` keys (at most half full).
-    fn reset(&mut self, n: usize) {
-        for &i in &self.used {
-            self.keys[i] = Self::EMPTY;
-        }
-        self.used.clear();
-        let cap = (2 * n).next_power_of_two().max(16);
-        if self.keys.len() < cap {
-            self.keys = vec![Self::EMPTY; cap];
-            self.costs = vec![f64::INFINITY; cap];
-        }
-        self.mask = cap - 1;
-    }
-
-    /// The table's slot of `key`: where it is, or the empty slot where it would go.
-    #[inline]
-    fn slot(&self, key: usize) -> usize {
-        let mask = self.mask;
-        let mut i = ((key as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
-        while self.keys[i] != key && self.keys[i] != Self::EMPTY {
-            i = (i + 1) & mask;
-        }
-        i
-    }
-
-    /// The cheapest cost kept under `key` (∞ if none).
-    #[inline]
-    fn get(&self, key: usize) -> f64 {
-        let i = self.slot(key);
-        if self.keys[i] == key { self.costs[i] } else { f64::INFINITY }
-    }
-
-    /// Keeps `cost` under `key` if it is cheaper than what is kept there.
-    #[inline]
-    fn lower(&mut self, key: usize, cost: f64) {
-        let i = self.slot(key);
-        if self.keys[i] == Self::EMPTY {
-            self.keys[i] = key;
-            self.costs[i] = cost;
-            self.used.push(i);
-        } else if cost < self.costs[i] {
-            self.costs[i] = cost;
-        }
-    }
-}
-
-/// The most keys a worker thread keeps a [`ChunkBest`] for between chunks (4 MiB of table).
-const KEPT_TABLE_KEYS: usize = 1 << 17;
-
-thread_local! {
-    /// Each thread's table of its chunk's candidates, kept from slot to slot and solve to solve:
-    /// a fresh one per chunk cost an allocation and a fill of its whole storage.
-    static CHUNK_TABLE: std::cell::RefCell<ChunkBest> = std::cell::RefCell::new(ChunkBest::default());
-}
-
-/// `f` with an empty-to-be [`ChunkBest`] for up to `keys` keys: the thread's own when it is small
-/// enough to keep and not in use (a cost closure that runs rayon work on this thread could
-/// start another chunk inside this one), else a new one. [`ChunkBest::reset`] empties whichever.
-fn with_chunk_table<R>(keys: usize, f: impl FnOnce(&mut ChunkBest) -> R) -> R {
-    if keys > KEPT_TABLE_KEYS {
-        return f(&mut ChunkBest::default());
-    }
-    CHUNK_TABLE.with(|table| match table.try_borrow_mut() {
-        Ok(mut kept) => f(&mut kept),
-        Err(_) => f(&mut ChunkBest::default()),
-    })
-}
-
-/// The label waiting at one node in one slot of the ring: its position in
-/// the slot's list and its cost (kept beside it: the candidates compare
-/// with it, one load instead of two).
-#[derive(Clone, Copy, Debug)]
+/// One node in one slot of the ring: the position of the label waiting there
+/// in the slot's list, and the least cost of that label and of every candidate
+/// made for the node and slot since, as the bits of the f64 (costs are
+/// non-negative, and the bits of non-negative floats order as the floats do).
+/// The candidates of a slot are made side by side, and each lowers it as it
+/// is made, so that a candidate costlier than one already made for the same
+/// place is dropped before its samples are taken, whichever thread made the
+/// other one.
+#[derive(Debug)]
 struct Waiting {
     /// Position in the slot's list, or [`NONE`].
     pos: u32,
-    /// Its cost (∞ when there is none).
-    cost: f64,
+    /// The least cost made for this node and slot (∞ when none).
+    lowest: AtomicU64,
 }
 
 impl Waiting {
-    const NONE: Self = Self { pos: NONE, cost: f64::INFINITY };
+    /// Nothing waits there.
+    fn none() -> Self {
+        Self { pos: NONE, lowest: AtomicU64::new(f64::INFINITY.to_bits()) }
+    }
+
+    /// The least cost made for this node and slot so far (a value another thread lowers at
+    /// the same time can be missed: it is only ever higher than the least, never lower).
+    #[inline]
+    fn lowest(&self) -> f64 {
+        f64::from_bits(self.lowest.load(Ordering::Relaxed))
+    }
+
+    /// Counts a candidate of cost `c` (≥ 0, not NaN) made for this node and slot.
+    #[inline]
+    fn lower(&self, c: f64) {
+        self.lowest.fetch_min(c.to_bits(), Ordering::Relaxed);
+    }
+}
+
+impl Clone for Waiting {
+    fn clone(&self) -> Self {
+        Self { pos: self.pos, lowest: AtomicU64::new(self.lowest.load(Ordering::Relaxed)) }
+    }
 }
 
 /// A settled label, kept for path reconstruction.
@@ -806,7 +753,7 @@ fn solve_sharing<const SHARE: bool>(
     // ring (dense, node by node: the candidates of a front of nodes look up and update
     // the few cache lines of those nodes, whatever their slots).
     let mut ring: Vec<Vec<Label>> = vec![Vec::new(); width];
-    let mut waiting_at: Vec<Waiting> = vec![Waiting::NONE; n_nodes * width];
+    let mut waiting_at: Vec<Waiting> = vec![Waiting::none(); n_nodes * width];
     let at = |node: usize, w: usize| node * width + w;
     let mut pending = 0usize;
     let mut arena: Vec<Settled> = Vec::new();
@@ -830,7 +777,8 @@ fn solve_sharing<const SHARE: bool>(
             ring_slot: (s % width) as u32,
         };
         ring[s % width].push(label);
-        waiting_at[at(start_node, s % width)] = Waiting { pos: 0, cost: label.cost };
+        waiting_at[at(start_node, s % width)] =
+            Waiting { pos: 0, lowest: AtomicU64::new((label.cost + 0.0).to_bits()) };
         pending = 1;
     }
     // What is still to pay from each node, at least (when the problem has a cost floor).
@@ -859,7 +807,7 @@ fn solve_sharing<const SHARE: bool>(
         let mut list = std::mem::take(&mut ring[w]);
         pending -= list.len();
         for l in &list {
-            waiting_at[at(l.node as usize, w)] = Waiting::NONE;
+            waiting_at[at(l.node as usize, w)] = Waiting::none();
         }
         list.sort_unstable_by_key(|l| l.node);
         to_expand.clear();
@@ -894,16 +842,18 @@ fn solve_sharing<const SHARE: bool>(
         expanded += to_expand.len();
 
         let best_cost = best.map_or(bound, |b| b.cost);
-        // What a candidate must cost less than to be kept: the best goal cost, the label already
-        // waiting at its node and slot, and the cheapest candidate for them made earlier in the
-        // same chunk (the merge below takes candidates in order and only ever lowers what waits
-        // there). Costs are non-negative and floating-point sums are monotone, so a partial
-        // Simpson sum at or above this bound means the full one is too: the candidate would be
-        // dropped, and its remaining samples are not evaluated. The labels kept are exactly
-        // those kept without the test, however the labels are split into chunks.
-        let waiting_now = &waiting_at;
-        let waiting = |key: usize| best_cost.min(waiting_now[key].cost);
-        let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>, made: &mut ChunkBest| {
+        // What a candidate must cost less than to be kept: the best goal cost (and what it can
+        // still finish below it), and not more than the least made for its node and slot — the
+        // label waiting there or another candidate, of this slot or before. The merge below keeps
+        // the cheapest candidate of each node and slot, and of equal costs the one made from the
+        // earlier label (the lower parent: the one an in-order merge would keep), so a candidate
+        // costlier than one made is never kept, and one as costly may be (it is merged). Costs
+        // are non-negative and floating-point sums are monotone, so a partial Simpson sum past
+        // these bounds means the full one is too: the candidate would be dropped, and its
+        // remaining samples are not evaluated. The labels kept are exactly those kept without
+        // the tests, however the labels are split into chunks and whichever thread goes first.
+        let waiting = &waiting_at;
+        let expand = |(l, a): &(Label, u32), out: &mut Vec<Label>| {
             let node = l.node as usize;
             let q0 = grid.node_at(node);
             // The node's point on the half-spacing lattice of the floors.
@@ -926,19 +876,18 @@ fn solve_sharing<const SHARE: bool>(
                 if t1 > t_max || t1 + remaining_from[node1] > t_max {
                     continue;
                 }
-                let key = at(node1, w1);
-                // Below what waits there, and low enough to finish below the best (floors known);
-                // below the chunk's own candidates too, looked up only for a candidate that
-                // passes the rest (the bound is their minimum: the same either way).
-                let keep_below = if SHARE {
+                let place = &waiting[at(node1, w1)];
+                // Low enough to finish below the best (floors known), and no costlier than what
+                // is made there.
+                let (keep_below, at_most) = if SHARE {
                     let finish = match togo.map(|g| g[node1]) {
                         Some(g) if g.is_infinite() => continue,
                         Some(g) => best_cost - FLOOR_SHARE * g,
                         None => best_cost,
                     };
-                    waiting(key).min(finish)
+                    (finish.min(best_cost), place.lowest())
                 } else {
-                    f64::INFINITY
+                    (f64::INFINITY, f64::INFINITY)
                 };
                 // The samples not taken yet count with their floors (0 without): a candidate
                 // whose sum is at or above the bound with them is at or above it without.
@@ -951,25 +900,25 @@ fn solve_sharing<const SHARE: bool>(
                 };
                 let f0 = field.integrand(s0, tau);
                 let least = l.cost + mv.simpson * (f0 + 4.0 * fm_least + f1_least);
-                if least >= keep_below {
-                    continue;
-                }
-                let keep_below = if SHARE { keep_below.min(made.get(key)) } else { keep_below };
-                if least >= keep_below {
+                if least >= keep_below || least > at_most {
                     continue;
                 }
                 let fm = field.integrand(field.sample(q0 + off * 0.5, l.time + mv.half_duration), tau);
-                if l.cost + mv.simpson * (f0 + 4.0 * fm + f1_least) >= keep_below {
+                let partial = l.cost + mv.simpson * (f0 + 4.0 * fm + f1_least);
+                let at_most = if SHARE { place.lowest() } else { at_most };
+                if partial >= keep_below || partial > at_most {
                     continue;
                 }
                 let s1 = field.sample(q1, t1);
                 let e = mv.simpson * (f0 + 4.0 * fm + field.integrand(s1, tau));
                 let c = l.cost + e;
-                // At or above what waits there, it would lose the merge below.
-                if c.is_nan() || c >= keep_below.min(best_cost) || hopeless(node1, c, best_cost) {
+                let at_most = if SHARE { place.lowest() } else { at_most };
+                if c.is_nan() || c >= best_cost || c >= keep_below || c > at_most || hopeless(node1, c, best_cost) {
                     continue;
                 }
-                made.lower(key, c);
+                if SHARE {
+                    place.lower(c + 0.0);
+                }
                 let sampled = exact & (1 << d) != 0;
                 out.push(Label {
                     node: node1 as u32,
@@ -982,36 +931,38 @@ fn solve_sharing<const SHARE: bool>(
                 });
             }
         };
-        let expand_chunk = |chunk: &[(Label, u32)], made: &mut ChunkBest| {
-            made.reset(chunk.len() * MOVES.len());
+        let expand_chunk = |chunk: &[(Label, u32)]| {
             let mut out = Vec::with_capacity(chunk.len() * MOVES.len());
             for x in chunk {
-                expand(x, &mut out, made);
+                expand(x, &mut out);
             }
             out
         };
+        // The cheapest labels first: their candidates, made first, drop the costlier ones made
+        // for the same places before those take their samples. (The order changes no label:
+        // the merge keeps the cheapest, and of equal costs the one of the lower parent.)
+        to_expand.sort_unstable_by(|x, y| x.0.cost.total_cmp(&y.0.cost));
         let cands: Vec<Vec<Label>> = if to_expand.len() >= 64 {
-            // Large chunks let more candidates meet the cheaper ones of their chunk; a few per
-            // thread keep the threads busy.
+            // A few chunks per thread keep the threads busy.
             let size = (to_expand.len() / (4 * rayon::current_num_threads())).max(32);
-            to_expand
-                .par_chunks(size)
-                .map(|chunk| with_chunk_table(chunk.len() * MOVES.len(), |made| expand_chunk(chunk, made)))
-                .collect()
+            to_expand.par_chunks(size).map(expand_chunk).collect()
         } else {
-            vec![with_chunk_table(to_expand.len() * MOVES.len(), |made| expand_chunk(&to_expand, made))]
+            vec![expand_chunk(&to_expand)]
         };
         for c in cands.into_iter().flatten() {
             let w1 = c.ring_slot as usize;
             debug_assert_eq!(w1, ring_slot(slot_of(c.time).clamp(k + 1, k + width - 1) - k));
             let waiting = &mut waiting_at[at(c.node as usize, w1)];
             if waiting.pos == NONE {
-                *waiting = Waiting { pos: ring[w1].len() as u32, cost: c.cost };
+                waiting.pos = ring[w1].len() as u32;
                 ring[w1].push(c);
                 pending += 1;
-            } else if c.cost < waiting.cost {
-                waiting.cost = c.cost;
-                ring[w1][waiting.pos as usize] = c;
+            } else {
+                // The cheapest, and of equal costs the one from the earlier label.
+                let kept = &mut ring[w1][waiting.pos as usize];
+                if c.cost < kept.cost || (c.cost == kept.cost && c.parent < kept.parent) {
+                    *kept = c;
+                }
             }
         }
         k += 1;
@@ -1957,7 +1908,22 @@ mod tests {
         };
         // A horizon whose ellipse of reachable points cuts the grid and passes near the obstacle.
         let tight = SpaceTimeProblem { t_max: 45.0, ..obstacle_problem() };
-        let problems = [moving_problem(250.0), moving_problem(1000.0), obstacle, powered, inexact, tight];
+        // A uniform cost, start, goal and an obstacle on the grid's axis of symmetry: a path
+        // round the obstacle and its mirror image cost the same to the bit and rejoin the axis
+        // in the same slot from labels of the same slot, so which one the goal keeps rests on
+        // the merge's order of equal costs (the earlier label's), not on the order the labels
+        // are expanded in or on the threads.
+        let across = |q: Vec2| (q.y - 12.0).abs() <= 3.0 && (13.0..=16.0).contains(&q.x);
+        let uniform = problem(
+            Lattice::new(31, 25, vec2(0.0, 0.0), 1.0),
+            &across,
+            &unit_cost,
+            1.0,
+            40.0,
+            vec2(0.0, 12.0),
+            vec2(29.0, 12.0),
+        );
+        let problems = [moving_problem(250.0), moving_problem(1000.0), obstacle, powered, inexact, tight, uniform];
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
         for (i, pb) in problems.iter().enumerate() {

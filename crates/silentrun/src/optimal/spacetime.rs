@@ -1085,9 +1085,9 @@ pub fn refine_path_with_rate(
     problem: &SpaceTimeProblem<'_>,
     path: &SpaceTimePath,
     max_sweeps: usize,
-    rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
+    in_time: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
 ) -> SpaceTimePath {
-    refine_skipping::<true>(problem, path, max_sweeps, rate)
+    refine_skipping::<true>(problem, path, max_sweeps, in_time)
 }
 
 /// [`refine_path_with_rate`]; with `SKIP = false` (the tests' reference) every
@@ -1097,10 +1097,10 @@ fn refine_skipping<const SKIP: bool>(
     problem: &SpaceTimeProblem<'_>,
     path: &SpaceTimePath,
     max_sweeps: usize,
-    rate: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
+    in_time: Option<&(dyn Fn(Vec2, f64, f64) -> CostInTime + Sync)>,
 ) -> SpaceTimePath {
     let p = problem;
-    let rate = rate.filter(|_| p.power.is_none());
+    let in_time = in_time.filter(|_| p.power.is_none());
     let n = path.points.len();
     if n < 3 || validate(p).is_err() {
         return path.clone();
@@ -1229,7 +1229,7 @@ fn refine_skipping<const SKIP: bool>(
             // by `drift`) leave room for a trial's own shift. The geometry of a trial's tail is
             // that of the sweep's start: the moves kept before it in the sweep lie upstream.
             let needed = 2.0 * (2.0 * step * (2 * s - 1) as f64 / v) + SHIFT_PAD_S;
-            if let Some(in_time) = rate
+            if let Some(in_time) = in_time
                 && kept_tails.as_ref().is_none_or(|(r, _)| *r < needed)
             {
                 kept_tails = Some((needed, tails_in_time(in_time, &q, &time, needed)));

@@ -307,18 +307,6 @@ impl SensorKernel {
         }
         sum
     }
-
-    /// A bound of |∂/∂t Σ E_i| (per second) of the fused sensors at `q` over
-    /// the times `[t − r, t + r]`: each sensor's slope α·E/d at the least
-    /// distance it can come to `q` within the window (clamped as E is),
-    /// times its speed ([`super::SensorNetwork::energy_rate_bound`]).
-    pub(crate) fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
-        let mut bound = 0.0;
-        for g in &self.groups {
-            bound += with_shape!(g.law, law => rate_bound_sum(law, q, t, r, g));
-        }
-        bound
-    }
 }
 
 /// [`SensorKernel::energy_floor`] over one group.
@@ -335,31 +323,15 @@ fn floor_sum(law: impl Shape, q: Vec2, ta: f64, tb: f64, g: &LawGroup) -> f64 {
     })
 }
 
-/// [`SensorKernel::energy_rate_bound`] over one group.
-#[inline(always)]
-fn rate_bound_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> f64 {
-    let n = g.k_m.len();
-    let (x0, y0, vx, vy, k) = (&g.x0[..n], &g.y0[..n], &g.vx[..n], &g.vy[..n], &g.k_m[..n]);
-    let min_d = MIN_DISTANCE_KM * M_PER_KM;
-    sum_lanes(n, |i| {
-        let (dx, dy) = (q.x - (x0[i] + vx[i] * t), q.y - (y0[i] + vy[i] * t));
-        // The speed from the velocity here, not a column of its own: a million sensors keep
-        // their bytes, and only the refinement of small networks asks for this bound.
-        let speed = (vx[i] * vx[i] + vy[i] * vy[i]).sqrt();
-        let nearest = ((dx * dx + dy * dy).sqrt() - speed * r).max(min_d);
-        // α·E/d² · d = α·E/d per metre; a fixed sensor (speed 0) adds nothing.
-        k[i] * law.shape(nearest * nearest).1 * nearest * speed
-    })
-}
-
 /// [`SensorKernel::energy_in_time`] over one group. Per sensor at distance d
 /// from `q`, moving at speed u, no nearer than d⁻ = d − u·r over the window:
-/// E ≤ K_m·E(d⁻), |∂E/∂t| ≤ K_m·α·d⁻^(−α−1)·u (as [`rate_bound_sum`]), and
+/// E ≤ K_m·E(d⁻), |∂E/∂t| ≤ K_m·α·d⁻^(−α−1)·u (the speed from the velocity: a
+/// million sensors keep their bytes), and
 /// where d⁻ stays above the clamp, ∂E/∂t = K_m·α·d^(−α−2)·(r·v) at `t` (r = q −
 /// position, v the velocity) and |∂²E/∂t²| ≤ K_m·α(α+1)·d⁻^(−α−2)·u² over the
 /// window (the second derivative is K_m·α·d^(−α−2)·((α+2)(r·v)²/d² − u²), and
 /// (r·v)² ≤ d²u²). A sensor that may come within the clamp counts with its
-/// rate bound alone. In two partial sums, as [`sum_lanes`].
+/// rate bound alone.
 fn in_time_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> super::EnergyInTime {
     let min_d = MIN_DISTANCE_KM * M_PER_KM;
     let n = g.k_m.len();
@@ -374,7 +346,7 @@ fn in_time_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> super:
         let nearest = least.max(min_d);
         let (shape, slope) = law.shape(nearest * nearest);
         let rate = k * slope * nearest * speed;
-        // Without a branch: a sensor that may come within the clamp is rough, the others smooth.
+        // A sensor that may come within the clamp is rough, the others smooth.
         let smooth = least > min_d;
         let now = law.shape(d2.max(MIN_D2_M2)).1;
         super::EnergyInTime {
@@ -385,17 +357,7 @@ fn in_time_sum(law: impl Shape, q: Vec2, t: f64, r: f64, g: &LawGroup) -> super:
             peak: k * shape,
         }
     };
-    let (mut a, mut b) = (super::EnergyInTime::default(), super::EnergyInTime::default());
-    let mut i = 0;
-    while i + 1 < n {
-        a = a.plus(term(i));
-        b = b.plus(term(i + 1));
-        i += 2;
-    }
-    if i < n {
-        a = a.plus(term(i));
-    }
-    a.plus(b)
+    (0..n).map(term).fold(super::EnergyInTime::default(), super::EnergyInTime::plus)
 }
 
 /// Σ K_m·E over sensors at (`x`, `y`).

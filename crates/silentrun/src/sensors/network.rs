@@ -189,23 +189,10 @@ impl SensorNetwork {
     /// `[t − r, t + r]`: each power-law sensor's slope `α·K/d^(α+1)` (d in km,
     /// clamped as the law clamps it) at the least distance it can come to `q`
     /// within the window, times its greatest speed. Infinite when the network
-    /// holds a sensor of another model (nothing is known of its shape). For
-    /// the refinement's early rejections ([`crate::optimal::spacetime::refine_path_with_rate`]).
+    /// holds a sensor of another model (nothing is known of its shape). The
+    /// `rate` of [`SensorNetwork::energy_in_time`].
     pub fn energy_rate_bound(&self, q: Vec2, t: f64, r: f64) -> f64 {
-        // The fused sensors in one pass, the others one by one.
-        let mut bound = self.kernel.energy_rate_bound(q, t, r);
-        for &i in self.kernel.general() {
-            let (s, speed) = (&self.sensors[i], self.max_speeds[i]);
-            let Some(law) = s.model.power_law() else { return f64::INFINITY };
-            if speed == 0.0 {
-                continue;
-            }
-            let nearest_m = (q - s.trajectory.position(t)).norm() - speed * r;
-            let d = (nearest_m / M_PER_KM).max(super::MIN_DISTANCE_KM);
-            // dE/dd = α·E/d per km, and d changes by at most `speed` m/s.
-            bound += law.alpha * law.law(d) / d * (speed / M_PER_KM);
-        }
-        bound
+        self.energy_in_time(q, t, r).rate
     }
 
     /// A floor of the noise-free E_tot at `q` over the times `[ta, tb]`: no
@@ -454,7 +441,7 @@ mod tests {
     /// The expansion in time holds over its window, for every kind of sensor
     /// (fixed, straight and waypoint paths, α = 2, 4 and 3.3, sensors passing
     /// within the law's clamp): E(t + τ) against E(t) + τ·slope, the rate and
-    /// the peak; its rate is [`SensorNetwork::energy_rate_bound`]; and its slope
+    /// the peak; and its slope
     /// is ∂E/∂t (central differences) where every sensor is smooth, so that the
     /// terms are not merely loose.
     #[test]
@@ -485,8 +472,6 @@ mod tests {
                 let t = if near { 3000.0 + rng.random_range(-60.0..60.0) } else { rng.random_range(0.0..10e3) };
                 let r = rng.random_range(1.0..600.0);
                 let x = net.energy_in_time(q, t, r);
-                let rate = net.energy_rate_bound(q, t, r);
-                assert!((x.rate - rate).abs() <= 1e-12 * rate, "case {case}: rate {} vs {rate}", x.rate);
                 let e = net.total_energy_at(q, t);
                 for k in 1..=20 {
                     let tau = r * f64::from(k) / 20.0 * if k % 2 == 0 { 1.0 } else { -1.0 };

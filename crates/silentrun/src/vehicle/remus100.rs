@@ -59,7 +59,7 @@ use super::{Command, Telemetry, Vehicle, VehicleInit, VehicleModel};
 use crate::currents::{CurrentField, UniformCurrent};
 use crate::error::FieldError;
 use crate::geometry::Vec2;
-use crate::units::wrap_angle;
+use crate::units::{rem_euclid_tau, wrap_angle};
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -411,6 +411,17 @@ struct Actuation {
     rudder_rad: f64,
 }
 
+/// The components of the integrated state that its rates depend on (RK4's
+/// stages are built for these alone).
+#[derive(Debug, Clone, Copy)]
+struct Rated {
+    u: f64,
+    v: f64,
+    r: f64,
+    rpm: f64,
+    rudder: f64,
+}
+
 /// Sub-step lengths covering `dt`: whole sub-steps of `h`, then a last
 /// partial one for the remainder (if any).
 /// Guidance over a planner step, from the command and the current the
@@ -456,12 +467,10 @@ fn sub_steps(dt: f64, h: f64) -> impl Iterator<Item = f64> {
 }
 
 /// `a` in [0, 2π), as `a.rem_euclid(2π)` gives it: a heading that a sub-step
-/// leaves within [0, 2π) (nearly always) is returned as is, without the
-/// floating-point remainder (a library call, 3 % of a REMUS step), which
-/// would return it unchanged.
+/// leaves within [0, 2π) (nearly always) is returned as is.
 #[inline]
 fn compass_wrapped(a: f64) -> f64 {
-    if (0.0..TAU).contains(&a) { a } else { a.rem_euclid(TAU) }
+    if (0.0..TAU).contains(&a) { a } else { rem_euclid_tau(a) }
 }
 
 /// Compass angle (clockwise from north) to math angle (counter-clockwise from east).
@@ -471,12 +480,19 @@ fn compass_to_math(psi: f64) -> f64 {
 
 /// Math angle to compass angle in [0, 2π).
 fn math_to_compass(a: f64) -> f64 {
-    (FRAC_PI_2 - a).rem_euclid(TAU)
+    rem_euclid_tau(FRAC_PI_2 - a)
 }
 
 /// Turns below this use the Taylor series in [`turned_by`], rad: their
 /// remainders, δ⁹/9! and δ¹⁰/10!, are then below 6·10⁻¹⁸.
 const SERIES_TURN_RAD: f64 = 0.05;
+
+/// The Taylor coefficients of sin δ / δ − 1 and cos δ − 1 in powers of δ²
+/// (−1/3!, 1/5!, −1/7! and −1/2!, 1/4!, −1/6!, 1/8!), each rounded once: the
+/// series multiplies by them, where dividing by the factorials' ratios cost
+/// 24 divisions a sub-step, each several multiplications' time.
+const SIN_SERIES: [f64; 3] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];
+const COS_SERIES: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0];
 
 /// (sin(ψ + δ), cos(ψ + δ)) from (sin ψ, cos ψ): the rotation by δ, whose
 /// sine and cosine come from their Taylor series when δ is small (as an RK4
@@ -485,8 +501,10 @@ const SERIES_TURN_RAD: f64 = 0.05;
 fn turned_by((s, c): (f64, f64), delta: f64) -> (f64, f64) {
     let (sd, cd) = if delta.abs() <= SERIES_TURN_RAD {
         let d2 = delta * delta;
-        let sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        let [s1, s2, s3] = SIN_SERIES;
+        let [c1, c2, c3, c4] = COS_SERIES;
+        let sd = delta + delta * d2 * (s1 + d2 * (s2 + d2 * s3));
+        let cd = 1.0 + d2 * (c1 + d2 * (c2 + d2 * (c3 + d2 * c4)));
         (sd, cd)
     } else {
         delta.sin_cos()
@@ -513,6 +531,11 @@ struct Factors {
     /// 1/τ of the actuators' lags (0: no lag, the command is taken at once).
     inv_rpm_tau: f64,
     inv_rudder_tau: f64,
+    /// The rudder limit, rad, and the integrators' limits (the limit over the
+    /// integral gain; unused when that gain is not positive).
+    max_rudder_rad: f64,
+    speed_integral_limit: f64,
+    heading_integral_limit: f64,
 }
 
 impl Factors {
@@ -531,6 +554,9 @@ impl Factors {
             r_per_y: c / det,
             inv_rpm_tau: inv(p.rpm_time_constant_s),
             inv_rudder_tau: inv(p.rudder_time_constant_s),
+            max_rudder_rad: p.max_rudder_rad(),
+            speed_integral_limit: p.max_rpm / p.speed_ki,
+            heading_integral_limit: p.max_rudder_rad() / p.heading_ki,
         }
     }
 }
@@ -585,24 +611,26 @@ impl Remus100 {
         (x * k.inv_surge_mass, k.v_per_y * y - k.v_per_n * n, k.r_per_n * n - k.r_per_y * y)
     }
 
-    /// Time derivative of the integrated state, given (sin ψ, cos ψ) of its heading.
+    /// Time derivative of the integrated state, given (sin ψ, cos ψ) of its
+    /// heading: the rates of [`X`]'s components, in its order, from the
+    /// components the rates depend on (not the position).
     // Inlined into RK4: returned through memory, the state's eight values were
     // stored one by one and loaded two at a time, a store-forwarding stall
     // that cost more than the arithmetic (perf annotate).
     #[inline(always)]
-    fn derivative_turned(&self, k: &Factors, x: &X, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> X {
-        let (u_dot, v_dot, r_dot) = self.accelerations_with(k, x[U], x[V], x[R], x[RPM], x[RUD]);
+    fn derivative_turned(&self, k: &Factors, x: &Rated, act: Actuation, c: Vec2, (s, co): (f64, f64)) -> [f64; 8] {
+        let (u_dot, v_dot, r_dot) = self.accelerations_with(k, x.u, x.v, x.r, x.rpm, x.rudder);
         let lag = |cmd: f64, now: f64, inv_tau: f64| (cmd - now) * inv_tau;
-        X::from([
-            x[U] * co - x[V] * s + c.y,
-            x[U] * s + x[V] * co + c.x,
-            x[R],
+        [
+            x.u * co - x.v * s + c.y,
+            x.u * s + x.v * co + c.x,
+            x.r,
             u_dot,
             v_dot,
             r_dot,
-            lag(act.rpm, x[RPM], k.inv_rpm_tau),
-            lag(act.rudder_rad, x[RUD], k.inv_rudder_tau),
-        ])
+            lag(act.rpm, x.rpm, k.inv_rpm_tau),
+            lag(act.rudder_rad, x.rudder, k.inv_rudder_tau),
+        ]
     }
 
     /// One classical RK4 step of length `h` with the actuator commands and the
@@ -623,23 +651,29 @@ impl Remus100 {
     /// libm's `sincos`, which took a quarter of a REMUS run's time.
     // Inlined into the step for the same reason as the derivative: its state returned through memory.
     #[inline(always)]
-    fn rk4_turned(&self, k: &Factors, mut x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
+    fn rk4_turned(&self, k: &Factors, x: X, act: Actuation, c: Vec2, h: f64, sc: (f64, f64)) -> (X, (f64, f64)) {
         // An actuator without a lag (1/τ = 0) takes its command at once.
-        if k.inv_rpm_tau == 0.0 {
-            x[RPM] = act.rpm;
-        }
-        if k.inv_rudder_tau == 0.0 {
-            x[RUD] = act.rudder_rad;
-        }
-        let k1 = self.derivative_turned(k, &x, act, c, sc);
-        let d2 = k1 * (0.5 * h);
-        let k2 = self.derivative_turned(k, &(x + d2), act, c, turned_by(sc, d2[PSI]));
-        let d3 = k2 * (0.5 * h);
-        let k3 = self.derivative_turned(k, &(x + d3), act, c, turned_by(sc, d3[PSI]));
-        let d4 = k3 * h;
-        let k4 = self.derivative_turned(k, &(x + d4), act, c, turned_by(sc, d4[PSI]));
-        let step = (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-        (x + step, turned_by(sc, step[PSI]))
+        let rpm = if k.inv_rpm_tau == 0.0 { act.rpm } else { x[RPM] };
+        let rudder = if k.inv_rudder_tau == 0.0 { act.rudder_rad } else { x[RUD] };
+        let x0 = Rated { u: x[U], v: x[V], r: x[R], rpm, rudder };
+        // A stage's state, x + f·k, only where the rates read it (the position
+        // and the heading's angle are not read; its sine and cosine are turned).
+        let stage = |kk: &[f64; 8], f: f64| Rated {
+            u: x0.u + kk[U] * f,
+            v: x0.v + kk[V] * f,
+            r: x0.r + kk[R] * f,
+            rpm: x0.rpm + kk[RPM] * f,
+            rudder: x0.rudder + kk[RUD] * f,
+        };
+        let k1 = self.derivative_turned(k, &x0, act, c, sc);
+        let k2 = self.derivative_turned(k, &stage(&k1, 0.5 * h), act, c, turned_by(sc, k1[PSI] * (0.5 * h)));
+        let k3 = self.derivative_turned(k, &stage(&k2, 0.5 * h), act, c, turned_by(sc, k2[PSI] * (0.5 * h)));
+        let k4 = self.derivative_turned(k, &stage(&k3, h), act, c, turned_by(sc, k3[PSI] * h));
+        let start = [x[N], x[E], x[PSI], x0.u, x0.v, x0.r, x0.rpm, x0.rudder];
+        let next: [f64; 8] =
+            std::array::from_fn(|i| start[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (h / 6.0));
+        let turn = (k1[PSI] + k2[PSI] * 2.0 + k3[PSI] * 2.0 + k4[PSI]) * (h / 6.0);
+        (X::from(next), turned_by(sc, turn))
     }
 
     /// Velocity over ground (x = east, y = north) of the integrated state,
@@ -653,6 +687,7 @@ impl Remus100 {
     /// the integrators.
     fn autopilot(
         &self,
+        k: &Factors,
         st: &mut Remus100State,
         guide: &Guidance,
         cur: Vec2,
@@ -681,20 +716,20 @@ impl Remus100 {
         if (n_raw < n_max || e_speed < 0.0) && (n_raw > 0.0 || e_speed > 0.0) {
             st.speed_integral += e_speed * h;
             if p.speed_ki > 0.0 {
-                let lim = n_max / p.speed_ki;
+                let lim = k.speed_integral_limit;
                 st.speed_integral = st.speed_integral.clamp(-lim, lim);
             }
         }
 
         // Heading: positive rudder turns to port (decreases ψ), hence the signs.
         let e_psi = wrap_angle(psi_d - st.psi_rad);
-        let d_max = p.max_rudder_rad();
+        let d_max = k.max_rudder_rad;
         let d_raw = -(p.heading_kp * e_psi + p.heading_ki * st.heading_integral) + p.heading_kd * st.r;
         let rudder = d_raw.clamp(-d_max, d_max);
         if (d_raw < d_max || e_psi > 0.0) && (d_raw > -d_max || e_psi < 0.0) {
             st.heading_integral += e_psi * h;
             if p.heading_ki > 0.0 {
-                let lim = d_max / p.heading_ki;
+                let lim = k.heading_integral_limit;
                 st.heading_integral = st.heading_integral.clamp(-lim, lim);
             }
         }
@@ -867,7 +902,7 @@ impl Remus100 {
         let top_speed = self.steady_speed(self.params.max_rpm);
         let factors = Factors::of(&self.params);
         for h in sub_steps(dt, self.params.sub_step_s) {
-            let (act, saturated) = self.autopilot(st, &guide, c, h, turned);
+            let (act, saturated) = self.autopilot(&factors, st, &guide, c, h, turned);
             let (x, next) = self.rk4_turned(&factors, Self::to_x(st), act, c, h, turned);
             tk += h;
             if let Some(why) = self.unsound(&x, top_speed) {

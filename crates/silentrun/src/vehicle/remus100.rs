@@ -422,8 +422,6 @@ struct Rated {
     rudder: f64,
 }
 
-/// Sub-step lengths covering `dt`: whole sub-steps of `h`, then a last
-/// partial one for the remainder (if any).
 /// Guidance over a planner step, from the command and the current the
 /// vehicle believes (both held over the step): the commanded course over
 /// ground as a unit vector (east, north), the commanded ground speed (m/s,
@@ -453,6 +451,8 @@ impl Guidance {
     }
 }
 
+/// Sub-step lengths covering `dt`: whole sub-steps of `h`, then a last
+/// partial one for the remainder (if any).
 fn sub_steps(dt: f64, h: f64) -> impl Iterator<Item = f64> {
     let (n_full, rem) = if dt > 0.0 && h > 0.0 && h.is_finite() {
         let n = (dt / h + 1e-9).floor();

@@ -40,6 +40,9 @@ struct Craft<'w> {
     known_ids: Vec<bool>,
     under_way: bool,
     detected: bool,
+    /// The vehicle's heading now, read once per step (a dynamic model's is an
+    /// `atan2` of its ground velocity): by the steering, the move and its check.
+    heading: f64,
     // The present step's command and measurement.
     steer: Steer,
     current: Vec2,
@@ -111,8 +114,10 @@ fn launch<'w>(world: &'w World, strategy: &dyn Strategy, run: u64) -> Vec<Craft<
     (0..world.vehicles.len())
         .map(|j| {
             let setup = world.steering_setup(j, run);
+            let vehicle = world.vehicle_model.build(&world.vehicle_init(j));
             Craft {
-                vehicle: world.vehicle_model.build(&world.vehicle_init(j)),
+                heading: vehicle.heading(),
+                vehicle,
                 steering: strategy.steering(&setup),
                 noise: setup.rng(Purpose::SensorNoise),
                 known: Vec::new(),
@@ -166,7 +171,7 @@ fn sense_and_steer(
         current: craft.believed,
         reading: Some(SensorReading { at: q, e_tot, gradient_per_m }),
     };
-    craft.steer = craft.steering.steer(q, craft.vehicle.heading(), &situation);
+    craft.steer = craft.steering.steer(q, craft.heading, &situation);
     let steering: &dyn Steering = craft.steering.as_ref();
     obs.steered(&Steered { t, vehicle: j, position: q, steer: craft.steer, steering, situation: &situation });
     if craft.steer.escape_started {
@@ -186,13 +191,14 @@ fn sense_and_steer(
 /// position, or the error of a vehicle whose integration diverged.
 fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut dyn Observer) -> Result<Vec2> {
     let from = craft.vehicle.position();
-    let heading = craft.vehicle.heading();
+    let heading = craft.heading;
     let telemetry = craft.vehicle.telemetry();
     let command = Command { heading: craft.steer.heading, ground_speed: world.vehicles[j].speed };
     craft.vehicle.step_believing(command, world.current.as_ref(), world.believed_current(), t, world.dt);
     let to = craft.vehicle.position();
+    craft.heading = craft.vehicle.heading();
     let fault = craft.vehicle.diverged().or_else(|| {
-        (!(to.x.is_finite() && to.y.is_finite() && craft.vehicle.heading().is_finite())).then(|| {
+        (!(to.x.is_finite() && to.y.is_finite() && craft.heading.is_finite())).then(|| {
             FieldError::new(
                 "vehicles.vehicle",
                 format!("the `{}` model gave a non-finite position or heading", world.vehicle_model.name()),
@@ -260,7 +266,7 @@ fn stop(world: &World, craft: &Craft<'_>, j: usize, snapshot: &SensorSnapshot<'_
         vehicle: j,
         arrived,
         position: q,
-        heading: craft.vehicle.heading(),
+        heading: craft.heading,
         telemetry: craft.vehicle.telemetry(),
         e_tot: snapshot.total_energy(q),
         current: world.current.velocity(q, t),

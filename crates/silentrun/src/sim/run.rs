@@ -40,8 +40,10 @@ struct Craft<'w> {
     known_ids: Vec<bool>,
     under_way: bool,
     detected: bool,
-    /// The vehicle's heading now, read once per step (a dynamic model's is an
-    /// `atan2` of its ground velocity): by the steering, the move and its check.
+    /// The vehicle's position and heading now, read once a step, after its
+    /// move (a dynamic model's heading is an `atan2` of its ground velocity),
+    /// for the sensing, the steering, the move's record and the stop.
+    position: Vec2,
     heading: f64,
     // The present step's command and measurement.
     steer: Steer,
@@ -62,7 +64,7 @@ struct Craft<'w> {
 /// diverges or a position stops being finite: no NaN reaches a metric.
 pub fn simulate(world: &World, strategy: &dyn Strategy, run: u64, observer: &mut dyn Observer) -> Result<RunOutcome> {
     let mut crafts = launch(world, strategy, run);
-    let mut positions: Vec<Vec2> = crafts.iter().map(|c| c.vehicle.position()).collect();
+    let mut positions: Vec<Vec2> = crafts.iter().map(|c| c.position).collect();
     let mut metrics = MetricsObserver::new(world);
     let mut obs = (&mut metrics, observer);
     obs.started(world, &positions);
@@ -116,6 +118,7 @@ fn launch<'w>(world: &'w World, strategy: &dyn Strategy, run: u64) -> Vec<Craft<
             let setup = world.steering_setup(j, run);
             let vehicle = world.vehicle_model.build(&world.vehicle_init(j));
             Craft {
+                position: vehicle.position(),
                 heading: vehicle.heading(),
                 vehicle,
                 steering: strategy.steering(&setup),
@@ -145,7 +148,7 @@ fn sense_and_steer(
     others: &[Vec2],
     obs: &mut dyn Observer,
 ) {
-    let q = craft.vehicle.position();
+    let q = craft.position;
     for (i, o) in world.obstacles.iter().enumerate() {
         // The bounding box's distance first: the exact one only for obstacles that may be in range.
         if !craft.known_ids[i] && o.may_be_within(q, world.sensing_range) && o.distance(q) <= world.sensing_range {
@@ -190,13 +193,12 @@ fn sense_and_steer(
 /// Moves vehicle `j` over [t, t + ts] under its command; returns its new
 /// position, or the error of a vehicle whose integration diverged.
 fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut dyn Observer) -> Result<Vec2> {
-    let from = craft.vehicle.position();
-    let heading = craft.heading;
+    let (from, heading) = (craft.position, craft.heading);
     let telemetry = craft.vehicle.telemetry();
     let command = Command { heading: craft.steer.heading, ground_speed: world.vehicles[j].speed };
     craft.vehicle.step_believing(command, world.current.as_ref(), world.believed_current(), t, world.dt);
     let to = craft.vehicle.position();
-    craft.heading = craft.vehicle.heading();
+    (craft.position, craft.heading) = (to, craft.vehicle.heading());
     let fault = craft.vehicle.diverged().or_else(|| {
         (!(to.x.is_finite() && to.y.is_finite() && craft.heading.is_finite())).then(|| {
             FieldError::new(
@@ -246,7 +248,7 @@ fn arrivals<'w>(
     let mut refreshed = false;
     for (j, craft) in crafts.iter_mut().enumerate() {
         let Some(goal) = world.vehicles[j].goal else { continue };
-        if craft.under_way && (craft.vehicle.position() - goal).norm() <= world.goal_tolerance {
+        if craft.under_way && (craft.position - goal).norm() <= world.goal_tolerance {
             craft.under_way = false;
             if !refreshed {
                 world.network.snapshot_into(t, snapshot);
@@ -259,7 +261,7 @@ fn arrivals<'w>(
 
 /// The stop of vehicle `j` at the time of `snapshot`: its final state and what it would measure there.
 fn stop(world: &World, craft: &Craft<'_>, j: usize, snapshot: &SensorSnapshot<'_>, arrived: bool) -> Stopped {
-    let q = craft.vehicle.position();
+    let q = craft.position;
     let t = snapshot.time();
     Stopped {
         t,

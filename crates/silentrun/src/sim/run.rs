@@ -11,7 +11,7 @@ use crate::planner::{Steer, Steering, Strategy};
 use crate::potential::{SensorReading, Situation};
 use crate::rng::Purpose;
 use crate::sensors::SensorSnapshot;
-use crate::vehicle::{Command, Vehicle};
+use crate::vehicle::{Command, Telemetry, Vehicle};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -40,11 +40,12 @@ struct Craft<'w> {
     known_ids: Vec<bool>,
     under_way: bool,
     detected: bool,
-    /// The vehicle's position and heading now, read once a step, after its
-    /// move (a dynamic model's heading is an `atan2` of its ground velocity),
-    /// for the sensing, the steering, the move's record and the stop.
+    /// The vehicle's position, heading and telemetry now, read once a step,
+    /// after its move (a dynamic model's heading is an `atan2` of its ground
+    /// velocity), for the sensing, the steering, the move's record and the stop.
     position: Vec2,
     heading: f64,
+    telemetry: Option<Telemetry>,
     // The present step's command and measurement.
     steer: Steer,
     current: Vec2,
@@ -120,6 +121,7 @@ fn launch<'w>(world: &'w World, strategy: &dyn Strategy, run: u64) -> Vec<Craft<
             Craft {
                 position: vehicle.position(),
                 heading: vehicle.heading(),
+                telemetry: vehicle.telemetry(),
                 vehicle,
                 steering: strategy.steering(&setup),
                 noise: setup.rng(Purpose::SensorNoise),
@@ -194,11 +196,11 @@ fn sense_and_steer(
 /// position, or the error of a vehicle whose integration diverged.
 fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut dyn Observer) -> Result<Vec2> {
     let (from, heading) = (craft.position, craft.heading);
-    let telemetry = craft.vehicle.telemetry();
+    let telemetry = craft.telemetry;
     let command = Command { heading: craft.steer.heading, ground_speed: world.vehicles[j].speed };
     craft.vehicle.step_believing(command, world.current.as_ref(), world.believed_current(), t, world.dt);
     let to = craft.vehicle.position();
-    (craft.position, craft.heading) = (to, craft.vehicle.heading());
+    (craft.position, craft.heading, craft.telemetry) = (to, craft.vehicle.heading(), craft.vehicle.telemetry());
     let fault = craft.vehicle.diverged().or_else(|| {
         (!(to.x.is_finite() && to.y.is_finite() && craft.heading.is_finite())).then(|| {
             FieldError::new(
@@ -230,7 +232,7 @@ fn move_craft(world: &World, craft: &mut Craft<'_>, j: usize, t: f64, obs: &mut 
         escaping: craft.steer.escaping,
         known_obstacles: craft.known.len(),
         telemetry,
-        saturated_s: craft.vehicle.telemetry().map_or(0.0, |after| after.saturated_s),
+        saturated_s: craft.telemetry.map_or(0.0, |after| after.saturated_s),
     });
     Ok(to)
 }
@@ -269,7 +271,7 @@ fn stop(world: &World, craft: &Craft<'_>, j: usize, snapshot: &SensorSnapshot<'_
         arrived,
         position: q,
         heading: craft.heading,
-        telemetry: craft.vehicle.telemetry(),
+        telemetry: craft.telemetry,
         e_tot: snapshot.total_energy(q),
         current: world.current.velocity(q, t),
         known_obstacles: craft.known.len(),

@@ -76,7 +76,13 @@ fn a_killed_compare_resumes_to_the_same_bytes() {
             None => {
                 child.kill().unwrap(); // SIGKILL
                 child.wait().unwrap();
-                kills += 1;
+                // The target is filled only by the rename that completes a compare: a
+                // filled one finished in the moment before the kill (its exit came later).
+                if std::fs::read_dir(&target).is_ok_and(|mut d| d.next().is_some()) {
+                    std::fs::remove_dir_all(&target).unwrap();
+                } else {
+                    kills += 1;
+                }
             }
         }
     }
@@ -98,9 +104,11 @@ fn a_killed_compare_resumes_to_the_same_bytes() {
         .spawn()
         .unwrap();
     std::thread::sleep(duration.mul_f64(0.5));
-    let finished = child.try_wait().unwrap().is_some();
     child.kill().ok();
     child.wait().unwrap();
+    // Finished before the kill (the target is only filled, by a rename, once the
+    // compare is complete): nothing was left to resume.
+    let finished = std::fs::read_dir(&other).is_ok_and(|mut d| d.next().is_some());
     if !finished {
         let err = fails(&["compare", s, "--runs", "20", "--seed", "9", "--resume", "--out", other.to_str().unwrap()]);
         assert!(err.contains("different experiment"), "{err}");

@@ -61,7 +61,7 @@ use crate::error::FieldError;
 use crate::geometry::Vec2;
 use crate::units::{rem_euclid_tau, wrap_angle};
 
-use std::f64::consts::{FRAC_PI_2, TAU};
+use std::f64::consts::FRAC_PI_2;
 
 /// Interval of the trajectory samples of [`Remus100::turn`], seconds.
 pub const TURN_RECORD_EVERY_S: f64 = 1.0;
@@ -466,13 +466,6 @@ fn sub_steps(dt: f64, h: f64) -> impl Iterator<Item = f64> {
     std::iter::repeat_n(h, n_full).chain((rem > 0.0).then_some(rem))
 }
 
-/// `a` in [0, 2π), as `a.rem_euclid(2π)` gives it: a heading that a sub-step
-/// leaves within [0, 2π) (nearly always) is returned as is.
-#[inline]
-fn compass_wrapped(a: f64) -> f64 {
-    if (0.0..TAU).contains(&a) { a } else { rem_euclid_tau(a) }
-}
-
 /// Compass angle (clockwise from north) to math angle (counter-clockwise from east).
 fn compass_to_math(psi: f64) -> f64 {
     wrap_angle(FRAC_PI_2 - psi)
@@ -544,6 +537,7 @@ impl Factors {
         let (a, b, c, d) = (m - p.y_vdot, -p.y_rdot, -p.n_vdot, p.izz_kg_m2 - p.n_rdot);
         let det = a * d - b * c;
         let inv = |tau: f64| if tau > 0.0 { 1.0 / tau } else { 0.0 };
+        let max_rudder_rad = p.max_rudder_rad();
         Factors {
             mass: m,
             thrust_per_rpm2: p.prop_ref_thrust_n / (p.prop_ref_rpm * p.prop_ref_rpm),
@@ -554,9 +548,9 @@ impl Factors {
             r_per_y: c / det,
             inv_rpm_tau: inv(p.rpm_time_constant_s),
             inv_rudder_tau: inv(p.rudder_time_constant_s),
-            max_rudder_rad: p.max_rudder_rad(),
+            max_rudder_rad,
             speed_integral_limit: p.max_rpm / p.speed_ki,
-            heading_integral_limit: p.max_rudder_rad() / p.heading_ki,
+            heading_integral_limit: max_rudder_rad / p.heading_ki,
         }
     }
 }
@@ -916,7 +910,7 @@ impl Remus100 {
             turned = next;
             st.north_m = x[N];
             st.east_m = x[E];
-            st.psi_rad = compass_wrapped(x[PSI]);
+            st.psi_rad = rem_euclid_tau(x[PSI]);
             st.u = x[U];
             st.v = x[V];
             st.r = x[R];
@@ -1132,19 +1126,10 @@ impl Vehicle for Remus100Vehicle {
 mod tests {
     use super::*;
     use crate::currents::NoCurrent;
+    use std::f64::consts::TAU;
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
-    }
-
-    #[test]
-    fn compass_wrapped_is_rem_euclid_bit_for_bit() {
-        let edges = [0.0, -0.0, TAU, -TAU, TAU - 1e-15, 1e-300, -1e-300, 7.0, -3.0, 100.0, f64::NAN, f64::INFINITY];
-        let sweep = (-4000..4000).map(|i| i as f64 * 0.003_1);
-        for a in edges.into_iter().chain(sweep) {
-            let (w, r) = (compass_wrapped(a), a.rem_euclid(TAU));
-            assert!(w.to_bits() == r.to_bits() || (w.is_nan() && r.is_nan()), "{a}: {w} vs {r}");
-        }
     }
 
     /// Integrates a straight run from rest at `rpm` for `duration_s` (no rudder).
